@@ -1,0 +1,318 @@
+//! The machinery shared by the three counting-sorted grids. They differ
+//! only in how a cell coordinate becomes a cell index (a [`CellLayout`]):
+//! dense over the bounding box (uniform), folded modulo 64 (hashed), or
+//! packed per slice (sliced). Build and query are written once, here.
+
+use std::borrow::Cow;
+use std::fmt;
+
+use glam::{IVec3, Vec3};
+
+use crate::counting_sort::counting_sort;
+use crate::geometry::{Aabb, CellGeometry, mib, validate};
+use crate::soa::Points;
+use crate::{Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind};
+
+/// How a grid maps cell coordinates to a contiguous range of cell indices.
+///
+/// Implemented by [`DenseLayout`](crate::DenseLayout),
+/// [`HashLayout`](crate::HashLayout) and [`SliceLayout`](crate::SliceLayout).
+pub trait CellLayout: Clone + fmt::Debug + Send + Sync {
+    /// The structure's configuration.
+    type Config: Clone + fmt::Debug + Default + Send + Sync;
+
+    /// Which structure this layout makes.
+    const KIND: StructureKind;
+
+    /// Checks a configuration's values.
+    ///
+    /// # Errors
+    /// [`SpatialError::InvalidConfig`] for an out-of-range setting.
+    fn check(config: &Self::Config) -> Result<(), SpatialError>;
+
+    /// A layout, not yet fitted to particles, for a checked configuration.
+    fn unfitted(config: &Self::Config) -> Self;
+
+    /// Fits the layout to `positions` (non-empty, validated, with bounding
+    /// box `aabb`) and support `h`, and returns the number of cells. Layouts
+    /// whose cell count grows with the domain check it against their memory
+    /// budget before anything is allocated.
+    ///
+    /// # Errors
+    /// [`SpatialError::GridTooLarge`] when over budget.
+    fn fit(
+        &mut self,
+        positions: &[Vec3],
+        aabb: &Aabb,
+        h: f32,
+        par: bool,
+    ) -> Result<usize, SpatialError>;
+
+    /// The cell geometry (origin and cell side) after `fit`.
+    fn geometry(&self) -> &CellGeometry;
+
+    /// Cell index of a coordinate that holds a particle from the fit.
+    fn index(&self, c: IVec3) -> u32;
+
+    /// Calls `run(first, last)` for inclusive runs of cell indices that
+    /// together cover every occupied cell in the coordinate box `lo..=hi`,
+    /// each cell once.
+    fn for_each_run(&self, lo: IVec3, hi: IVec3, run: impl FnMut(u32, u32));
+
+    /// Bytes of the layout's own tables.
+    fn memory_bytes(&self) -> usize {
+        0
+    }
+}
+
+/// A counting-sorted cell grid: particles sorted by cell index, with
+/// `cell_start` giving each cell's range and a sorted copy of the positions
+/// so that a query reads memory in order.
+#[derive(Debug, Clone)]
+pub struct CellGrid<L: CellLayout> {
+    config: L::Config,
+    layout: L,
+    h: f32,
+    h2: f32,
+    cells: usize,
+    cell_start: Vec<u32>,
+    order: Vec<u32>,
+    rank: Vec<u32>,
+    sorted: Points,
+    keys: Vec<u32>,
+}
+
+impl<L: CellLayout> CellGrid<L> {
+    /// An empty grid with this configuration.
+    ///
+    /// # Errors
+    /// [`SpatialError::InvalidConfig`] for an out-of-range setting.
+    pub fn new(config: L::Config) -> Result<Self, SpatialError> {
+        L::check(&config)?;
+        Ok(Self::unchecked(config))
+    }
+
+    fn unchecked(config: L::Config) -> Self {
+        CellGrid {
+            layout: L::unfitted(&config),
+            config,
+            h: 1.0,
+            h2: 1.0,
+            cells: 0,
+            cell_start: Vec::new(),
+            order: Vec::new(),
+            rank: Vec::new(),
+            sorted: Points::default(),
+            keys: Vec::new(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &L::Config {
+        &self.config
+    }
+
+    /// The fitted layout (cell geometry, and for the sliced grid its slices).
+    pub fn layout(&self) -> &L {
+        &self.layout
+    }
+
+    /// Number of cells in the last build.
+    pub fn cells(&self) -> usize {
+        self.cells
+    }
+
+    /// The particles of cell index `c`, as indices into the build's positions.
+    pub fn cell(&self, c: usize) -> &[u32] {
+        match (self.cell_start.get(c), self.cell_start.get(c + 1)) {
+            (Some(&a), Some(&b)) => &self.order[a as usize..b as usize],
+            _ => &[],
+        }
+    }
+
+    fn clear(&mut self) {
+        self.cells = 0;
+        self.cell_start.clear();
+        self.order.clear();
+        self.rank.clear();
+        self.sorted.clear();
+        self.keys.clear();
+    }
+
+    fn build_impl(&mut self, positions: &[Vec3], h: f32, par: bool) -> Result<(), SpatialError> {
+        self.clear();
+        validate(positions, h, par)?;
+        self.h = h;
+        self.h2 = h * h;
+        let Some(aabb) = Aabb::of(positions, par) else {
+            return Ok(());
+        };
+        let cells = self.layout.fit(positions, &aabb, h, par)?;
+        self.cells = cells;
+
+        let layout = &self.layout;
+        let key = |p: &Vec3| layout.index(layout.geometry().coord(*p));
+        map_into(positions, &mut self.keys, key, par);
+        counting_sort(
+            &self.keys,
+            cells,
+            &mut self.cell_start,
+            &mut self.order,
+            &mut self.rank,
+            par,
+        );
+        self.sorted.fill(positions, Some(&self.order), par);
+        Ok(())
+    }
+
+    /// The query core, written once: `COUNT` selects the counted variant at
+    /// compile time, so the plain query carries no counters.
+    #[inline(always)]
+    fn visit<const COUNT: bool, F: FnMut(Neighbour)>(
+        &self,
+        q: Vec3,
+        skip: usize,
+        mut f: F,
+    ) -> QueryStats {
+        let mut stats = QueryStats {
+            queries: 1,
+            ..QueryStats::default()
+        };
+        if self.sorted.len() == 0 {
+            return stats;
+        }
+        let geometry = self.layout.geometry();
+        let (lo, hi) = geometry.query_box(q, self.h);
+        let h2 = self.h2;
+        let mut found = 0;
+        self.layout.for_each_run(lo, hi, |first, last| {
+            let start = self.cell_start[first as usize] as usize;
+            let end = self.cell_start[last as usize + 1] as usize;
+            let tested = self.sorted.scan(q, h2, start, end, skip, |k, r, r2| {
+                if COUNT {
+                    found += 1;
+                }
+                f(Neighbour {
+                    index: self.order[k] as usize,
+                    r,
+                    r2,
+                });
+            });
+            if COUNT {
+                stats.candidates += tested;
+                stats.aliased += (start..end)
+                    .filter(|&k| k != skip)
+                    .map(|k| geometry.coord(self.sorted.get(k)))
+                    .filter(|c| c.cmplt(lo).any() || c.cmpgt(hi).any())
+                    .count() as u64;
+            }
+        });
+        stats.neighbours = found;
+        stats
+    }
+}
+
+impl<L: CellLayout> Default for CellGrid<L> {
+    /// A grid with the default configuration (always valid).
+    fn default() -> Self {
+        Self::unchecked(L::Config::default())
+    }
+}
+
+/// Refuses a cell array over budget (or past `u32` cell indices), before
+/// anything is allocated.
+pub(crate) fn check_cells(
+    kind: StructureKind,
+    cells: f64,
+    bytes_per_cell: f64,
+    budget: usize,
+) -> Result<(), SpatialError> {
+    let bytes = cells * bytes_per_cell;
+    if bytes.is_nan() || bytes > budget as f64 || cells >= f64::from(u32::MAX) {
+        return Err(SpatialError::GridTooLarge {
+            structure: kind,
+            cells,
+            mib: mib(bytes),
+            budget_mib: mib(budget as f64),
+        });
+    }
+    Ok(())
+}
+
+/// `out = input.map(f)`, reusing `out`'s allocation, in parallel if asked.
+pub(crate) fn map_into<T: Sync, U: Send + Copy + Default>(
+    input: &[T],
+    out: &mut Vec<U>,
+    f: impl Fn(&T) -> U + Sync + Send,
+    par: bool,
+) {
+    out.clear();
+    #[cfg(feature = "rayon")]
+    if par {
+        use rayon::prelude::*;
+        input.par_iter().map(f).collect_into_vec(out);
+        return;
+    }
+    let _ = par;
+    out.extend(input.iter().map(f));
+}
+
+impl<L: CellLayout> NeighbourSearch for CellGrid<L> {
+    fn kind(&self) -> StructureKind {
+        L::KIND
+    }
+
+    fn build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
+        let result = self.build_impl(positions, h, false);
+        if result.is_err() {
+            self.clear();
+        }
+        result
+    }
+
+    #[cfg(feature = "rayon")]
+    fn par_build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
+        let result = self.build_impl(positions, h, true);
+        if result.is_err() {
+            self.clear();
+        }
+        result
+    }
+
+    fn len(&self) -> usize {
+        self.sorted.len()
+    }
+
+    fn support(&self) -> f32 {
+        self.h
+    }
+
+    #[inline]
+    fn for_each_neighbour<F: FnMut(Neighbour)>(&self, i: usize, f: F) {
+        let slot = self.rank[i] as usize;
+        self.visit::<false, F>(self.sorted.get(slot), slot, f);
+    }
+
+    #[inline]
+    fn for_each_neighbour_of_point<F: FnMut(Neighbour)>(&self, p: Vec3, f: F) {
+        self.visit::<false, F>(p, usize::MAX, f);
+    }
+
+    fn neighbour_stats(&self, i: usize) -> QueryStats {
+        let slot = self.rank[i] as usize;
+        self.visit::<true, _>(self.sorted.get(slot), slot, |_| {})
+    }
+
+    fn memory_bytes(&self) -> usize {
+        4 * (self.cell_start.capacity()
+            + self.order.capacity()
+            + self.rank.capacity()
+            + self.keys.capacity())
+            + self.sorted.memory_bytes()
+            + self.layout.memory_bytes()
+    }
+
+    fn cell_order(&self) -> Cow<'_, [u32]> {
+        Cow::Borrowed(&self.order)
+    }
+}

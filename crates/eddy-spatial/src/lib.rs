@@ -1,0 +1,77 @@
+//! Neighbour search for particle methods: "the particles within `h` of
+//! particle `i`, or of a point", answered by five classic structures behind
+//! one trait, [`NeighbourSearch`].
+//!
+//! | structure | from | memory | can miss? | can alias? |
+//! |---|---|---|---|---|
+//! | [`BruteForce`] | reference | positions only | no | no |
+//! | [`UniformGrid`] | Müller 2003 | grows with the domain's volume | no | no |
+//! | [`HashedGrid`] | PhysX SPH | fixed (64³ cells) | no | yes, filtered and counted |
+//! | [`Buckets`] | Harada 2007 | grows with the domain's volume | yes: a voxel keeps 4 particles | no |
+//! | [`SlicedGrid`] | Harada 2007b | follows the fluid | no | no |
+//!
+//! Every structure builds from a slice of positions and a support radius,
+//! rebuilds in place reusing its allocations, answers queries from many
+//! threads at once, reports its memory and (through counted queries)
+//! candidates examined, true neighbours, aliased candidates and dropped
+//! particles, and gives the permutation that sorts particles by cell
+//! ([`NeighbourSearch::cell_order`]) so callers can keep their arrays in
+//! cell order. With the `rayon` feature each has a parallel build whose
+//! result is identical to the serial one.
+//!
+//! This crate knows nothing of SPH: it depends on `glam` and `thiserror`
+//! (and `rayon` if asked).
+//!
+//! # Example
+//!
+//! ```
+//! use eddy_spatial::{NeighbourSearch, UniformGrid, samples};
+//!
+//! let h = 0.04;
+//! let positions = samples::dam_break_block(10, h / 2.0); // 2,000 particles
+//! let mut grid = UniformGrid::default();
+//! grid.build(&positions, h)?;
+//!
+//! // Visit every neighbour of particle 0: its offset and squared distance
+//! // come with it.
+//! let mut count = 0;
+//! grid.for_each_neighbour(0, |n| {
+//!     assert!(n.r2 < h * h && n.index != 0);
+//!     count += 1;
+//! });
+//! assert!(count > 0);
+//!
+//! // Counted queries over all particles.
+//! let stats = grid.survey();
+//! assert_eq!(stats.queries, 2_000);
+//! assert!(stats.candidates >= stats.neighbours);
+//! # Ok::<(), eddy_spatial::SpatialError>(())
+//! ```
+
+mod any;
+mod brute;
+mod buckets;
+mod cell_grid;
+mod counting_sort;
+mod error;
+mod geometry;
+mod hashed;
+pub mod samples;
+mod search;
+mod sliced;
+mod soa;
+mod uniform;
+
+pub use any::AnyStructure;
+pub use brute::BruteForce;
+pub use buckets::{Buckets, BucketsConfig, VoxelSide};
+pub use cell_grid::{CellGrid, CellLayout};
+pub use error::SpatialError;
+pub use geometry::{Aabb, CellGeometry};
+pub use hashed::{HashLayout, HashedGrid, HashedGridConfig};
+pub use search::{
+    Neighbour, NeighbourSearch, QueryStats, StructureKind, UnknownStructure, gather,
+    squared_distance,
+};
+pub use sliced::{Axis, Slice, SliceLayout, SlicedGrid, SlicedGridConfig};
+pub use uniform::{DEFAULT_MEMORY_BUDGET, DenseLayout, UniformGrid, UniformGridConfig};

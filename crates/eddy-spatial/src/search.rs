@@ -1,0 +1,249 @@
+use std::borrow::Cow;
+use std::fmt;
+use std::ops::AddAssign;
+use std::str::FromStr;
+
+use glam::Vec3;
+
+use crate::SpatialError;
+
+/// One neighbour found by a query.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Neighbour {
+    /// The neighbour's index in the positions the structure was built from.
+    pub index: usize,
+    /// The offset `x_query − x_neighbour` (`r_ij` for a particle query of `i`).
+    pub r: Vec3,
+    /// `|r|²`, always `< h²`.
+    pub r2: f32,
+}
+
+/// Counts gathered by a counted query (see [`NeighbourSearch::neighbour_stats`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct QueryStats {
+    /// Queries made.
+    pub queries: u64,
+    /// Particles whose distance was tested (the query particle itself excluded).
+    pub candidates: u64,
+    /// Candidates within the support radius: the true neighbours found.
+    pub neighbours: u64,
+    /// Candidates from cells that are not geometrically near the query at
+    /// all: hashed-grid aliasing. Zero for structures that cannot alias.
+    pub aliased: u64,
+}
+
+impl QueryStats {
+    /// Candidates the distance test rejected (aliased ones included).
+    pub fn false_candidates(&self) -> u64 {
+        self.candidates - self.neighbours
+    }
+}
+
+impl AddAssign for QueryStats {
+    fn add_assign(&mut self, other: Self) {
+        self.queries += other.queries;
+        self.candidates += other.candidates;
+        self.neighbours += other.neighbours;
+        self.aliased += other.aliased;
+    }
+}
+
+impl std::iter::Sum for QueryStats {
+    fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
+        let mut total = QueryStats::default();
+        for s in iter {
+            total += s;
+        }
+        total
+    }
+}
+
+/// The five neighbour structures, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum StructureKind {
+    /// [`BruteForce`](crate::BruteForce): every pair, the reference.
+    BruteForce,
+    /// [`UniformGrid`](crate::UniformGrid): dense cells over the bounding box (Müller 2003).
+    Uniform,
+    /// [`HashedGrid`](crate::HashedGrid): an unbounded grid folded onto 64³ cells (PhysX SPH).
+    Hashed,
+    /// [`Buckets`](crate::Buckets): voxels of 4 slots (Harada 2007).
+    Buckets,
+    /// [`SlicedGrid`](crate::SlicedGrid): per-slice bounding boxes (Harada 2007b).
+    Sliced,
+}
+
+impl StructureKind {
+    /// Every structure, reference first.
+    pub const ALL: [StructureKind; 5] = [
+        StructureKind::BruteForce,
+        StructureKind::Uniform,
+        StructureKind::Hashed,
+        StructureKind::Buckets,
+        StructureKind::Sliced,
+    ];
+
+    /// The short name used on command lines and in scene files.
+    pub const fn name(self) -> &'static str {
+        match self {
+            StructureKind::BruteForce => "brute",
+            StructureKind::Uniform => "uniform",
+            StructureKind::Hashed => "hashed",
+            StructureKind::Buckets => "buckets",
+            StructureKind::Sliced => "sliced",
+        }
+    }
+
+    /// A longer name for reports and error messages.
+    pub const fn description(self) -> &'static str {
+        match self {
+            StructureKind::BruteForce => "brute-force search",
+            StructureKind::Uniform => "uniform grid",
+            StructureKind::Hashed => "hashed grid",
+            StructureKind::Buckets => "bucket grid",
+            StructureKind::Sliced => "sliced grid",
+        }
+    }
+}
+
+impl fmt::Display for StructureKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.description())
+    }
+}
+
+/// The error for an unknown structure name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "unknown neighbour structure `{0}`; expected one of: brute, uniform, hashed, buckets, sliced"
+)]
+pub struct UnknownStructure(pub String);
+
+impl FromStr for StructureKind {
+    type Err = UnknownStructure;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        StructureKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| UnknownStructure(s.to_owned()))
+    }
+}
+
+/// "The particles within `h` of particle `i`, or of a point."
+///
+/// Every structure answers the same question exactly: the neighbours of a
+/// particle `i` are the particles `j ≠ i` with `|x_i − x_j|² < h²`, the
+/// squared distance computed in `f32` as `dx·dx + dy·dy + dz·dz` (see
+/// [`squared_distance`](crate::squared_distance)); the neighbours of a point are
+/// all particles within `h` of it. Structures differ in what they examine
+/// to find them and in what that costs. The one exception is
+/// [`Buckets`](crate::Buckets), which by design loses the particles that
+/// overflow their voxel's slots and lists them in
+/// [`dropped`](NeighbourSearch::dropped).
+///
+/// Indices are those of the positions slice given to `build`. Queries take
+/// `&self` and every structure is `Sync`, so queries run from many threads
+/// at once. The order neighbours are visited in is fixed by the build, so
+/// sums over neighbours are reproducible.
+pub trait NeighbourSearch: Send + Sync {
+    /// Which structure this is.
+    fn kind(&self) -> StructureKind;
+
+    /// Builds (or rebuilds, reusing allocations) from positions and the
+    /// support radius `h`.
+    ///
+    /// # Errors
+    /// [`SpatialError`] for a non-positive or non-finite `h`, a non-finite
+    /// position, more than `u32::MAX − 1` particles, or (dense structures) a
+    /// cell array over the memory budget. After an error the structure is
+    /// empty.
+    fn build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
+
+    /// [`build`](Self::build) with the work spread over rayon's thread
+    /// pool. The result is identical to the serial build.
+    ///
+    /// # Errors
+    /// As [`build`](Self::build).
+    #[cfg(feature = "rayon")]
+    fn par_build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
+
+    /// Number of particles in the last build.
+    fn len(&self) -> usize;
+
+    /// Whether the last build had no particles.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The support radius of the last build.
+    fn support(&self) -> f32;
+
+    /// Calls `f` for every neighbour of particle `i`.
+    ///
+    /// # Panics
+    /// If `i >= self.len()`, like slice indexing.
+    fn for_each_neighbour<F: FnMut(Neighbour)>(&self, i: usize, f: F);
+
+    /// Calls `f` for every particle within `h` of the point `p`.
+    fn for_each_neighbour_of_point<F: FnMut(Neighbour)>(&self, p: Vec3, f: F);
+
+    /// The neighbours of particle `i` counted rather than visited: how many
+    /// candidates were examined, how many were neighbours, how many came
+    /// from aliasing.
+    ///
+    /// # Panics
+    /// If `i >= self.len()`.
+    fn neighbour_stats(&self, i: usize) -> QueryStats;
+
+    /// Bytes of memory the structure holds (allocated capacity, scratch included).
+    fn memory_bytes(&self) -> usize;
+
+    /// Particles this structure lost and never reports as neighbours,
+    /// ascending. Empty for every structure but [`Buckets`](crate::Buckets).
+    fn dropped(&self) -> &[u32] {
+        &[]
+    }
+
+    /// The permutation that sorts particles by cell: `order[k]` is the index
+    /// of the particle that belongs in slot `k`. Reordering particle arrays
+    /// by it (see [`gather`](crate::gather)) makes neighbour queries walk
+    /// memory in order. The sort is stable, so particles in one cell keep
+    /// their relative order.
+    fn cell_order(&self) -> Cow<'_, [u32]>;
+
+    /// [`neighbour_stats`](Self::neighbour_stats) summed over every particle.
+    fn survey(&self) -> QueryStats {
+        (0..self.len()).map(|i| self.neighbour_stats(i)).sum()
+    }
+
+    /// [`survey`](Self::survey) spread over rayon's thread pool.
+    #[cfg(feature = "rayon")]
+    fn par_survey(&self) -> QueryStats {
+        use rayon::prelude::*;
+        (0..self.len())
+            .into_par_iter()
+            .map(|i| self.neighbour_stats(i))
+            .reduce(QueryStats::default, |mut a, b| {
+                a += b;
+                a
+            })
+    }
+}
+
+/// The squared distance every structure tests against `h²`, computed in one
+/// fixed order so that all structures agree bit for bit on borderline pairs.
+#[inline(always)]
+pub fn squared_distance(r: Vec3) -> f32 {
+    r.x * r.x + r.y * r.y + r.z * r.z
+}
+
+/// Reorders `data` by a permutation from [`NeighbourSearch::cell_order`]:
+/// `out[k] = data[order[k]]`. Apply it to every per-particle array
+/// (positions, velocities, stable ids) so they stay together.
+///
+/// # Panics
+/// If an entry of `order` is out of range for `data`.
+pub fn gather<T: Copy>(order: &[u32], data: &[T]) -> Vec<T> {
+    order.iter().map(|&k| data[k as usize]).collect()
+}

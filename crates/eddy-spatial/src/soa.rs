@@ -1,0 +1,141 @@
+//! Positions as three padded coordinate arrays, and the scan that tests a
+//! contiguous run of them against a query point `LANES` at a time.
+//!
+//! The distance test is written as a fixed-width loop over plain arrays
+//! that the compiler turns into SIMD compares and a bit mask, so the
+//! unpredictable "is it a neighbour?" branch is taken once per neighbour
+//! rather than once per candidate: the difference between about 3 ns and
+//! well under 1 ns per candidate.
+
+use glam::Vec3;
+use wide::{CmpLt, f32x8};
+
+/// Candidates tested per step.
+pub(crate) const LANES: usize = 8;
+
+/// A coordinate far enough away that padding is never a neighbour:
+/// `(q − PAD)²` is `+∞` for any finite `q`.
+const PAD: f32 = f32::INFINITY;
+
+/// Structure-of-arrays positions, padded with `LANES` unreachable entries
+/// so that a scan may read a whole step past the end of any run.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Points {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+}
+
+impl Points {
+    pub fn clear(&mut self) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+    }
+
+    /// Fills with `positions[order[k]]` for each `k` (or `positions` as is
+    /// when `order` is `None`).
+    pub fn fill(&mut self, positions: &[Vec3], order: Option<&[u32]>, par: bool) {
+        let n = order.map_or(positions.len(), <[u32]>::len);
+        let at = |k: usize| match order {
+            Some(order) => positions[order[k] as usize],
+            None => positions[k],
+        };
+        for (axis, out) in [&mut self.x, &mut self.y, &mut self.z]
+            .into_iter()
+            .enumerate()
+        {
+            out.clear();
+            #[cfg(feature = "rayon")]
+            if par {
+                use rayon::prelude::*;
+                (0..n)
+                    .into_par_iter()
+                    .map(|k| at(k)[axis])
+                    .collect_into_vec(out);
+            } else {
+                out.extend((0..n).map(|k| at(k)[axis]));
+            }
+            #[cfg(not(feature = "rayon"))]
+            {
+                let _ = par;
+                out.extend((0..n).map(|k| at(k)[axis]));
+            }
+            out.extend([PAD; LANES]);
+        }
+    }
+
+    /// Number of real (unpadded) points.
+    pub fn len(&self) -> usize {
+        self.x.len().saturating_sub(LANES)
+    }
+
+    #[inline(always)]
+    pub fn get(&self, k: usize) -> Vec3 {
+        Vec3::new(self.x[k], self.y[k], self.z[k])
+    }
+
+    pub fn memory_bytes(&self) -> usize {
+        4 * (self.x.capacity() + self.y.capacity() + self.z.capacity())
+    }
+
+    /// Calls `hit(k, r, r2)` for every `k` in `start..end`, `k ≠ skip`, with
+    /// `r = q − p_k` and `r2 = |r|² < h2`, in ascending `k`. Returns the
+    /// number of candidates tested (`skip` excluded).
+    #[inline(always)]
+    pub fn scan(
+        &self,
+        q: Vec3,
+        h2: f32,
+        start: usize,
+        end: usize,
+        skip: usize,
+        mut hit: impl FnMut(usize, Vec3, f32),
+    ) -> u64 {
+        let mut base = start;
+        let mut tested = (end - start) as u64;
+        if skip.wrapping_sub(start) < end - start {
+            tested -= 1;
+        }
+        let (qx, qy, qz) = (f32x8::splat(q.x), f32x8::splat(q.y), f32x8::splat(q.z));
+        let h2v = f32x8::splat(h2);
+        while base < end {
+            let xs: &[f32; LANES] = lane(&self.x, base);
+            let ys: &[f32; LANES] = lane(&self.y, base);
+            let zs: &[f32; LANES] = lane(&self.z, base);
+            let dx = qx - f32x8::from(*xs);
+            let dy = qy - f32x8::from(*ys);
+            let dz = qz - f32x8::from(*zs);
+            // Same operation order as `squared_distance`: bit-identical r².
+            let r2v = dx * dx + dy * dy + dz * dz;
+            let mut mask = r2v.cmp_lt(h2v).move_mask() as u32;
+            let r2s = r2v.to_array();
+            let len = end - base;
+            if len < LANES {
+                mask &= (1u32 << len) - 1;
+            }
+            let own = skip.wrapping_sub(base);
+            if own < LANES {
+                mask &= !(1u32 << own);
+            }
+            while mask != 0 {
+                let c = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let r = Vec3::new(q.x - xs[c], q.y - ys[c], q.z - zs[c]);
+                hit(base + c, r, r2s[c]);
+            }
+            base += LANES;
+        }
+        tested
+    }
+}
+
+/// `LANES` consecutive values from `k`; in bounds thanks to the padding.
+#[inline(always)]
+fn lane(v: &[f32], k: usize) -> &[f32; LANES] {
+    match v[k..k + LANES].try_into() {
+        Ok(lane) => lane,
+        // Unreachable: the slice has exactly LANES elements.
+        Err(_) => &[PAD; LANES],
+    }
+}
