@@ -173,7 +173,10 @@ impl Buckets {
             VoxelSide::OfSupport(f) => f * h,
             VoxelSide::Absolute(s) => s,
         };
-        self.geometry = CellGeometry::new(aabb.min, side);
+        // Half a voxel below the lowest particle: a lattice of spacing equal
+        // to the voxel side then sits at voxel centres, one particle each,
+        // instead of on voxel faces where round-off would pile them up.
+        self.geometry = CellGeometry::new(aabb.min - Vec3::splat(0.5 * side), side);
         let [x, y, z] = self.geometry.cells_to_cover(&aabb);
         let slots = self.config.slots;
         check_cells(

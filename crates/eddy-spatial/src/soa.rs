@@ -34,34 +34,35 @@ impl Points {
     }
 
     /// Fills with `positions[order[k]]` for each `k` (or `positions` as is
-    /// when `order` is `None`).
+    /// when `order` is `None`), in one pass.
     pub fn fill(&mut self, positions: &[Vec3], order: Option<&[u32]>, par: bool) {
         let n = order.map_or(positions.len(), <[u32]>::len);
         let at = |k: usize| match order {
             Some(order) => positions[order[k] as usize],
             None => positions[k],
         };
-        for (axis, out) in [&mut self.x, &mut self.y, &mut self.z]
-            .into_iter()
-            .enumerate()
-        {
-            out.clear();
-            #[cfg(feature = "rayon")]
-            if par {
-                use rayon::prelude::*;
-                (0..n)
-                    .into_par_iter()
-                    .map(|k| at(k)[axis])
-                    .collect_into_vec(out);
-            } else {
-                out.extend((0..n).map(|k| at(k)[axis]));
-            }
-            #[cfg(not(feature = "rayon"))]
-            {
-                let _ = par;
-                out.extend((0..n).map(|k| at(k)[axis]));
-            }
-            out.extend([PAD; LANES]);
+        for v in [&mut self.x, &mut self.y, &mut self.z] {
+            v.clear();
+            v.resize(n + LANES, PAD);
+        }
+        let (x, y, z) = (&mut self.x[..n], &mut self.y[..n], &mut self.z[..n]);
+        #[cfg(feature = "rayon")]
+        if par {
+            use rayon::prelude::*;
+            x.par_iter_mut()
+                .zip(y.par_iter_mut())
+                .zip(z.par_iter_mut())
+                .enumerate()
+                .for_each(|(k, ((x, y), z))| {
+                    let p = at(k);
+                    (*x, *y, *z) = (p.x, p.y, p.z);
+                });
+            return;
+        }
+        let _ = par;
+        for (k, ((x, y), z)) in x.iter_mut().zip(y.iter_mut()).zip(z.iter_mut()).enumerate() {
+            let p = at(k);
+            (*x, *y, *z) = (p.x, p.y, p.z);
         }
     }
 

@@ -1,0 +1,41 @@
+//! `cargo xtask`: Eddy's project automation, in Rust (the xtask pattern).
+//!
+//! - `cargo xtask neighbours [--quick] [--nx N] [--csv FILE] [--markdown FILE]`:
+//!   builds every neighbour structure on a dam-break block and compares
+//!   build time, full-pass time, memory, candidates, false candidates,
+//!   aliasing, drops and missed neighbours against the reference.
+
+mod machine;
+mod neighbours;
+mod timing;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", about = "Eddy project automation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Compare the neighbour structures on a dam-break block.
+    Neighbours(neighbours::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Neighbours(args) => neighbours::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
