@@ -1,0 +1,134 @@
+//! The Eddy solver on every CPU core: the per-particle physics of
+//! `eddy-solvers`, scheduled with rayon, and the neighbour structures built
+//! in parallel. Each particle gathers from its neighbours and the only
+//! reductions are maxima with index tie-breaks, so results are bitwise
+//! identical to the serial backend for any thread count.
+//!
+//! # Example
+//!
+//! ```
+//! use eddy_rayon::{Rayon, RayonBackend};
+//! use eddy_solvers::{Backend, Serial, SerialBackend, dam_break_benchmark};
+//!
+//! let mut parallel = RayonBackend::new(dam_break_benchmark(6), Rayon::with_threads(2)?)?;
+//! let mut serial = SerialBackend::new(dam_break_benchmark(6), Serial)?;
+//! for _ in 0..5 {
+//!     parallel.step()?;
+//!     serial.step()?;
+//! }
+//! assert_eq!(parallel.read_state()?, serial.read_state()?);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use std::sync::Arc;
+
+use eddy_solvers::exec::max_pair;
+use eddy_solvers::{Executor, Simulation};
+use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError};
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// Below this many particles a pass runs serially: rayon's fork-join costs
+/// more than it saves. (The result is the same either way.)
+const MIN_PARALLEL: usize = 2048;
+
+/// The rayon executor: rayon's global pool, or a pool of its own.
+#[derive(Debug, Clone, Default)]
+pub struct Rayon {
+    pool: Option<Arc<rayon::ThreadPool>>,
+}
+
+impl Rayon {
+    /// Runs on rayon's global thread pool (all cores, or `RAYON_NUM_THREADS`).
+    pub fn global() -> Self {
+        Rayon { pool: None }
+    }
+
+    /// Runs on a pool of its own with `threads` threads.
+    ///
+    /// # Errors
+    /// If the pool cannot be created.
+    pub fn with_threads(threads: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        Ok(Rayon {
+            pool: Some(Arc::new(pool)),
+        })
+    }
+
+    fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match &self.pool {
+            Some(pool) => pool.install(f),
+            None => f(),
+        }
+    }
+}
+
+impl Executor for Rayon {
+    fn name(&self) -> &'static str {
+        "rayon"
+    }
+
+    fn for_each<T: Send, F: Fn(usize, &mut T) + Sync + Send>(&self, out: &mut [T], f: F) {
+        if out.len() < MIN_PARALLEL {
+            return eddy_solvers::Serial.for_each(out, f);
+        }
+        self.install(|| out.par_iter_mut().enumerate().for_each(|(i, o)| f(i, o)));
+    }
+
+    fn for_each2<A: Send, B: Send, F: Fn(usize, &mut A, &mut B) + Sync + Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        f: F,
+    ) {
+        if a.len() < MIN_PARALLEL {
+            return eddy_solvers::Serial.for_each2(a, b, f);
+        }
+        self.install(|| {
+            a.par_iter_mut()
+                .zip(b.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (a, b))| f(i, a, b));
+        });
+    }
+
+    fn for_each3<A: Send, B: Send, C: Send, F: Fn(usize, &mut A, &mut B, &mut C) + Sync + Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        c: &mut [C],
+        f: F,
+    ) {
+        if a.len() < MIN_PARALLEL {
+            return eddy_solvers::Serial.for_each3(a, b, c, f);
+        }
+        self.install(|| {
+            a.par_iter_mut()
+                .zip(b.par_iter_mut())
+                .zip(c.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, ((a, b), c))| f(i, a, b, c));
+        });
+    }
+
+    fn max<F: Fn(usize) -> f32 + Sync + Send>(&self, n: usize, f: F) -> (f32, usize) {
+        if n < MIN_PARALLEL {
+            return eddy_solvers::Serial.max(n, f);
+        }
+        self.install(|| {
+            (0..n)
+                .into_par_iter()
+                .map(|i| (f(i), i))
+                .reduce(|| (f32::NEG_INFINITY, 0), max_pair)
+        })
+    }
+
+    fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
+        self.install(|| s.par_build(positions, h))
+    }
+}
+
+/// The rayon backend.
+pub type RayonBackend = Simulation<Rayon>;

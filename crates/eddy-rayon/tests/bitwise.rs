@@ -1,0 +1,89 @@
+//! The rayon backend is the serial backend, scheduled differently: every
+//! bit of the state agrees after 50 dam-break steps, for 1, 2 and 4
+//! threads, and with every neighbour structure.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use eddy_rayon::{Rayon, RayonBackend};
+use eddy_solvers::{Backend, Particles, Serial, SerialBackend, Setup, dam_break_benchmark};
+use eddy_spatial::StructureKind;
+
+/// A dam break big enough that every pass runs in parallel (over the
+/// executor's serial cut-off), with viscosity and surface tension on so
+/// that every force pass is exercised.
+fn scene(kind: StructureKind) -> Setup {
+    let mut setup = dam_break_benchmark(12); // 3,456 particles
+    setup.neighbours = kind;
+    setup.fluid.viscosity = 0.1;
+    setup.fluid.surface_tension = 0.0728;
+    setup
+}
+
+fn run(mut backend: impl Backend, steps: usize) -> Particles {
+    for _ in 0..steps {
+        backend.step().unwrap();
+    }
+    backend.read_state().unwrap().clone()
+}
+
+fn assert_bitwise(a: &Particles, b: &Particles, what: &str) {
+    let bits = |v: &[glam::Vec3]| {
+        v.iter()
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(a.ids, b.ids, "{what}: ids");
+    assert_eq!(bits(&a.positions), bits(&b.positions), "{what}: positions");
+    assert_eq!(
+        bits(&a.velocities),
+        bits(&b.velocities),
+        "{what}: velocities"
+    );
+    assert_eq!(
+        bits(&a.accelerations),
+        bits(&b.accelerations),
+        "{what}: accelerations"
+    );
+    let scalar = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        scalar(&a.densities),
+        scalar(&b.densities),
+        "{what}: densities"
+    );
+    assert_eq!(
+        scalar(&a.pressures),
+        scalar(&b.pressures),
+        "{what}: pressures"
+    );
+}
+
+#[test]
+fn rayon_is_bitwise_identical_to_serial_for_any_thread_count() {
+    let serial = run(
+        SerialBackend::new(scene(StructureKind::Uniform), Serial).unwrap(),
+        50,
+    );
+    for threads in [1, 2, 4] {
+        let exec = Rayon::with_threads(threads).unwrap();
+        let parallel = run(
+            RayonBackend::new(scene(StructureKind::Uniform), exec).unwrap(),
+            50,
+        );
+        assert_bitwise(&serial, &parallel, &format!("{threads} threads"));
+    }
+}
+
+#[test]
+fn every_structure_is_bitwise_identical_across_backends() {
+    for kind in StructureKind::ALL {
+        if kind == StructureKind::BruteForce {
+            continue; // O(n²) at this size; the serial tests cover it.
+        }
+        let serial = run(SerialBackend::new(scene(kind), Serial).unwrap(), 10);
+        let parallel = run(
+            RayonBackend::new(scene(kind), Rayon::with_threads(3).unwrap()).unwrap(),
+            10,
+        );
+        assert_bitwise(&serial, &parallel, kind.name());
+    }
+}

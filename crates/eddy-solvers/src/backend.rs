@@ -1,0 +1,110 @@
+//! The backend seam: what every backend (serial, rayon, wgpu) offers.
+
+use std::time::Duration;
+
+use crate::SolverError;
+use crate::pipeline::Pass;
+use crate::state::Particles;
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// The step number (the first step is 1).
+    pub step: u64,
+    /// Simulated time after the step, s.
+    pub time: f64,
+    /// The step's `dt`, s.
+    pub dt: f32,
+    /// Its CFL number `dt (c + |v|max) / h`.
+    pub cfl: f32,
+    /// Largest speed at the step's start, m/s.
+    pub max_speed: f32,
+    /// Largest acceleration, m/s² (wall push-back excluded).
+    pub max_acceleration: f32,
+    /// Largest `ρ / ρ0`.
+    pub max_density_ratio: f32,
+}
+
+/// Time spent per pass, summed over steps.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PassTimings {
+    entries: Vec<(Pass, Duration, u64)>,
+}
+
+impl PassTimings {
+    /// Adds `elapsed` to `pass`.
+    pub fn record(&mut self, pass: Pass, elapsed: Duration) {
+        match self.entries.iter_mut().find(|(p, ..)| *p == pass) {
+            Some((_, total, calls)) => {
+                *total += elapsed;
+                *calls += 1;
+            }
+            None => self.entries.push((pass, elapsed, 1)),
+        }
+    }
+
+    /// `(pass, total time, calls)` in first-run order.
+    pub fn entries(&self) -> &[(Pass, Duration, u64)] {
+        &self.entries
+    }
+
+    /// Total time in the neighbour pass.
+    pub fn neighbours(&self) -> Duration {
+        self.entries
+            .iter()
+            .filter(|(p, ..)| *p == Pass::Neighbours)
+            .map(|(_, d, _)| *d)
+            .sum()
+    }
+
+    /// Total time in every other pass.
+    pub fn physics(&self) -> Duration {
+        self.entries
+            .iter()
+            .filter(|(p, ..)| *p != Pass::Neighbours)
+            .map(|(_, d, _)| *d)
+            .sum()
+    }
+
+    /// Forgets everything (e.g. after warm-up steps).
+    pub fn clear(&mut self) {
+        self.entries.clear();
+    }
+}
+
+/// A simulation backend: steps a validated setup and reports how.
+pub trait Backend {
+    /// The backend's name, e.g. `"serial"`.
+    fn name(&self) -> &str;
+
+    /// Advances one step.
+    ///
+    /// # Errors
+    /// [`SolverError::Diverged`] when a check fails; the state is then that
+    /// of the step's start (for NaN in the new positions, of its end).
+    fn step(&mut self) -> Result<StepReport, SolverError>;
+
+    /// The current state (GPU backends read it back first).
+    ///
+    /// # Errors
+    /// If reading back fails.
+    fn read_state(&mut self) -> Result<&Particles, SolverError>;
+
+    /// Time per pass so far.
+    fn timings(&self) -> &PassTimings;
+
+    /// Forgets the timings so far.
+    fn reset_timings(&mut self);
+
+    /// The passes each step runs.
+    fn passes(&self) -> &[Pass];
+
+    /// Simulated time, s.
+    fn time(&self) -> f64;
+
+    /// Steps taken.
+    fn steps(&self) -> u64;
+
+    /// Mass of one particle, kg.
+    fn particle_mass(&self) -> f32;
+}

@@ -1,0 +1,109 @@
+//! The dam-break benchmark, for any backend: ms per step split into
+//! neighbour build and physics, and particle-steps per second, timed over
+//! steps 5–24 from rest (see [`dam_break_benchmark`](crate::dam_break_benchmark)).
+//! `cargo bench -p eddy-rayon` and `cargo xtask bench` both print it.
+
+use std::time::Instant;
+
+use crate::{Backend, SolverError};
+
+/// Steps run before timing starts.
+pub const WARM_UP_STEPS: u64 = 4;
+/// Steps timed.
+pub const TIMED_STEPS: u64 = 20;
+/// The sizes of the benchmark: `nx` of the `nx × 2nx × nx` column.
+pub const SIZES: [usize; 4] = [20, 32, 51, 80];
+
+/// One benchmark result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchRow {
+    /// Backend name.
+    pub backend: String,
+    /// Fluid particles.
+    pub particles: usize,
+    /// Median wall time of one step, ms.
+    pub median_step_ms: f64,
+    /// Mean time in the neighbour pass per step, ms.
+    pub neighbours_ms: f64,
+    /// Mean time in all other passes per step, ms.
+    pub physics_ms: f64,
+    /// Mean ms per step of every pass, in pipeline order.
+    pub passes: Vec<(&'static str, f64)>,
+}
+
+impl BenchRow {
+    /// Fluid particle-steps per second at the median step time.
+    pub fn particle_steps_per_second(&self) -> f64 {
+        self.particles as f64 / (self.median_step_ms * 1e-3)
+    }
+}
+
+/// Runs the warm-up and timed steps on a backend built for the scene.
+///
+/// # Errors
+/// If a step fails.
+pub fn run(backend: &mut dyn Backend, particles: usize) -> Result<BenchRow, SolverError> {
+    for _ in 0..WARM_UP_STEPS {
+        backend.step()?;
+    }
+    backend.reset_timings();
+    let mut steps: Vec<f64> = (0..TIMED_STEPS)
+        .map(|_| {
+            let start = Instant::now();
+            backend.step().map(|_| start.elapsed().as_secs_f64() * 1e3)
+        })
+        .collect::<Result<_, _>>()?;
+    steps.sort_by(f64::total_cmp);
+    let timings = backend.timings();
+    let per_step = |d: std::time::Duration| d.as_secs_f64() * 1e3 / TIMED_STEPS as f64;
+    Ok(BenchRow {
+        backend: backend.name().to_owned(),
+        particles,
+        median_step_ms: steps[steps.len() / 2],
+        neighbours_ms: per_step(timings.neighbours()),
+        physics_ms: per_step(timings.physics()),
+        passes: timings
+            .entries()
+            .iter()
+            .map(|(p, d, _)| (p.name(), per_step(*d)))
+            .collect(),
+    })
+}
+
+/// Each row's time per pass, one line per row.
+pub fn pass_breakdown(rows: &[BenchRow]) -> String {
+    rows.iter()
+        .map(|r| {
+            let passes: Vec<String> = r
+                .passes
+                .iter()
+                .map(|(n, ms)| format!("{n} {ms:.2}"))
+                .collect();
+            format!(
+                "{} × {}: {} (ms/step)\n",
+                r.backend,
+                r.particles,
+                passes.join(", ")
+            )
+        })
+        .collect()
+}
+
+/// The rows as a Markdown table.
+pub fn table(rows: &[BenchRow]) -> String {
+    let mut out = String::from(
+        "| backend | particles | ms/step (median) | neighbours ms | physics ms | particle-steps/s |\n|---|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        out.push_str(&format!(
+            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} M |\n",
+            r.backend,
+            r.particles,
+            r.median_step_ms,
+            r.neighbours_ms,
+            r.physics_ms,
+            r.particle_steps_per_second() / 1e6
+        ));
+    }
+    out
+}

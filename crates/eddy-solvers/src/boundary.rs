@@ -1,0 +1,227 @@
+//! Walls and the two boundary models: Müller's (clamp the position,
+//! reflect the normal velocity) and Harada's (walls add density through a
+//! precomputed wall weight function and push particles back).
+
+use eddy_kernels::Poly6;
+use glam::Vec3;
+
+use crate::SolverError;
+use crate::params::{non_negative, positive};
+
+/// A wall: the plane through `point` with unit normal `normal` pointing
+/// into the fluid. The fluid side is `(x − point)·normal > 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plane {
+    /// A point on the wall.
+    pub point: Vec3,
+    /// Unit normal, into the fluid.
+    pub normal: Vec3,
+}
+
+impl Plane {
+    /// A wall through `point` facing `normal` (normalised here).
+    pub fn new(point: Vec3, normal: Vec3) -> Self {
+        Plane {
+            point,
+            normal: normal.normalize_or_zero(),
+        }
+    }
+
+    /// Signed distance of `x` from the wall, positive on the fluid side.
+    #[inline]
+    pub fn distance(&self, x: Vec3) -> f32 {
+        (x - self.point).dot(self.normal)
+    }
+}
+
+/// The six inward-facing walls of the box `[min, max]`: a closed tank.
+pub fn tank(min: Vec3, max: Vec3) -> Vec<Plane> {
+    vec![
+        Plane::new(min, Vec3::X),
+        Plane::new(max, -Vec3::X),
+        Plane::new(min, Vec3::Y),
+        Plane::new(max, -Vec3::Y),
+        Plane::new(min, Vec3::Z),
+        Plane::new(max, -Vec3::Z),
+    ]
+}
+
+/// How walls act on the fluid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BoundaryModel {
+    /// Müller 2003: after each step a particle behind a wall is put back on
+    /// it and its velocity into the wall reflected, scaled by `restitution`
+    /// (0 = stick to the surface, 1 = elastic bounce).
+    Muller {
+        /// Restitution factor in `[0, 1]`.
+        restitution: f32,
+    },
+    /// Harada et al. 2007: walls contribute `Z_wall(d)` to the density of a
+    /// particle at distance `d < h`, and a particle closer than
+    /// `push_distance` is pushed back by `F = m (d − |r_iw|) n / dt²`.
+    Harada {
+        /// Distance below which particles are pushed back; half the
+        /// particle spacing is the usual choice.
+        push_distance: f32,
+    },
+}
+
+/// The walls of a setup and their model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Walls {
+    /// The wall planes (empty: no walls, and no wall passes).
+    pub planes: Vec<Plane>,
+    /// Their model.
+    pub model: BoundaryModel,
+}
+
+impl Walls {
+    /// No walls.
+    pub fn none() -> Self {
+        Walls {
+            planes: Vec::new(),
+            model: BoundaryModel::Muller { restitution: 0.0 },
+        }
+    }
+
+    /// Checks the model's parameters and that every normal is a unit vector.
+    ///
+    /// # Errors
+    /// [`SolverError::InvalidParameter`].
+    pub fn validate(&self) -> Result<(), SolverError> {
+        for p in &self.planes {
+            if !(p.point.is_finite() && (p.normal.length() - 1.0).abs() < 1e-3) {
+                return Err(SolverError::InvalidParameter {
+                    name: "wall",
+                    value: format!("point {} normal {}", p.point, p.normal),
+                    expected: "a finite point and a non-zero normal",
+                });
+            }
+        }
+        match self.model {
+            BoundaryModel::Muller { restitution } => {
+                non_negative("restitution", restitution)?;
+                if restitution > 1.0 {
+                    return Err(SolverError::InvalidParameter {
+                        name: "restitution",
+                        value: restitution.to_string(),
+                        expected: "between 0 and 1",
+                    });
+                }
+                Ok(())
+            }
+            BoundaryModel::Harada { push_distance } => positive("push_distance", push_distance),
+        }
+    }
+}
+
+/// Müller's wall response for one particle: put back on the wall and
+/// reflect the velocity's normal part, for every wall it is behind.
+#[inline]
+pub fn collide(planes: &[Plane], restitution: f32, x: &mut Vec3, v: &mut Vec3) {
+    for wall in planes {
+        let d = wall.distance(*x);
+        if d < 0.0 {
+            *x -= d * wall.normal;
+            let vn = v.dot(wall.normal);
+            if vn < 0.0 {
+                *v -= (1.0 + restitution) * vn * wall.normal;
+            }
+        }
+    }
+}
+
+/// Harada's push-back acceleration `(d − |r_iw|) n / dt²` from every wall
+/// closer than `push_distance` (the force divided by the mass).
+#[inline]
+pub fn push_back(planes: &[Plane], push_distance: f32, dt: f32, x: Vec3) -> Vec3 {
+    let mut a = Vec3::ZERO;
+    for wall in planes {
+        let d = wall.distance(x);
+        if d < push_distance {
+            a += (push_distance - d) / (dt * dt) * wall.normal;
+        }
+    }
+    a
+}
+
+/// Harada's wall weight function `Z_wall(d)`: the density a flat wall adds
+/// to a particle at distance `d`, precomputed once by summing the poly6
+/// kernel over a lattice of wall particles and read back by linear
+/// interpolation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallWeightTable {
+    h: f32,
+    step: f32,
+    values: Vec<f32>,
+}
+
+/// Table entries over `[0, h]`.
+const TABLE_SIZE: usize = 128;
+
+impl WallWeightTable {
+    /// Sums `m W_poly6` over wall particles on the continuation of a
+    /// cell-centred lattice of `spacing` beyond a wall at `y = 0` (layers at
+    /// `y = −(k + ½) spacing`, columns at `(i + ½, k + ½) spacing` in x and
+    /// z), for a point at height `d` above the wall, averaged over the
+    /// point's lateral position within one lattice cell (4 × 4 samples), so
+    /// that `Z` depends on `d` alone.
+    ///
+    /// # Errors
+    /// If the kernel cannot be built for `h`.
+    pub fn new(h: f32, spacing: f32, mass: f32) -> Result<Self, SolverError> {
+        let kernel = Poly6::new(h)?;
+        let step = h / (TABLE_SIZE - 1) as f32;
+        let values = (0..TABLE_SIZE)
+            .map(|k| Self::direct_sum(&kernel, spacing, mass, k as f32 * step))
+            .collect();
+        Ok(WallWeightTable { h, step, values })
+    }
+
+    /// The direct sum the table is built from (and tested against).
+    pub fn direct_sum(kernel: &Poly6, spacing: f32, mass: f32, d: f32) -> f32 {
+        let h = f64::from(kernel.support());
+        let dx = f64::from(spacing);
+        let reach = (h / dx).ceil() as i64 + 1;
+        let layers = (h / dx).ceil() as i64 + 1;
+        let samples = 4;
+        let mut total = 0.0f64;
+        for sx in 0..samples {
+            for sz in 0..samples {
+                let px = (f64::from(sx) + 0.5) / f64::from(samples) * dx;
+                let pz = (f64::from(sz) + 0.5) / f64::from(samples) * dx;
+                for i in -reach..=reach {
+                    for j in -reach..=reach {
+                        for k in 0..layers {
+                            let w = Vec3::new(
+                                ((i as f64 + 0.5) * dx - px) as f32,
+                                (-(k as f64 + 0.5) * dx - f64::from(d)) as f32,
+                                ((j as f64 + 0.5) * dx - pz) as f32,
+                            );
+                            total += f64::from(kernel.value_r2(w.length_squared()));
+                        }
+                    }
+                }
+            }
+        }
+        (total / f64::from(samples * samples)) as f32 * mass
+    }
+
+    /// `Z_wall(d)`: zero for `d ≥ h`, `Z(0)` for particles at or behind the wall.
+    #[inline]
+    pub fn value(&self, d: f32) -> f32 {
+        if d >= self.h {
+            return 0.0;
+        }
+        let t = d.max(0.0) / self.step;
+        let k = (t as usize).min(TABLE_SIZE - 2);
+        let f = t - k as f32;
+        self.values[k] * (1.0 - f) + self.values[k + 1] * f
+    }
+
+    /// The density all `planes` add at `x`.
+    #[inline]
+    pub fn density(&self, planes: &[Plane], x: Vec3) -> f32 {
+        planes.iter().map(|p| self.value(p.distance(x))).sum()
+    }
+}

@@ -1,0 +1,108 @@
+//! How per-particle work is scheduled: the seam between the physics
+//! (written once, in [`physics`](crate::physics)) and the CPU backends.
+//! The serial reference runs loops; `eddy-rayon` implements the same trait
+//! with `par_iter`. Every operation here gives the same bits whatever the
+//! schedule: maps write each output from its own index, and the only
+//! reduction is a maximum with ties broken by the lower index.
+
+use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError};
+use glam::Vec3;
+
+/// Schedules per-particle work.
+pub trait Executor: Send + Sync {
+    /// A short name for reports, e.g. `"serial"`.
+    fn name(&self) -> &'static str;
+
+    /// `f(i, &mut out[i])` for every `i`.
+    fn for_each<T: Send, F: Fn(usize, &mut T) + Sync + Send>(&self, out: &mut [T], f: F);
+
+    /// `f(i, &mut a[i], &mut b[i])` for every `i` (the slices have equal length).
+    fn for_each2<A: Send, B: Send, F: Fn(usize, &mut A, &mut B) + Sync + Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        f: F,
+    );
+
+    /// `f(i, &mut a[i], &mut b[i], &mut c[i])` for every `i`.
+    fn for_each3<A: Send, B: Send, C: Send, F: Fn(usize, &mut A, &mut B, &mut C) + Sync + Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        c: &mut [C],
+        f: F,
+    );
+
+    /// The largest `f(i)` and the lowest index that has it; NaN counts as
+    /// larger than everything, so a NaN is always found. `(−∞, 0)` if `n == 0`.
+    fn max<F: Fn(usize) -> f32 + Sync + Send>(&self, n: usize, f: F) -> (f32, usize);
+
+    /// Builds the neighbour structure.
+    ///
+    /// # Errors
+    /// As [`NeighbourSearch::build`].
+    fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
+}
+
+/// Orders `(value, index)` for [`Executor::max`]: larger value wins, NaN
+/// beats everything, ties go to the lower index. Associative and
+/// commutative, so any reduction tree gives the same answer.
+#[inline]
+pub fn max_pair(a: (f32, usize), b: (f32, usize)) -> (f32, usize) {
+    let a_wins = match (a.0.is_nan(), b.0.is_nan()) {
+        (true, false) => true,
+        (false, true) => false,
+        (true, true) => a.1 < b.1,
+        (false, false) => a.0 > b.0 || (a.0 == b.0 && a.1 < b.1),
+    };
+    if a_wins { a } else { b }
+}
+
+/// The serial reference executor: plain loops.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Serial;
+
+impl Executor for Serial {
+    fn name(&self) -> &'static str {
+        "serial"
+    }
+
+    fn for_each<T: Send, F: Fn(usize, &mut T) + Sync + Send>(&self, out: &mut [T], f: F) {
+        for (i, o) in out.iter_mut().enumerate() {
+            f(i, o);
+        }
+    }
+
+    fn for_each2<A: Send, B: Send, F: Fn(usize, &mut A, &mut B) + Sync + Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        f: F,
+    ) {
+        for (i, (a, b)) in a.iter_mut().zip(b.iter_mut()).enumerate() {
+            f(i, a, b);
+        }
+    }
+
+    fn for_each3<A: Send, B: Send, C: Send, F: Fn(usize, &mut A, &mut B, &mut C) + Sync + Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        c: &mut [C],
+        f: F,
+    ) {
+        for (i, ((a, b), c)) in a.iter_mut().zip(b.iter_mut()).zip(c.iter_mut()).enumerate() {
+            f(i, a, b, c);
+        }
+    }
+
+    fn max<F: Fn(usize) -> f32 + Sync + Send>(&self, n: usize, f: F) -> (f32, usize) {
+        (0..n)
+            .map(|i| (f(i), i))
+            .fold((f32::NEG_INFINITY, 0), max_pair)
+    }
+
+    fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
+        s.build(positions, h)
+    }
+}

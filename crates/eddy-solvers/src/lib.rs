@@ -1,0 +1,64 @@
+//! SPH physics after Müller, Charypar & Gross 2003 and Harada et al. 2007,
+//! and the serial reference backend.
+//!
+//! A [`Setup`] (fluid parameters, particles, walls, fields, integrator,
+//! time-step policy, neighbour structure) is validated once into a
+//! [`Simulation`]; its step pipeline is assembled from what the setup has
+//! ([`pipeline::plan`]): no walls, no wall passes; no surface tension, no
+//! colour-field pass; no fields, no field pass. The per-particle physics
+//! ([`physics`]) is written once; an [`Executor`] decides how it is
+//! scheduled: [`Serial`] here, rayon in `eddy-rayon`, with bitwise-identical
+//! results. Divergence (NaN, density ratio, CFL number) is an error value
+//! naming the step, the particle and what to change.
+//!
+//! # Example
+//!
+//! ```
+//! use eddy_solvers::{Backend, FluidParams, SerialBackend, Setup, Serial, boundary};
+//! use glam::Vec3;
+//!
+//! let dx = 0.02;
+//! let positions = eddy_spatial::samples::lattice_block([6, 6, 6], dx, Vec3::splat(0.1));
+//! let mut setup = Setup::new(FluidParams::water(dx), positions);
+//! setup.walls.planes = boundary::tank(Vec3::ZERO, Vec3::splat(0.4));
+//!
+//! let mut sim = SerialBackend::new(setup, Serial)?;
+//! for _ in 0..10 {
+//!     let report = sim.step()?;
+//!     assert!(report.cfl <= 0.4 + 1e-6); // adaptive dt keeps the CFL number
+//! }
+//! let state = sim.read_state()?;
+//! assert!(state.positions.iter().all(|p| p.y < 0.1 + 6.0 * dx)); // falling
+//! # Ok::<(), eddy_solvers::SolverError>(())
+//! ```
+
+pub mod backend;
+pub mod benchmark;
+pub mod boundary;
+mod error;
+pub mod exec;
+pub mod fields;
+pub mod integrate;
+pub mod params;
+pub mod physics;
+pub mod pipeline;
+pub mod setup;
+mod sim;
+pub mod state;
+pub mod timestep;
+
+pub use backend::{Backend, PassTimings, StepReport};
+pub use boundary::{BoundaryModel, Plane, WallWeightTable, Walls};
+pub use error::{Divergence, DivergenceReason, SolverError};
+pub use exec::{Executor, Serial};
+pub use fields::ForceField;
+pub use integrate::Integrator;
+pub use params::{EquationOfState, FluidParams, PressureForce};
+pub use pipeline::Pass;
+pub use setup::{Setup, dam_break_benchmark};
+pub use sim::Simulation;
+pub use state::Particles;
+pub use timestep::{Limits, TimeStep};
+
+/// The serial reference backend.
+pub type SerialBackend = Simulation<Serial>;

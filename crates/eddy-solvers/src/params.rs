@@ -1,0 +1,202 @@
+//! The fluid's physical parameters and its equation of state.
+
+use crate::SolverError;
+
+/// How pressure follows density.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EquationOfState {
+    /// Müller 2003, eq. 12: `p = k (ρ − ρ0)`, `k` the gas constant in
+    /// m²/s²; the speed of sound is `√k`.
+    Linear {
+        /// Stiffness `k`.
+        stiffness: f32,
+    },
+    /// Tait (Monaghan 1994; Becker & Teschner 2007), for low
+    /// compressibility: `p = B ((ρ/ρ0)^γ − 1)` with `B = ρ0 c² / γ`.
+    Tait {
+        /// Speed of sound `c`, in m/s (about 10 × the fastest flow speed
+        /// keeps density within about 1 % of rest).
+        speed_of_sound: f32,
+        /// Exponent `γ`, usually 7.
+        gamma: f32,
+    },
+}
+
+impl EquationOfState {
+    /// Pressure at density `rho` for rest density `rho0`.
+    #[inline]
+    pub fn pressure(&self, rho: f32, rho0: f32) -> f32 {
+        match *self {
+            EquationOfState::Linear { stiffness } => stiffness * (rho - rho0),
+            EquationOfState::Tait {
+                speed_of_sound,
+                gamma,
+            } => {
+                let b = rho0 * speed_of_sound * speed_of_sound / gamma;
+                b * ((rho / rho0).powf(gamma) - 1.0)
+            }
+        }
+    }
+
+    /// The speed of sound at rest density, `√(dp/dρ)`.
+    pub fn speed_of_sound(&self) -> f32 {
+        match *self {
+            EquationOfState::Linear { stiffness } => stiffness.sqrt(),
+            EquationOfState::Tait { speed_of_sound, .. } => speed_of_sound,
+        }
+    }
+}
+
+/// How pressure becomes force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PressureForce {
+    /// Müller 2003, eq. 10: `f_i = −Σ_j m (p_i + p_j) / (2 ρ_j) ∇W_ij`.
+    /// Symmetric, so momentum is conserved, but in a full neighbourhood
+    /// `Σ_j V_j ∇W_ij ≈ 0` and the sum estimates only **half** the pressure
+    /// gradient: at rest the pressure settles at twice the hydrostatic
+    /// `ρ0 g (H − y)` (a tank test shows it). Harmless for Müller's
+    /// interactive use, where the gas constant is tuned by eye.
+    #[default]
+    Muller,
+    /// Monaghan 1992: `f_i = −ρ_i Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij`.
+    /// Symmetric and consistent: it estimates the whole gradient, so
+    /// hydrostatic pressure comes out right.
+    Monaghan,
+}
+
+/// The parameters of one fluid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FluidParams {
+    /// Rest density `ρ0`, kg/m³.
+    pub rest_density: f32,
+    /// Equation of state.
+    pub eos: EquationOfState,
+    /// Dynamic viscosity `μ` of Müller's viscosity force, Pa·s (0 = none).
+    pub viscosity: f32,
+    /// Surface tension coefficient `σ`, N/m (0 = none, and no colour-field pass).
+    pub surface_tension: f32,
+    /// `|n|` above which surface tension acts (Müller's `l`), 1/m.
+    pub surface_threshold: f32,
+    /// Support radius `h`, m.
+    pub h: f32,
+    /// Initial particle spacing `dx`, m.
+    pub spacing: f32,
+    /// Treat negative pressures (density below rest, at free surfaces) as
+    /// zero. On by default: negative pressure pulls particles together
+    /// into clumps (the tensile instability).
+    pub clamp_negative_pressure: bool,
+    /// The discrete pressure force.
+    pub pressure_force: PressureForce,
+}
+
+impl FluidParams {
+    /// Water-like defaults for a spacing `dx` and `h = 2 dx`: ρ0 = 1000,
+    /// Tait with c = 40 m/s, no viscosity or surface tension.
+    pub fn water(spacing: f32) -> Self {
+        FluidParams {
+            rest_density: 1000.0,
+            eos: EquationOfState::Tait {
+                speed_of_sound: 40.0,
+                gamma: 7.0,
+            },
+            viscosity: 0.0,
+            surface_tension: 0.0,
+            surface_threshold: 7.065,
+            h: 2.0 * spacing,
+            spacing,
+            clamp_negative_pressure: true,
+            pressure_force: PressureForce::Muller,
+        }
+    }
+
+    /// The mass of one particle: `ρ0` divided by the poly6 sum
+    /// `Σ_k W(|k| dx)` over a cubic lattice of spacing `dx`, so that a
+    /// particle inside a lattice at rest has exactly the rest density (with
+    /// `m = ρ0 dx³` it would be a few percent off for `h = 2 dx`, and the
+    /// fluid would start under tension). Summed in f64.
+    pub fn particle_mass(&self) -> f32 {
+        let (h, dx) = (f64::from(self.h), f64::from(self.spacing));
+        let c = 315.0 / (64.0 * std::f64::consts::PI * h.powi(9));
+        let reach = (h / dx).ceil() as i64;
+        let mut sum = 0.0;
+        for i in -reach..=reach {
+            for j in -reach..=reach {
+                for k in -reach..=reach {
+                    let r2 = (i * i + j * j + k * k) as f64 * dx * dx;
+                    if r2 < h * h {
+                        sum += c * (h * h - r2).powi(3);
+                    }
+                }
+            }
+        }
+        (f64::from(self.rest_density) / sum) as f32
+    }
+
+    /// Pressure at density `rho`, with the clamp applied.
+    #[inline]
+    pub fn pressure(&self, rho: f32) -> f32 {
+        let p = self.eos.pressure(rho, self.rest_density);
+        if self.clamp_negative_pressure {
+            p.max(0.0)
+        } else {
+            p
+        }
+    }
+
+    /// Checks every value.
+    ///
+    /// # Errors
+    /// [`SolverError::InvalidParameter`] naming the first bad value.
+    pub fn validate(&self) -> Result<(), SolverError> {
+        positive("rest_density", self.rest_density)?;
+        positive("h", self.h)?;
+        positive("spacing", self.spacing)?;
+        non_negative("viscosity", self.viscosity)?;
+        non_negative("surface_tension", self.surface_tension)?;
+        non_negative("surface_threshold", self.surface_threshold)?;
+        let ratio = self.h / self.spacing;
+        if !(1.0..=6.0).contains(&ratio) {
+            return Err(SolverError::InvalidParameter {
+                name: "h / spacing",
+                value: ratio.to_string(),
+                expected: "between 1 and 6 (2 is usual): fewer neighbours cannot resolve the fluid, more is wasted work",
+            });
+        }
+        match self.eos {
+            EquationOfState::Linear { stiffness } => positive("stiffness", stiffness),
+            EquationOfState::Tait {
+                speed_of_sound,
+                gamma,
+            } => {
+                positive("speed_of_sound", speed_of_sound)?;
+                positive("gamma", gamma)
+            }
+        }
+    }
+}
+
+/// `value` must be finite and > 0.
+pub(crate) fn positive(name: &'static str, value: f32) -> Result<(), SolverError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(SolverError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            expected: "a finite number greater than zero",
+        })
+    }
+}
+
+/// `value` must be finite and ≥ 0.
+pub(crate) fn non_negative(name: &'static str, value: f32) -> Result<(), SolverError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(SolverError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            expected: "a finite number, zero or more",
+        })
+    }
+}

@@ -1,0 +1,127 @@
+//! The per-particle physics of Müller et al. 2003, written once. Every CPU
+//! backend calls these functions; they differ only in how they schedule
+//! them (see [`Executor`](crate::Executor)). Each function gathers from the
+//! neighbours of one particle and writes nothing else, so any schedule
+//! gives the same bits.
+
+use eddy_kernels::{Poly6, Spiky, Viscosity};
+use eddy_spatial::NeighbourSearch;
+use glam::Vec3;
+
+use crate::SolverError;
+use crate::params::{FluidParams, PressureForce};
+
+/// The three kernels of Müller 2003, built once for `h`.
+#[derive(Debug, Clone, Copy)]
+pub struct Kernels {
+    /// Density and colour field.
+    pub poly6: Poly6,
+    /// Pressure gradient.
+    pub spiky: Spiky,
+    /// Viscosity Laplacian.
+    pub viscosity: Viscosity,
+}
+
+impl Kernels {
+    /// The kernels for support radius `h`.
+    ///
+    /// # Errors
+    /// If `h` is out of range for `f32` constants.
+    pub fn new(h: f32) -> Result<Self, SolverError> {
+        Ok(Kernels {
+            poly6: Poly6::new(h)?,
+            spiky: Spiky::new(h)?,
+            viscosity: Viscosity::new(h)?,
+        })
+    }
+}
+
+/// The per-particle arrays a force evaluation reads.
+#[derive(Debug, Clone, Copy)]
+pub struct Fields<'a> {
+    /// Densities.
+    pub densities: &'a [f32],
+    /// Pressures.
+    pub pressures: &'a [f32],
+    /// Velocities.
+    pub velocities: &'a [Vec3],
+}
+
+/// `ρ_i = Σ_j m W_poly6(r_ij)`, the particle itself included (Müller eq. 3).
+#[inline]
+pub fn density(s: &impl NeighbourSearch, kernels: &Kernels, mass: f32, i: usize) -> f32 {
+    let mut sum = kernels.poly6.value_r2(0.0);
+    s.for_each_neighbour(i, |n| sum += kernels.poly6.value_r2(n.r2));
+    mass * sum
+}
+
+/// Acceleration from pressure and viscosity, plus gravity:
+/// `a_i = (f_pressure + f_viscosity) / ρ_i + g` with
+/// `f_pressure = −Σ_j m (p_i + p_j) / (2 ρ_j) ∇W_spiky(r_ij)` (Müller eq. 10,
+/// with the 2 the source summary drops; or Monaghan's form, see
+/// [`PressureForce`]) and
+/// `f_viscosity = μ Σ_j m (v_j − v_i) / ρ_j ∇²W_viscosity(r_ij)` (eq. 14,
+/// the velocity difference, not the summary's sum). Both sums are
+/// antisymmetric in `i, j`, so total momentum is conserved.
+#[inline]
+pub fn forces(
+    s: &impl NeighbourSearch,
+    kernels: &Kernels,
+    fluid: &FluidParams,
+    mass: f32,
+    gravity: Vec3,
+    f: Fields<'_>,
+    i: usize,
+) -> Vec3 {
+    let (rho_i, p_i, v_i) = (f.densities[i], f.pressures[i], f.velocities[i]);
+    let mut pressure = Vec3::ZERO;
+    let mut viscous = Vec3::ZERO;
+    let mu = fluid.viscosity;
+    let monaghan = fluid.pressure_force == PressureForce::Monaghan;
+    let own = p_i / (rho_i * rho_i);
+    s.for_each_neighbour(i, |n| {
+        let j = n.index;
+        let rho_j = f.densities[j];
+        // Both forms are summed as coefficient × ∇W, then scaled by m / ρ_i.
+        let shared = if monaghan {
+            rho_i * (own + f.pressures[j] / (rho_j * rho_j))
+        } else {
+            (p_i + f.pressures[j]) / (2.0 * rho_j)
+        };
+        pressure -= n.r * (shared * kernels.spiky.gradient_factor(n.r2));
+        if mu > 0.0 {
+            let lap = kernels.viscosity.laplacian(n.r2.sqrt());
+            viscous += (f.velocities[j] - v_i) * (lap / rho_j);
+        }
+    });
+    (pressure + viscous * mu) * (mass / rho_i) + gravity
+}
+
+/// Colour-field surface tension (Müller §4.4): `c = Σ_j m/ρ_j W_poly6`,
+/// `n = ∇c`, and where `|n|` exceeds the threshold the acceleration
+/// `−σ ∇²c n/|n| / ρ_i`.
+#[inline]
+pub fn surface_tension(
+    s: &impl NeighbourSearch,
+    kernels: &Kernels,
+    fluid: &FluidParams,
+    mass: f32,
+    densities: &[f32],
+    i: usize,
+) -> Vec3 {
+    let rho_i = densities[i];
+    let mut normal = Vec3::ZERO;
+    let mut curvature = kernels.poly6.laplacian(0.0) / rho_i;
+    s.for_each_neighbour(i, |n| {
+        let weight = 1.0 / densities[n.index];
+        normal += n.r * (weight * kernels.poly6.gradient_factor(n.r2));
+        curvature += weight * kernels.poly6.laplacian(n.r2.sqrt());
+    });
+    let (normal, curvature) = (normal * mass, curvature * mass);
+    let length = normal.length();
+    if length > fluid.surface_threshold {
+        normal * (-fluid.surface_tension * curvature / (length * rho_i))
+    } else {
+        Vec3::ZERO
+    }
+}

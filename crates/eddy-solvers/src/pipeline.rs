@@ -1,0 +1,85 @@
+//! The step pipeline, assembled from a setup: a scene computes only what it
+//! needs.
+
+use crate::boundary::BoundaryModel;
+use crate::setup::Setup;
+
+/// One pass of a step, in order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Pass {
+    /// Build the neighbour structure (and every `sort_every` steps reorder
+    /// the particles by cell).
+    Neighbours,
+    /// Density by poly6 summation over the fluid.
+    Density,
+    /// Harada walls: add `Z_wall(d)` to densities.
+    WallDensity,
+    /// Pressure from the equation of state.
+    Pressure,
+    /// Pressure and viscosity forces, plus gravity.
+    Forces,
+    /// Colour-field surface tension.
+    SurfaceTension,
+    /// External force fields.
+    ExternalFields,
+    /// Choose `dt`, check for divergence.
+    TimeStep,
+    /// Harada walls: push-back force.
+    WallPushBack,
+    /// Advance positions and velocities.
+    Integrate,
+    /// Müller walls: clamp and reflect.
+    WallCollision,
+}
+
+impl Pass {
+    /// Name for timing reports.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Pass::Neighbours => "neighbours",
+            Pass::Density => "density",
+            Pass::WallDensity => "wall density",
+            Pass::Pressure => "pressure",
+            Pass::Forces => "forces",
+            Pass::SurfaceTension => "surface tension",
+            Pass::ExternalFields => "external fields",
+            Pass::TimeStep => "time step",
+            Pass::WallPushBack => "wall push-back",
+            Pass::Integrate => "integrate",
+            Pass::WallCollision => "wall collision",
+        }
+    }
+
+    /// Every pass, in pipeline order.
+    pub const ALL: [Pass; 11] = [
+        Pass::Neighbours,
+        Pass::Density,
+        Pass::WallDensity,
+        Pass::Pressure,
+        Pass::Forces,
+        Pass::SurfaceTension,
+        Pass::ExternalFields,
+        Pass::TimeStep,
+        Pass::WallPushBack,
+        Pass::Integrate,
+        Pass::WallCollision,
+    ];
+}
+
+/// The passes a setup needs, in order: no walls, no wall passes; zero
+/// surface tension, no colour-field pass; no fields, no field pass.
+pub fn plan(setup: &Setup) -> Vec<Pass> {
+    let walls = !setup.walls.planes.is_empty();
+    let harada = walls && matches!(setup.walls.model, BoundaryModel::Harada { .. });
+    let muller = walls && matches!(setup.walls.model, BoundaryModel::Muller { .. });
+    Pass::ALL
+        .into_iter()
+        .filter(|pass| match pass {
+            Pass::WallDensity | Pass::WallPushBack => harada,
+            Pass::WallCollision => muller,
+            Pass::SurfaceTension => setup.fluid.surface_tension > 0.0,
+            Pass::ExternalFields => !setup.fields.is_empty(),
+            _ => true,
+        })
+        .collect()
+}

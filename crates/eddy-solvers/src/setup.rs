@@ -1,0 +1,131 @@
+//! A validated description of what to simulate.
+
+use eddy_spatial::StructureKind;
+use glam::Vec3;
+
+use crate::SolverError;
+use crate::boundary::Walls;
+use crate::fields::ForceField;
+use crate::integrate::Integrator;
+use crate::params::FluidParams;
+use crate::timestep::{Limits, TimeStep};
+
+/// Everything a simulation needs. Build one in code (or, with `eddy-scene`,
+/// from a scene file) and hand it to a backend, which validates it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setup {
+    /// The fluid.
+    pub fluid: FluidParams,
+    /// Initial positions, m.
+    pub positions: Vec<Vec3>,
+    /// Initial velocities, m/s (same length).
+    pub velocities: Vec<Vec3>,
+    /// Gravity, m/s².
+    pub gravity: Vec3,
+    /// Walls and their model.
+    pub walls: Walls,
+    /// External force fields (empty: no field pass).
+    pub fields: Vec<ForceField>,
+    /// Time integration.
+    pub integrator: Integrator,
+    /// Time-step policy.
+    pub time_step: TimeStep,
+    /// Neighbour structure.
+    pub neighbours: StructureKind,
+    /// Divergence bounds.
+    pub limits: Limits,
+    /// Re-sort particles by cell every this many steps (0 = never).
+    pub sort_every: u32,
+}
+
+impl Setup {
+    /// A setup with these particles at rest and everything else default:
+    /// gravity −9.81 y, no walls, symplectic Euler, adaptive dt, uniform grid.
+    pub fn new(fluid: FluidParams, positions: Vec<Vec3>) -> Self {
+        let velocities = vec![Vec3::ZERO; positions.len()];
+        Setup {
+            fluid,
+            positions,
+            velocities,
+            gravity: Vec3::new(0.0, -9.81, 0.0),
+            walls: Walls::none(),
+            fields: Vec::new(),
+            integrator: Integrator::default(),
+            time_step: TimeStep::Adaptive {
+                cfl: 0.4,
+                max_dt: 1e-3,
+            },
+            neighbours: StructureKind::Uniform,
+            limits: Limits::default(),
+            sort_every: 10,
+        }
+    }
+
+    /// Checks everything a user can get wrong.
+    ///
+    /// # Errors
+    /// The first problem found.
+    pub fn validate(&self) -> Result<(), SolverError> {
+        self.fluid.validate()?;
+        if self.positions.is_empty() {
+            return Err(SolverError::NoParticles);
+        }
+        if self.positions.len() != self.velocities.len() {
+            return Err(SolverError::LengthMismatch {
+                positions: self.positions.len(),
+                velocities: self.velocities.len(),
+            });
+        }
+        if let Some(i) = self.velocities.iter().position(|v| !v.is_finite()) {
+            return Err(SolverError::InvalidParameter {
+                name: "velocity",
+                value: format!("{} (particle {i})", self.velocities[i]),
+                expected: "finite numbers",
+            });
+        }
+        if !self.gravity.is_finite() {
+            return Err(SolverError::InvalidParameter {
+                name: "gravity",
+                value: self.gravity.to_string(),
+                expected: "finite numbers",
+            });
+        }
+        self.walls.validate()?;
+        self.time_step.validate()?;
+        for (name, v) in [
+            ("max_density_ratio", self.limits.max_density_ratio),
+            ("max_cfl", self.limits.max_cfl),
+        ] {
+            crate::params::positive(name, v)?;
+        }
+        Ok(())
+    }
+}
+
+/// The dam-break benchmark scene: a column of `nx × 2nx × nx` particles on
+/// a cell-centred lattice of spacing `dx = 0.02 m` in the corner of the
+/// closed tank `[0, 4W] × [0, 1.5H] × [0, W]` (`W = nx dx`, `H = 2 nx dx`),
+/// `h = 2 dx`, `ρ0 = 1000`, gravity `−9.81 y`, no viscosity or surface
+/// tension, fixed `dt = 0.5 ms`, Harada walls. The speed of sound is chosen
+/// so that the CFL number at rest is 0.4 (32 m/s). `nx = 20, 32, 51, 80`
+/// give 16,000 to 1,024,000 particles.
+pub fn dam_break_benchmark(nx: usize) -> Setup {
+    let dx = 0.02f32;
+    let dt = 5e-4f32;
+    let mut fluid = FluidParams::water(dx);
+    fluid.eos = crate::EquationOfState::Tait {
+        speed_of_sound: 0.4 * fluid.h / dt,
+        gamma: 7.0,
+    };
+    let w = nx as f32 * dx;
+    let h_col = 2.0 * w;
+    let mut setup = Setup::new(fluid, eddy_spatial::samples::dam_break_block(nx, dx));
+    setup.walls = Walls {
+        planes: crate::boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 1.5 * h_col, w)),
+        model: crate::BoundaryModel::Harada {
+            push_distance: 0.5 * dx,
+        },
+    };
+    setup.time_step = TimeStep::Fixed(dt);
+    setup
+}

@@ -1,0 +1,319 @@
+//! The step loop, generic over the [`Executor`]: the serial reference
+//! backend is `Simulation<Serial>`, the rayon backend `Simulation<Rayon>`.
+
+use std::time::Instant;
+
+use eddy_spatial::{AnyStructure, NeighbourSearch};
+use glam::Vec3;
+
+use crate::SolverError;
+use crate::backend::{Backend, PassTimings, StepReport};
+use crate::boundary::{self, BoundaryModel, WallWeightTable};
+use crate::error::{Divergence, DivergenceReason};
+use crate::exec::Executor;
+use crate::fields::field_acceleration;
+use crate::physics::{self, Fields, Kernels};
+use crate::pipeline::{self, Pass};
+use crate::setup::Setup;
+use crate::state::Particles;
+use crate::timestep::cfl_number;
+
+/// A running simulation.
+#[derive(Debug)]
+pub struct Simulation<E: Executor> {
+    exec: E,
+    setup: Setup,
+    particles: Particles,
+    structure: AnyStructure,
+    kernels: Kernels,
+    wall_table: Option<WallWeightTable>,
+    passes: Vec<Pass>,
+    mass: f32,
+    sound: f32,
+    step: u64,
+    time: f64,
+    started: bool,
+    timings: PassTimings,
+}
+
+impl<E: Executor> Simulation<E> {
+    /// Validates `setup` and prepares the first step.
+    ///
+    /// # Errors
+    /// The first problem with the setup.
+    pub fn new(mut setup: Setup, exec: E) -> Result<Self, SolverError> {
+        setup.validate()?;
+        let fluid = setup.fluid;
+        let mass = fluid.particle_mass();
+        let wall_table = match setup.walls.model {
+            BoundaryModel::Harada { .. } if !setup.walls.planes.is_empty() => {
+                Some(WallWeightTable::new(fluid.h, fluid.spacing, mass)?)
+            }
+            _ => None,
+        };
+        let particles = Particles::new(
+            std::mem::take(&mut setup.positions),
+            std::mem::take(&mut setup.velocities),
+        );
+        let mut structure = AnyStructure::new(setup.neighbours);
+        // Fails early on bad positions or a grid over budget.
+        exec.build(&mut structure, &particles.positions, fluid.h)?;
+        Ok(Simulation {
+            passes: pipeline::plan(&setup),
+            kernels: Kernels::new(fluid.h)?,
+            sound: fluid.eos.speed_of_sound(),
+            exec,
+            setup,
+            particles,
+            structure,
+            wall_table,
+            mass,
+            step: 0,
+            time: 0.0,
+            started: false,
+            timings: PassTimings::default(),
+        })
+    }
+
+    /// The state, without a read-back.
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// The setup (its particle arrays are empty: they moved into the state).
+    pub fn setup(&self) -> &Setup {
+        &self.setup
+    }
+
+    fn diverged(&self, slot: usize, reason: DivergenceReason) -> SolverError {
+        SolverError::Diverged(Box::new(Divergence {
+            step: self.step + 1,
+            time: self.time,
+            particle: self.particles.ids.get(slot).copied().unwrap_or(u32::MAX),
+            reason,
+        }))
+    }
+
+    fn neighbours(&mut self) -> Result<(), SolverError> {
+        let h = self.setup.fluid.h;
+        let every = u64::from(self.setup.sort_every);
+        self.exec
+            .build(&mut self.structure, &self.particles.positions, h)?;
+        if every > 0 && self.step.is_multiple_of(every) {
+            let order = self.structure.cell_order().into_owned();
+            if order.iter().enumerate().any(|(k, &o)| k as u32 != o) {
+                self.particles.permute(&order);
+                self.exec
+                    .build(&mut self.structure, &self.particles.positions, h)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Chooses `dt` and runs the divergence checks; returns the report.
+    fn time_step(&self) -> Result<StepReport, SolverError> {
+        let p = &self.particles;
+        let n = p.len();
+        let rho0 = self.setup.fluid.rest_density;
+        let finite = |v: Vec3, x: f32| if v.is_finite() { x } else { f32::NAN };
+        let (ratio, at) = self.exec.max(n, |i| p.densities[i] / rho0);
+        if ratio.is_nan() || !p.pressures[at].is_finite() {
+            return Err(self.diverged(
+                at,
+                DivergenceReason::NonFinite {
+                    quantity: "density",
+                },
+            ));
+        }
+        let (accel, ai) = self.exec.max(n, |i| {
+            finite(p.accelerations[i], p.accelerations[i].length())
+        });
+        if !accel.is_finite() {
+            return Err(self.diverged(
+                ai,
+                DivergenceReason::NonFinite {
+                    quantity: "acceleration",
+                },
+            ));
+        }
+        let (speed, vi) = self
+            .exec
+            .max(n, |i| finite(p.velocities[i], p.velocities[i].length()));
+        if !speed.is_finite() {
+            return Err(self.diverged(
+                vi,
+                DivergenceReason::NonFinite {
+                    quantity: "velocity",
+                },
+            ));
+        }
+        let h = self.setup.fluid.h;
+        let dt = self.setup.time_step.choose(h, self.sound, speed, accel);
+        let cfl = cfl_number(dt, h, self.sound, speed);
+        let limits = self.setup.limits;
+        if cfl > limits.max_cfl {
+            let bound = limits.max_cfl;
+            return Err(self.diverged(vi, DivergenceReason::Cfl { cfl, bound, dt }));
+        }
+        if ratio > limits.max_density_ratio {
+            let bound = limits.max_density_ratio;
+            return Err(self.diverged(at, DivergenceReason::DensityRatio { ratio, bound }));
+        }
+        Ok(StepReport {
+            step: self.step + 1,
+            time: self.time + f64::from(dt),
+            dt,
+            cfl,
+            max_speed: speed,
+            max_acceleration: accel,
+            max_density_ratio: ratio,
+        })
+    }
+
+    fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
+        let fluid = self.setup.fluid;
+        let mass = self.mass;
+        let (s, k, exec) = (&self.structure, &self.kernels, &self.exec);
+        let p = &mut self.particles;
+        match pass {
+            Pass::Neighbours => self.neighbours()?,
+            Pass::Density => {
+                exec.for_each(&mut p.densities, |i, rho| {
+                    *rho = physics::density(s, k, mass, i)
+                });
+            }
+            Pass::WallDensity => {
+                if let Some(table) = &self.wall_table {
+                    let (planes, x) = (&self.setup.walls.planes, &p.positions);
+                    exec.for_each(&mut p.densities, |i, rho| {
+                        *rho += table.density(planes, x[i])
+                    });
+                }
+            }
+            Pass::Pressure => {
+                let rho = &p.densities;
+                exec.for_each(&mut p.pressures, |i, pr| *pr = fluid.pressure(rho[i]));
+            }
+            Pass::Forces => {
+                let g = self.setup.gravity;
+                let f = Fields {
+                    densities: &p.densities,
+                    pressures: &p.pressures,
+                    velocities: &p.velocities,
+                };
+                exec.for_each(&mut p.accelerations, |i, a| {
+                    *a = physics::forces(s, k, &fluid, mass, g, f, i)
+                });
+            }
+            Pass::SurfaceTension => {
+                let rho = &p.densities;
+                exec.for_each(&mut p.accelerations, |i, a| {
+                    *a += physics::surface_tension(s, k, &fluid, mass, rho, i);
+                });
+            }
+            Pass::ExternalFields => {
+                let (fields, x) = (&self.setup.fields, &p.positions);
+                exec.for_each(&mut p.accelerations, |i, a| {
+                    *a += field_acceleration(fields, x[i])
+                });
+            }
+            Pass::TimeStep => *report = Some(self.time_step()?),
+            Pass::WallPushBack => {
+                if let (BoundaryModel::Harada { push_distance }, Some(r)) =
+                    (self.setup.walls.model, report)
+                {
+                    let (planes, x, dt) = (&self.setup.walls.planes, &p.positions, r.dt);
+                    exec.for_each(&mut p.accelerations, |i, a| {
+                        *a += boundary::push_back(planes, push_distance, dt, x[i]);
+                    });
+                }
+            }
+            Pass::Integrate => {
+                let Some(r) = report else { return Ok(()) };
+                let (dt, scheme, started) = (r.dt, self.setup.integrator, self.started);
+                let a = &p.accelerations;
+                exec.for_each3(
+                    &mut p.positions,
+                    &mut p.velocities,
+                    &mut p.half_velocities,
+                    |i, x, v, half| {
+                        scheme.advance(dt, a[i], x, v, half, started);
+                    },
+                );
+                self.started = true;
+                let (bad, at) = self.exec.max(p.len(), |i| {
+                    if p.positions[i].is_finite() {
+                        0.0
+                    } else {
+                        f32::NAN
+                    }
+                });
+                if bad.is_nan() {
+                    return Err(self.diverged(
+                        at,
+                        DivergenceReason::NonFinite {
+                            quantity: "position",
+                        },
+                    ));
+                }
+            }
+            Pass::WallCollision => {
+                if let BoundaryModel::Muller { restitution } = self.setup.walls.model {
+                    let planes = &self.setup.walls.planes;
+                    exec.for_each2(&mut p.positions, &mut p.velocities, |_, x, v| {
+                        boundary::collide(planes, restitution, x, v);
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<E: Executor> Backend for Simulation<E> {
+    fn name(&self) -> &str {
+        self.exec.name()
+    }
+
+    fn step(&mut self) -> Result<StepReport, SolverError> {
+        let mut report = None;
+        for k in 0..self.passes.len() {
+            let pass = self.passes[k];
+            let start = Instant::now();
+            self.run_pass(pass, &mut report)?;
+            self.timings.record(pass, start.elapsed());
+        }
+        let report = report.ok_or(SolverError::NoParticles)?;
+        self.step += 1;
+        self.time = report.time;
+        Ok(report)
+    }
+
+    fn read_state(&mut self) -> Result<&Particles, SolverError> {
+        Ok(&self.particles)
+    }
+
+    fn timings(&self) -> &PassTimings {
+        &self.timings
+    }
+
+    fn reset_timings(&mut self) {
+        self.timings.clear();
+    }
+
+    fn passes(&self) -> &[Pass] {
+        &self.passes
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn steps(&self) -> u64 {
+        self.step
+    }
+
+    fn particle_mass(&self) -> f32 {
+        self.mass
+    }
+}

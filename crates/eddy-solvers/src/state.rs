@@ -1,0 +1,89 @@
+//! Particle state, structure-of-arrays.
+
+use glam::Vec3;
+
+/// The particles, one array per quantity, kept in cell order by the
+/// simulation (so array index is not identity: compare by [`ids`](Self::ids)).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Particles {
+    /// Positions, m.
+    pub positions: Vec<Vec3>,
+    /// Velocities, m/s.
+    pub velocities: Vec<Vec3>,
+    /// Leap-frog half-step velocities `v(t − dt/2)` (unused by the Euler schemes).
+    pub half_velocities: Vec<Vec3>,
+    /// Densities from the last step, kg/m³.
+    pub densities: Vec<f32>,
+    /// Pressures from the last step, Pa.
+    pub pressures: Vec<f32>,
+    /// Accelerations from the last step, m/s².
+    pub accelerations: Vec<Vec3>,
+    /// Stable particle ids: `ids[k]` is the id of the particle in slot `k`.
+    pub ids: Vec<u32>,
+}
+
+impl Particles {
+    /// Particles at rest-state-less initial positions and velocities, ids
+    /// `0..n` in the given order.
+    pub fn new(positions: Vec<Vec3>, velocities: Vec<Vec3>) -> Self {
+        let n = positions.len();
+        Particles {
+            half_velocities: velocities.clone(),
+            positions,
+            velocities,
+            densities: vec![0.0; n],
+            pressures: vec![0.0; n],
+            accelerations: vec![Vec3::ZERO; n],
+            ids: (0..n as u32).collect(),
+        }
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Reorders every array by `order` (`new[k] = old[order[k]]`).
+    pub fn permute(&mut self, order: &[u32]) {
+        fn apply<T: Copy>(order: &[u32], v: &mut Vec<T>) {
+            *v = eddy_spatial::gather(order, v);
+        }
+        apply(order, &mut self.positions);
+        apply(order, &mut self.velocities);
+        apply(order, &mut self.half_velocities);
+        apply(order, &mut self.densities);
+        apply(order, &mut self.pressures);
+        apply(order, &mut self.accelerations);
+        apply(order, &mut self.ids);
+    }
+
+    /// Slot of each id: `slots[id] = k` (ids are `0..n`).
+    pub fn slots_by_id(&self) -> Vec<usize> {
+        let mut slots = vec![0; self.len()];
+        for (k, &id) in self.ids.iter().enumerate() {
+            slots[id as usize] = k;
+        }
+        slots
+    }
+
+    /// Total linear momentum `Σ m v`, summed in f64 in id order.
+    pub fn momentum(&self, mass: f32) -> glam::DVec3 {
+        self.slots_by_id()
+            .iter()
+            .map(|&k| self.velocities[k].as_dvec3() * f64::from(mass))
+            .sum()
+    }
+
+    /// Kinetic energy `Σ ½ m |v|²`, in f64.
+    pub fn kinetic_energy(&self, mass: f32) -> f64 {
+        self.velocities
+            .iter()
+            .map(|v| 0.5 * f64::from(mass) * f64::from(v.length_squared()))
+            .sum()
+    }
+}

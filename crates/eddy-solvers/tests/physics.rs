@@ -1,0 +1,356 @@
+//! The solver against independent truth: conservation laws, kinematics,
+//! the wall weight function's direct sum, agreement across neighbour
+//! structures, divergence reporting, and the pipeline a setup runs.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use eddy_solvers::{
+    Backend, BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Pass, Serial,
+    SerialBackend, Setup, SolverError, TimeStep, WallWeightTable, Walls, boundary,
+};
+use eddy_spatial::{StructureKind, samples};
+use glam::Vec3;
+
+fn block_setup(n: [usize; 3], dx: f32) -> Setup {
+    let positions = samples::lattice_block(n, dx, Vec3::splat(0.1));
+    Setup::new(FluidParams::water(dx), positions)
+}
+
+#[test]
+fn pipeline_runs_only_what_the_setup_needs() {
+    let dx = 0.02;
+    let bare = block_setup([3, 3, 3], dx);
+    let core = [
+        Pass::Neighbours,
+        Pass::Density,
+        Pass::Pressure,
+        Pass::Forces,
+        Pass::TimeStep,
+        Pass::Integrate,
+    ];
+    assert_eq!(eddy_solvers::pipeline::plan(&bare), core);
+
+    let mut harada = bare.clone();
+    harada.walls = Walls {
+        planes: boundary::tank(Vec3::ZERO, Vec3::ONE),
+        model: BoundaryModel::Harada {
+            push_distance: 0.01,
+        },
+    };
+    let plan = eddy_solvers::pipeline::plan(&harada);
+    assert!(plan.contains(&Pass::WallDensity) && plan.contains(&Pass::WallPushBack));
+    assert!(!plan.contains(&Pass::WallCollision));
+
+    let mut muller = bare.clone();
+    muller.walls.planes = boundary::tank(Vec3::ZERO, Vec3::ONE);
+    let plan = eddy_solvers::pipeline::plan(&muller);
+    assert!(plan.contains(&Pass::WallCollision) && !plan.contains(&Pass::WallDensity));
+
+    let mut everything = harada.clone();
+    everything.fluid.surface_tension = 0.07;
+    everything.fields.push(ForceField::Uniform {
+        acceleration: Vec3::X,
+    });
+    let plan = eddy_solvers::pipeline::plan(&everything);
+    assert!(plan.contains(&Pass::SurfaceTension) && plan.contains(&Pass::ExternalFields));
+    assert_eq!(plan.len(), 11 - 1); // all but Müller's collision pass
+
+    // The simulation runs exactly the planned passes.
+    let mut sim = SerialBackend::new(everything, Serial).unwrap();
+    sim.step().unwrap();
+    let ran: Vec<Pass> = sim.timings().entries().iter().map(|(p, ..)| *p).collect();
+    assert_eq!(ran, plan);
+}
+
+/// A free blob (no walls, no gravity) with random velocities.
+fn free_blob(integrator: Integrator, kind: StructureKind) -> Setup {
+    let dx = 0.02;
+    let mut setup = block_setup([7, 7, 7], dx);
+    setup.gravity = Vec3::ZERO;
+    setup.fluid.viscosity = 0.5;
+    setup.integrator = integrator;
+    setup.neighbours = kind;
+    let mut seed = 12345u32;
+    for v in &mut setup.velocities {
+        let mut next = || {
+            seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        *v = Vec3::new(next(), next(), next()) * 0.5;
+    }
+    setup
+}
+
+#[test]
+fn mass_is_exact_and_momentum_is_conserved() {
+    for integrator in [
+        Integrator::SymplecticEuler,
+        Integrator::ExplicitEuler,
+        Integrator::LeapFrog,
+    ] {
+        let setup = free_blob(integrator, StructureKind::Uniform);
+        let n = setup.positions.len();
+        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        let mass = sim.particle_mass();
+        let start = sim.read_state().unwrap().momentum(mass);
+        let mut scale = 0.0f64;
+        for _ in 0..200 {
+            sim.step().unwrap();
+            let state = sim.read_state().unwrap();
+            scale = scale.max(
+                state
+                    .velocities
+                    .iter()
+                    .map(|v| f64::from(mass * v.length()))
+                    .sum(),
+            );
+        }
+        let state = sim.read_state().unwrap();
+        // Mass: every particle is still there, once.
+        let mut ids = state.ids.clone();
+        ids.sort_unstable();
+        assert_eq!(ids, (0..n as u32).collect::<Vec<_>>());
+        let drift = (state.momentum(mass) - start).length();
+        // f32 round-off: a few ulp of the momentum magnitudes involved.
+        assert!(
+            drift <= 1e-5 * scale,
+            "{integrator:?}: momentum drifted {drift:e} (scale {scale:e})"
+        );
+    }
+}
+
+#[test]
+fn free_fall_matches_kinematics() {
+    // One particle, no neighbours: only gravity. Leap-frog is exact for a
+    // constant acceleration; the Euler schemes are off by g t dt / 2.
+    let (g, dt, steps) = (9.81f64, 4e-4f32, 1000);
+    for integrator in [
+        Integrator::LeapFrog,
+        Integrator::SymplecticEuler,
+        Integrator::ExplicitEuler,
+    ] {
+        let mut setup = Setup::new(FluidParams::water(0.02), vec![Vec3::new(0.0, 10.0, 0.0)]);
+        setup.integrator = integrator;
+        setup.time_step = TimeStep::Fixed(dt);
+        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        for _ in 0..steps {
+            sim.step().unwrap();
+        }
+        let t = f64::from(dt) * f64::from(steps);
+        let y = f64::from(sim.read_state().unwrap().positions[0].y);
+        let exact = 10.0 - 0.5 * g * t * t;
+        let euler_error = 0.5 * g * t * f64::from(dt);
+        let error = (y - exact).abs();
+        match integrator {
+            Integrator::LeapFrog => assert!(error < 1e-4, "leap-frog: {error}"),
+            _ => {
+                assert!(
+                    (error - euler_error).abs() < 0.05 * euler_error,
+                    "{integrator:?}: {error} vs {euler_error}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn wall_weight_table_matches_direct_sum() {
+    let (h, dx) = (0.04f32, 0.02f32);
+    let mass = 1000.0 * dx * dx * dx;
+    let table = WallWeightTable::new(h, dx, mass).unwrap();
+    let kernel = eddy_kernels::Poly6::new(h).unwrap();
+    for k in 0..40 {
+        let d = k as f32 * 0.001 + 0.0003;
+        let direct = WallWeightTable::direct_sum(&kernel, dx, mass, d);
+        let got = table.value(d);
+        assert!(
+            (got - direct).abs() <= 2e-3 * table.value(0.0),
+            "d = {d}: {got} vs {direct}"
+        );
+    }
+    assert_eq!(table.value(h), 0.0);
+    assert_eq!(table.value(-0.01), table.value(0.0));
+    // A particle on the first lattice layer: fluid above plus the wall
+    // below make the density of an interior particle.
+    let interior = WallWeightTable::direct_sum(&kernel, dx, mass, -2.0 * h); // all space below
+    assert!(interior > 0.0);
+}
+
+#[test]
+fn wall_density_completes_the_density_next_to_a_wall() {
+    // A lattice resting on a Harada floor: the first layer's density with
+    // the wall term matches that of an interior particle within 2 %.
+    let dx = 0.02;
+    let mut setup = Setup::new(
+        FluidParams::water(dx),
+        samples::lattice_block([10, 10, 10], dx, Vec3::ZERO),
+    );
+    setup.walls = Walls {
+        planes: vec![boundary::Plane::new(Vec3::ZERO, Vec3::Y)],
+        model: BoundaryModel::Harada {
+            push_distance: 0.5 * dx,
+        },
+    };
+    setup.time_step = TimeStep::Fixed(1e-5);
+    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    sim.step().unwrap();
+    let state = sim.read_state().unwrap();
+    let at = |x: f32, y: f32, z: f32| {
+        let target = Vec3::new(x, y, z);
+        let k = (0..state.len())
+            .min_by(|&a, &b| {
+                state.positions[a]
+                    .distance(target)
+                    .total_cmp(&state.positions[b].distance(target))
+            })
+            .unwrap();
+        state.densities[k]
+    };
+    let interior = at(0.1, 0.1, 0.1);
+    let bottom = at(0.1, 0.01, 0.1);
+    assert!(
+        (bottom / interior - 1.0).abs() < 0.02,
+        "bottom {bottom}, interior {interior}"
+    );
+}
+
+#[test]
+fn every_structure_gives_the_same_physics() {
+    let dx = 0.02;
+    let mut results = Vec::new();
+    for kind in StructureKind::ALL {
+        let mut setup = dam_break(8, dx);
+        setup.neighbours = kind;
+        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        sim.step().unwrap();
+        let state = sim.read_state().unwrap().clone();
+        let slots = state.slots_by_id();
+        let by_id: Vec<(f32, Vec3)> = slots
+            .iter()
+            .map(|&k| (state.densities[k], state.accelerations[k]))
+            .collect();
+        results.push((kind, by_id));
+    }
+    // Summation order differs between structures, so densities agree to
+    // f32 round-off (1e-5 relative here); the stiff equation of state turns
+    // a density difference δρ into a pressure difference c²δρ, and so an
+    // acceleration difference of about c² (δρ/ρ) / h: with c = 40 m/s,
+    // h = 0.04 m and δρ/ρ = 2e-6 that is 0.08 m/s². A lost neighbour would
+    // move the density by percents and the acceleration by hundreds.
+    let (c, h) = (40.0f32, 2.0 * dx);
+    let accel_tolerance = c * c * 2e-6 / h;
+    let (_, reference) = &results[0];
+    for (kind, values) in &results[1..] {
+        for (id, ((rho, a), (rho_ref, a_ref))) in values.iter().zip(reference).enumerate() {
+            assert!(
+                (rho - rho_ref).abs() <= 1e-5 * rho_ref,
+                "{kind}: density of id {id}: {rho} vs {rho_ref}"
+            );
+            assert!(
+                (*a - *a_ref).length() <= accel_tolerance,
+                "{kind}: acceleration of id {id}: {a} vs {a_ref}"
+            );
+        }
+    }
+}
+
+fn dam_break(nx: usize, dx: f32) -> Setup {
+    let mut setup = Setup::new(FluidParams::water(dx), samples::dam_break_block(nx, dx));
+    let w = nx as f32 * dx;
+    setup.walls = Walls {
+        planes: boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 3.0 * w, w)),
+        model: BoundaryModel::Harada {
+            push_distance: 0.5 * dx,
+        },
+    };
+    setup
+}
+
+#[test]
+fn a_stiff_setup_with_a_large_fixed_dt_is_reported_not_nan() {
+    let dx = 0.02;
+    let mut setup = dam_break(6, dx);
+    setup.fluid.eos = EquationOfState::Linear { stiffness: 1.0e6 };
+    setup.time_step = TimeStep::Fixed(5e-3);
+    let mut sim = SerialBackend::new(setup.clone(), Serial).unwrap();
+    let err = sim.step().unwrap_err();
+    let d = err.divergence().expect("a divergence report");
+    assert_eq!(d.step, 1);
+    let text = err.to_string();
+    assert!(
+        text.contains("step 1") && text.contains("particle id") && text.contains("smaller dt"),
+        "{text}"
+    );
+    assert!(
+        sim.read_state()
+            .unwrap()
+            .positions
+            .iter()
+            .all(|p| p.is_finite())
+    );
+
+    // With the CFL check out of the way, the blow-up itself is caught:
+    // by the density ratio or as a non-finite number, never returned as NaN.
+    setup.limits.max_cfl = f32::MAX;
+    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut outcome = None;
+    for _ in 0..200 {
+        if let Err(e) = sim.step() {
+            outcome = Some(e);
+            break;
+        }
+        assert!(
+            sim.read_state()
+                .unwrap()
+                .positions
+                .iter()
+                .all(|p| p.is_finite())
+        );
+    }
+    // Diverged, or the particles flew so far apart that the grid refused
+    // them: an error either way, with finite positions.
+    let err = outcome.expect("the stiff setup fails within 200 steps");
+    assert!(
+        matches!(err, SolverError::Diverged(_) | SolverError::Spatial(_)),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_setups_are_errors() {
+    let dx = 0.02;
+    let mut bad = block_setup([2, 2, 2], dx);
+    bad.fluid.h = -1.0;
+    assert!(matches!(
+        SerialBackend::new(bad, Serial),
+        Err(SolverError::InvalidParameter { name: "h", .. })
+    ));
+    let mut bad = block_setup([2, 2, 2], dx);
+    bad.fluid.h = 20.0 * dx;
+    assert!(SerialBackend::new(bad, Serial).is_err());
+    let mut bad = block_setup([2, 2, 2], dx);
+    bad.positions[3].x = f32::NAN;
+    assert!(matches!(
+        SerialBackend::new(bad, Serial),
+        Err(SolverError::Spatial(_))
+    ));
+    let mut bad = block_setup([2, 2, 2], dx);
+    bad.velocities.pop();
+    assert!(matches!(
+        SerialBackend::new(bad, Serial),
+        Err(SolverError::LengthMismatch { .. })
+    ));
+    let mut bad = block_setup([2, 2, 2], dx);
+    bad.positions.clear();
+    bad.velocities.clear();
+    assert!(matches!(
+        SerialBackend::new(bad, Serial),
+        Err(SolverError::NoParticles)
+    ));
+    let mut bad = block_setup([2, 2, 2], dx);
+    bad.time_step = TimeStep::Fixed(0.0);
+    assert!(SerialBackend::new(bad, Serial).is_err());
+    let mut bad = block_setup([2, 2, 2], dx);
+    bad.walls.model = BoundaryModel::Muller { restitution: 1.5 };
+    assert!(SerialBackend::new(bad, Serial).is_err());
+}
