@@ -4,7 +4,10 @@
 //!   builds every neighbour structure on a dam-break block and compares
 //!   build time, full-pass time, memory, candidates, false candidates,
 //!   aliasing, drops and missed neighbours against the reference.
+//! - `cargo xtask bench [--quick] [--serial]`: the dam-break benchmark scene
+//!   on the CPU backends, the same table as `cargo bench -p eddy-rayon`.
 
+mod bench;
 mod machine;
 mod neighbours;
 mod timing;
@@ -24,12 +27,15 @@ struct Cli {
 enum Command {
     /// Compare the neighbour structures on a dam-break block.
     Neighbours(neighbours::Args),
+    /// The dam-break benchmark on the CPU backends.
+    Bench(bench::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Neighbours(args) => neighbours::run(&args),
+        Command::Bench(args) => bench::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

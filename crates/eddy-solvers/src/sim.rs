@@ -18,6 +18,23 @@ use crate::setup::Setup;
 use crate::state::Particles;
 use crate::timestep::cfl_number;
 
+/// Runs `$body` with `$s` bound to the concrete structure inside an
+/// [`AnyStructure`]: one `match` per pass rather than per query, so each
+/// pass is compiled once per structure and the per-neighbour closures are
+/// inlined into the structure's scan (with a `match` per query they are
+/// shared by five scans and called out of line, about 30 % of a step).
+macro_rules! with_structure {
+    ($any:expr, $s:ident => $body:expr) => {
+        match $any {
+            AnyStructure::BruteForce($s) => $body,
+            AnyStructure::Uniform($s) => $body,
+            AnyStructure::Hashed($s) => $body,
+            AnyStructure::Buckets($s) => $body,
+            AnyStructure::Sliced($s) => $body,
+        }
+    };
+}
+
 /// A running simulation.
 #[derive(Debug)]
 pub struct Simulation<E: Executor> {
@@ -207,8 +224,10 @@ impl<E: Executor> Simulation<E> {
             }
             Pass::SurfaceTension => {
                 let rho = &p.densities;
-                exec.for_each(&mut p.accelerations, |i, a| {
-                    *a += physics::surface_tension(s, k, &fluid, mass, rho, i);
+                with_structure!(s, s => {
+                    exec.for_each(&mut p.accelerations, |i, a| {
+                        *a += physics::surface_tension(s, k, &fluid, mass, rho, i);
+                    });
                 });
             }
             Pass::ExternalFields => {

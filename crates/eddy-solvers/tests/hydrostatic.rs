@@ -1,13 +1,14 @@
 //! A tank at rest settles towards hydrostatic pressure, `∂p/∂y = −ρ0 g`.
 //!
-//! Measured, not assumed: after 2.5 s of a 12 × 16 × 12 tank (h = 2 dx,
-//! Tait, Harada walls, μ = 20 Pa·s to damp the sloshing), the layer-mean
-//! pressure is linear in depth, with a slope about 20 % steeper than `ρ0 g` for
-//! Monaghan's pressure force (the spiky gradient on ~30 disordered
-//! neighbours underestimates ∇p) and about 2.1 times steeper for Müller's
-//! `(p_i + p_j)/2ρ_j` form, which estimates half the gradient. The issue's
-//! goal is 5 %; the bounds below are what the solver achieves today, so
-//! that a regression fails.
+//! Measured, not assumed: a 12 × 16 × 12 tank (h = 2 dx, Tait, Harada
+//! walls, μ = 20 Pa·s to damp the sloshing) settles for 2 s, then the
+//! layer-mean pressure is averaged over 0.5 s (the column keeps ringing in
+//! its lowest acoustic mode). The profile is linear in depth, with a slope
+//! 12.5 % steeper than `ρ0 g` for Monaghan's pressure force (the spiky
+//! gradient on ~30 disordered neighbours underestimates ∇p) and 2.2 times
+//! steeper for Müller's `(p_i + p_j)/2ρ_j` form, which estimates half the
+//! gradient. The goal is 5 %; the bounds below are what the solver
+//! achieves today, so that a regression fails.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -17,6 +18,10 @@ use eddy_solvers::{
 };
 use eddy_spatial::samples;
 use glam::Vec3;
+
+/// Seconds to settle, then to average over.
+const SETTLE: f64 = 2.0;
+const AVERAGE: f64 = 0.5;
 
 /// Settles the tank and returns the least-squares slope of the layer-mean
 /// pressure against height (Pa/m), over layers away from floor, walls and
@@ -46,42 +51,43 @@ fn settled_pressure_slope(form: PressureForce) -> (f64, f64) {
         max_dt: 1e-3,
     };
     let mut sim = SerialBackend::new(setup, Serial).unwrap();
-    while sim.time() < 2.5 {
+    while sim.time() < SETTLE {
         sim.step().unwrap();
     }
-    let state = sim.read_state().unwrap();
-    let (mut ys, mut ps, mut fluctuation) = (Vec::new(), Vec::new(), 0.0);
-    for layer in 2..12 {
-        let (lo, hi) = (layer as f32 * dx, (layer + 1) as f32 * dx);
-        let members: Vec<usize> = (0..state.len())
-            .filter(|&k| {
-                let p = state.positions[k];
-                p.y >= lo && p.y < hi && p.x > h && p.x < width - h && p.z > h && p.z < length - h
-            })
-            .collect();
-        if members.is_empty() {
+    // The column keeps ringing in its lowest acoustic mode (about 20 Hz,
+    // a few cm/s), which tilts any one snapshot's pressure profile by
+    // ±ρ a; average layer by layer over the last AVERAGE seconds.
+    const LAYERS: usize = 12;
+    let mut sums = [(0.0f64, 0.0f64, 0.0f64, 0usize); LAYERS];
+    let mut step = 0;
+    while sim.time() < SETTLE + AVERAGE {
+        sim.step().unwrap();
+        step += 1;
+        if step % 5 != 0 {
             continue;
         }
-        let n = members.len() as f64;
-        ys.push(
-            members
-                .iter()
-                .map(|&k| f64::from(state.positions[k].y))
-                .sum::<f64>()
-                / n,
-        );
-        ps.push(
-            members
-                .iter()
-                .map(|&k| f64::from(state.pressures[k]))
-                .sum::<f64>()
-                / n,
-        );
-        fluctuation += members
-            .iter()
-            .map(|&k| f64::from(state.densities[k] / 1000.0 - 1.0).abs())
-            .sum::<f64>()
-            / n;
+        let state = sim.read_state().unwrap();
+        for k in 0..state.len() {
+            let p = state.positions[k];
+            if !(p.x > h && p.x < width - h && p.z > h && p.z < length - h) {
+                continue;
+            }
+            let layer = (p.y / dx) as usize;
+            if (2..LAYERS).contains(&layer) {
+                let s = &mut sums[layer];
+                s.0 += f64::from(p.y);
+                s.1 += f64::from(state.pressures[k]);
+                s.2 += f64::from(state.densities[k] / 1000.0 - 1.0).abs();
+                s.3 += 1;
+            }
+        }
+    }
+    let (mut ys, mut ps, mut fluctuation) = (Vec::new(), Vec::new(), 0.0);
+    for (y, p, f, n) in sums.iter().filter(|s| s.3 > 0) {
+        let n = *n as f64;
+        ys.push(y / n);
+        ps.push(p / n);
+        fluctuation += f / n;
     }
     assert!(ys.len() >= 8, "only {} layers", ys.len());
     let n = ys.len() as f64;
