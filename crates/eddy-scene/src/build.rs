@@ -1,0 +1,477 @@
+//! Raw scene → validated [`Scene`]: every check points at the offending text.
+
+use std::ops::Range;
+
+use eddy_solvers::{
+    BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Plane, PressureForce,
+    Setup, TimeStep, Walls, boundary,
+};
+use eddy_spatial::StructureKind;
+use glam::Vec3;
+use toml::Spanned;
+
+use crate::schema::{RawBlock, RawEos, RawField, RawScene, RawSphere};
+use crate::{Format, OutputSpec, Scene, SceneError};
+
+/// Builds errors that point into one source.
+struct Ctx<'a> {
+    file: &'a str,
+    source: &'a str,
+}
+
+impl Ctx<'_> {
+    fn error(&self, span: Range<usize>, message: impl Into<String>) -> SceneError {
+        SceneError::at(self.file, self.source, span, message)
+    }
+
+    fn positive(&self, name: &str, v: &Spanned<f32>) -> Result<f32, SceneError> {
+        let x = *v.get_ref();
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.error(
+                v.span(),
+                format!("{name} must be a finite number greater than zero, not {x}"),
+            ))
+        }
+    }
+
+    fn non_negative(&self, name: &str, v: &Spanned<f32>) -> Result<f32, SceneError> {
+        let x = *v.get_ref();
+        if x.is_finite() && x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(self.error(
+                v.span(),
+                format!("{name} must be a finite number, zero or more, not {x}"),
+            ))
+        }
+    }
+
+    fn choice<T: Copy>(
+        &self,
+        what: &str,
+        v: &Spanned<String>,
+        options: &[(&str, T)],
+    ) -> Result<T, SceneError> {
+        options
+            .iter()
+            .find(|(name, _)| *name == v.get_ref())
+            .map(|(_, t)| *t)
+            .ok_or_else(|| {
+                let names: Vec<&str> = options.iter().map(|(n, _)| *n).collect();
+                self.error(
+                    v.span(),
+                    format!(
+                        "unknown {what} `{}`; expected one of: {}",
+                        v.get_ref(),
+                        names.join(", ")
+                    ),
+                )
+            })
+    }
+}
+
+fn vec3(v: [f32; 3]) -> Vec3 {
+    Vec3::from_array(v)
+}
+
+/// Lattice points of spacing `dx`, cell-centred from `min`, inside `[min, max]`.
+fn fill_block(block: &RawBlock, dx: f32) -> Vec<Vec3> {
+    let (min, max) = (vec3(block.min), vec3(block.max));
+    let counts = ((max - min) / dx).floor().max(Vec3::ZERO);
+    eddy_spatial::samples::lattice_block(
+        [counts.x as usize, counts.y as usize, counts.z as usize],
+        dx,
+        min,
+    )
+}
+
+/// Lattice points of spacing `dx` inside the sphere.
+fn fill_sphere(sphere: &RawSphere, dx: f32) -> Vec<Vec3> {
+    let c = vec3(sphere.centre);
+    let r = sphere.radius;
+    let corner = c - Vec3::splat(r);
+    let n = (2.0 * r / dx).floor() as usize;
+    eddy_spatial::samples::lattice_block([n, n, n], dx, corner)
+        .into_iter()
+        .filter(|p| p.distance_squared(c) <= r * r)
+        .collect()
+}
+
+/// The most particles a scene may make (a typo in a spacing should fail
+/// here, not exhaust memory).
+const MAX_PARTICLES: usize = 50_000_000;
+
+pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, SceneError> {
+    let ctx = Ctx { file, source };
+    let fluid_span = raw.fluid.span();
+    let f = raw.fluid.into_inner();
+
+    let spacing = ctx.positive("spacing", &f.spacing)?;
+    let h = match &f.h {
+        Some(h) => {
+            let value = ctx.positive("h", h)?;
+            let ratio = value / spacing;
+            if !(1.0..=6.0).contains(&ratio) {
+                return Err(ctx.error(
+                    h.span(),
+                    format!(
+                        "h = {value} is {ratio:.2} × the spacing {spacing}; expected between 1 and 6 × the spacing (2 is usual): \
+                         fewer neighbours cannot resolve the fluid, more is wasted work"
+                    ),
+                ));
+            }
+            value
+        }
+        None => 2.0 * spacing,
+    };
+    let rest_density = match &f.rest_density {
+        Some(v) => ctx.positive("rest_density", v)?,
+        None => 1000.0,
+    };
+    let eos = match &f.eos {
+        None => EquationOfState::Tait {
+            speed_of_sound: 40.0,
+            gamma: 7.0,
+        },
+        Some(e) => {
+            let bad = |what: &str, x: f32| {
+                Err(ctx.error(
+                    e.span(),
+                    format!("{what} must be a finite number greater than zero, not {x}"),
+                ))
+            };
+            match *e.get_ref() {
+                RawEos::Linear { stiffness } if !(stiffness.is_finite() && stiffness > 0.0) => {
+                    bad("stiffness", stiffness)?
+                }
+                RawEos::Linear { stiffness } => EquationOfState::Linear { stiffness },
+                RawEos::Tait { speed_of_sound, .. }
+                    if !(speed_of_sound.is_finite() && speed_of_sound > 0.0) =>
+                {
+                    bad("speed_of_sound", speed_of_sound)?
+                }
+                RawEos::Tait {
+                    speed_of_sound,
+                    gamma,
+                } => {
+                    let gamma = gamma.unwrap_or(7.0);
+                    if !(gamma.is_finite() && gamma >= 1.0) {
+                        return Err(
+                            ctx.error(e.span(), format!("gamma must be at least 1, not {gamma}"))
+                        );
+                    }
+                    EquationOfState::Tait {
+                        speed_of_sound,
+                        gamma,
+                    }
+                }
+            }
+        }
+    };
+    let opt = |v: &Option<Spanned<f32>>, name: &str, default: f32| match v {
+        Some(v) => ctx.non_negative(name, v),
+        None => Ok(default),
+    };
+    let pressure_force = match &f.pressure_force {
+        Some(v) => ctx.choice(
+            "pressure force",
+            v,
+            &[
+                ("muller", PressureForce::Muller),
+                ("monaghan", PressureForce::Monaghan),
+            ],
+        )?,
+        None => PressureForce::Muller,
+    };
+    let fluid = FluidParams {
+        rest_density,
+        eos,
+        viscosity: opt(&f.viscosity, "viscosity", 0.0)?,
+        surface_tension: opt(&f.surface_tension, "surface_tension", 0.0)?,
+        surface_threshold: opt(&f.surface_threshold, "surface_threshold", 7.065)?,
+        h,
+        spacing,
+        clamp_negative_pressure: f.clamp_negative_pressure.unwrap_or(true),
+        pressure_force,
+    };
+
+    // The tank, if any: blocks and spheres must lie inside it.
+    let tank = match &raw.tank {
+        Some(t) => {
+            let (min, max) = (vec3(t.get_ref().min), vec3(t.get_ref().max));
+            if !(min.is_finite() && max.is_finite() && min.cmplt(max).all()) {
+                return Err(ctx.error(
+                    t.span(),
+                    format!("the tank's min {min} must be below its max {max} on every axis"),
+                ));
+            }
+            Some((min, max, t))
+        }
+        None => None,
+    };
+    let inside = |lo: Vec3, hi: Vec3| {
+        tank.as_ref()
+            .is_none_or(|(min, max, _)| lo.cmpge(*min).all() && hi.cmple(*max).all())
+    };
+
+    let mut positions = Vec::new();
+    let mut velocities = Vec::new();
+    for block in &f.blocks {
+        let b = block.get_ref();
+        let (lo, hi) = (vec3(b.min), vec3(b.max));
+        if !(lo.is_finite() && hi.is_finite() && vec3(b.velocity).is_finite()) {
+            return Err(ctx.error(
+                block.span(),
+                "a block's min, max and velocity must be finite numbers",
+            ));
+        }
+        if !lo.cmplt(hi).all() {
+            return Err(ctx.error(
+                block.span(),
+                format!("the block's min {lo} must be below its max {hi} on every axis"),
+            ));
+        }
+        if !inside(lo, hi) {
+            return Err(ctx.error(
+                block.span(),
+                format!("the block [{lo}, {hi}] is not inside the tank"),
+            ));
+        }
+        if (hi - lo).min_element() < spacing {
+            return Err(ctx.error(
+                block.span(),
+                format!("the block is thinner than one spacing ({spacing}) on some axis: it would hold no particles"),
+            ));
+        }
+        let count = ((hi - lo) / spacing).floor().as_dvec3();
+        if count.x * count.y * count.z > MAX_PARTICLES as f64 {
+            return Err(ctx.error(block.span(), format!("the block would hold more than {MAX_PARTICLES} particles; is the spacing too small?")));
+        }
+        let filled = fill_block(b, spacing);
+        velocities.extend(std::iter::repeat_n(vec3(b.velocity), filled.len()));
+        positions.extend(filled);
+    }
+    for sphere in &f.spheres {
+        let s = sphere.get_ref();
+        let c = vec3(s.centre);
+        if !(c.is_finite()
+            && s.radius.is_finite()
+            && s.radius > 0.0
+            && vec3(s.velocity).is_finite())
+        {
+            return Err(ctx.error(
+                sphere.span(),
+                "a sphere needs a finite centre and velocity and a radius greater than zero",
+            ));
+        }
+        if s.radius < spacing {
+            return Err(ctx.error(sphere.span(), format!("the sphere's radius {} is below the spacing {spacing}: it would hold no particles", s.radius)));
+        }
+        if (2.0 * s.radius / spacing).powi(3) > MAX_PARTICLES as f32 {
+            return Err(ctx.error(sphere.span(), format!("the sphere would hold more than {MAX_PARTICLES} particles; is the spacing too small?")));
+        }
+        if !inside(c - Vec3::splat(s.radius), c + Vec3::splat(s.radius)) {
+            return Err(ctx.error(sphere.span(), "the sphere is not inside the tank"));
+        }
+        let filled = fill_sphere(s, spacing);
+        velocities.extend(std::iter::repeat_n(vec3(s.velocity), filled.len()));
+        positions.extend(filled);
+    }
+    if positions.is_empty() {
+        return Err(ctx.error(
+            fluid_span,
+            "the scene has no fluid: add a [[fluid.blocks]] (min, max) or [[fluid.spheres]] (centre, radius)",
+        ));
+    }
+
+    // Walls: the tank's six, plus any planes.
+    let mut planes = Vec::new();
+    let mut model = BoundaryModel::Harada {
+        push_distance: 0.5 * spacing,
+    };
+    if let Some((min, max, t)) = &tank {
+        planes.extend(boundary::tank(*min, *max));
+        let t = t.get_ref();
+        let restitution = match &t.restitution {
+            Some(r) => {
+                let v = ctx.non_negative("restitution", r)?;
+                if v > 1.0 {
+                    return Err(ctx.error(
+                        r.span(),
+                        format!("restitution must be between 0 and 1, not {v}"),
+                    ));
+                }
+                v
+            }
+            None => 0.0,
+        };
+        if let Some(b) = &t.boundary {
+            model = ctx.choice(
+                "boundary model",
+                b,
+                &[
+                    (
+                        "harada",
+                        BoundaryModel::Harada {
+                            push_distance: 0.5 * spacing,
+                        },
+                    ),
+                    ("muller", BoundaryModel::Muller { restitution }),
+                ],
+            )?;
+        }
+    }
+    for wall in &raw.walls {
+        let w = wall.get_ref();
+        let (point, normal) = (vec3(w.point), vec3(w.normal));
+        if !(point.is_finite() && normal.is_finite() && normal.length() > 1e-6) {
+            return Err(ctx.error(
+                wall.span(),
+                "a wall needs a finite point and a non-zero normal",
+            ));
+        }
+        planes.push(Plane::new(point, normal));
+    }
+
+    let mut fields = Vec::new();
+    for field in &raw.fields {
+        fields.push(match *field.get_ref() {
+            RawField::Uniform { acceleration } if vec3(acceleration).is_finite() => {
+                ForceField::Uniform { acceleration: vec3(acceleration) }
+            }
+            RawField::Vortex { centre, axis, strength, radius }
+                if vec3(centre).is_finite() && vec3(axis).length() > 1e-6 && strength.is_finite() && radius > 0.0 =>
+            {
+                ForceField::Vortex { centre: vec3(centre), axis: vec3(axis).normalize(), strength, radius }
+            }
+            _ => {
+                return Err(ctx.error(
+                    field.span(),
+                    "a field needs finite values (a vortex: a non-zero axis and a radius greater than zero)",
+                ));
+            }
+        });
+    }
+
+    let sim = &raw.simulation;
+    let integrator = match &sim.integrator {
+        Some(v) => ctx.choice(
+            "integrator",
+            v,
+            &[
+                ("symplectic-euler", Integrator::SymplecticEuler),
+                ("explicit-euler", Integrator::ExplicitEuler),
+                ("leap-frog", Integrator::LeapFrog),
+            ],
+        )?,
+        None => Integrator::SymplecticEuler,
+    };
+    let adaptive = match &sim.time_step {
+        Some(v) => ctx.choice(
+            "time step policy",
+            v,
+            &[("fixed", false), ("adaptive", true)],
+        )?,
+        None => sim.dt.is_none(),
+    };
+    let time_step = if adaptive {
+        TimeStep::Adaptive {
+            cfl: match &sim.cfl {
+                Some(v) => ctx.positive("cfl", v)?,
+                None => 0.4,
+            },
+            max_dt: match &sim.max_dt {
+                Some(v) => ctx.positive("max_dt", v)?,
+                None => 1e-3,
+            },
+        }
+    } else {
+        match &sim.dt {
+            Some(dt) => TimeStep::Fixed(ctx.positive("dt", dt)?),
+            None => {
+                let span = sim.time_step.as_ref().map_or(0..0, Spanned::span);
+                return Err(ctx.error(
+                    span,
+                    "a fixed time step needs `dt` (seconds) in [simulation]",
+                ));
+            }
+        }
+    };
+    let neighbours = match &sim.neighbours {
+        Some(v) => ctx.choice(
+            "neighbour structure",
+            v,
+            &StructureKind::ALL.map(|k| (k.name(), k)),
+        )?,
+        None => StructureKind::Uniform,
+    };
+    let gravity = sim.gravity.map_or(Vec3::new(0.0, -9.81, 0.0), vec3);
+    if !gravity.is_finite() {
+        return Err(ctx.error(0..0, "gravity must be finite"));
+    }
+    let mut setup = Setup::new(fluid, positions);
+    setup.velocities = velocities;
+    setup.gravity = gravity;
+    setup.walls = Walls { planes, model };
+    setup.fields = fields;
+    setup.integrator = integrator;
+    setup.time_step = time_step;
+    setup.neighbours = neighbours;
+    if let Some(every) = sim.sort_every {
+        setup.sort_every = every;
+    }
+    if let Some(v) = &sim.max_density_ratio {
+        setup.limits.max_density_ratio = ctx.positive("max_density_ratio", v)?;
+    }
+    if let Some(v) = &sim.max_cfl {
+        setup.limits.max_cfl = ctx.positive("max_cfl", v)?;
+    }
+    // Anything the checks above missed, the solver's own validation finds.
+    setup
+        .validate()
+        .map_err(|e| ctx.error(fluid_span.clone(), e.to_string()))?;
+
+    let out = &raw.output;
+    let frames = match &out.frames {
+        Some(v) if *v.get_ref() == 0 => {
+            return Err(ctx.error(v.span(), "frames must be at least 1"));
+        }
+        Some(v) => *v.get_ref(),
+        None => 100,
+    };
+    let frame_time = match &out.frame_time {
+        Some(v) => ctx.positive("frame_time", v)?,
+        None => 1.0 / 60.0,
+    };
+    let formats = match &out.formats {
+        Some(list) => list
+            .iter()
+            .map(|v| {
+                ctx.choice(
+                    "output format",
+                    v,
+                    &[
+                        ("vtk", Format::Vtk),
+                        ("ply", Format::Ply),
+                        ("csv", Format::Csv),
+                    ],
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?,
+        None => vec![Format::Vtk, Format::Csv],
+    };
+    Ok(Scene {
+        name: raw
+            .name
+            .unwrap_or_else(|| file.trim_end_matches(".toml").to_owned()),
+        description: raw.description.unwrap_or_default(),
+        setup,
+        output: OutputSpec {
+            frames,
+            frame_time,
+            formats,
+        },
+    })
+}

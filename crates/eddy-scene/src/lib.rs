@@ -1,0 +1,125 @@
+//! Scene files: TOML in, a validated [`Setup`](eddy_solvers::Setup) out.
+//!
+//! A scene describes the fluid (parameters; blocks and spheres filled at
+//! its spacing), the tank and extra walls, force fields, the simulation
+//! (gravity, integrator, time step, neighbour structure) and the output
+//! (frame count, frame interval, formats). It is checked once: every
+//! mistake — a syntax error, an unknown key, a wrong type, a missing
+//! field, a value out of range, a block outside the tank — is a
+//! [`SceneError`] naming the file, line and column and what was expected,
+//! and displays the source line with a caret under the mistake.
+//!
+//! The built-in scenes ([`BUILTINS`]) are TOML files inside this crate
+//! (`scenes/`), for users to copy.
+//!
+//! # Example
+//!
+//! ```
+//! let scene = eddy_scene::Scene::parse(r#"
+//!     [fluid]
+//!     spacing = 0.02
+//!     blocks = [{ min = [0, 0, 0], max = [0.2, 0.4, 0.2] }]
+//!
+//!     [tank]
+//!     min = [0, 0, 0]
+//!     max = [0.8, 0.6, 0.2]
+//! "#, "column.toml")?;
+//! assert_eq!(scene.setup.positions.len(), 10 * 20 * 10);
+//!
+//! let err = eddy_scene::Scene::parse("[fluid]\nspacing = -0.02\n", "bad.toml").unwrap_err();
+//! assert_eq!((err.line, err.column), (2, 11));
+//! assert!(err.to_string().contains("greater than zero"));
+//! # Ok::<(), eddy_scene::SceneError>(())
+//! ```
+
+mod build;
+mod error;
+mod schema;
+
+use std::path::Path;
+
+pub use error::{LoadError, SceneError};
+
+/// An output format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// VTK XML PolyData (`.vtp`) frames and a `.pvd` series, for ParaView.
+    Vtk,
+    /// PLY point clouds, for Blender and MeshLab.
+    Ply,
+    /// A CSV of per-frame statistics.
+    Csv,
+}
+
+/// What to write and how often.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputSpec {
+    /// Frames to write (the run ends after the last).
+    pub frames: u32,
+    /// Simulated seconds between frames.
+    pub frame_time: f32,
+    /// Formats to write.
+    pub formats: Vec<Format>,
+}
+
+/// A validated scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Its name.
+    pub name: String,
+    /// One line about it.
+    pub description: String,
+    /// What the solver runs.
+    pub setup: eddy_solvers::Setup,
+    /// What to write.
+    pub output: OutputSpec,
+}
+
+/// The built-in scenes: `(name, TOML source)`.
+pub const BUILTINS: [(&str, &str); 5] = [
+    ("dam-break", include_str!("../scenes/dam-break.toml")),
+    (
+        "drop-into-tank",
+        include_str!("../scenes/drop-into-tank.toml"),
+    ),
+    (
+        "pour-into-tank",
+        include_str!("../scenes/pour-into-tank.toml"),
+    ),
+    ("swirl", include_str!("../scenes/swirl.toml")),
+    ("tank-at-rest", include_str!("../scenes/tank-at-rest.toml")),
+];
+
+impl Scene {
+    /// Parses and validates a scene from TOML source; `file` names it in errors.
+    ///
+    /// # Errors
+    /// The first mistake, located.
+    pub fn parse(source: &str, file: &str) -> Result<Scene, SceneError> {
+        let raw: schema::RawScene = toml::from_str(source).map_err(|e| {
+            let span = e.span().unwrap_or(0..0);
+            SceneError::at(file, source, span, e.message().trim().to_owned())
+        })?;
+        build::build(raw, file, source)
+    }
+
+    /// A built-in scene by name, or a `.toml` file by path.
+    ///
+    /// # Errors
+    /// [`LoadError`]: unreadable file, unknown name, or an invalid scene.
+    pub fn load(name_or_path: &str) -> Result<Scene, LoadError> {
+        if let Some((name, source)) = BUILTINS.iter().find(|(n, _)| *n == name_or_path) {
+            return Scene::parse(source, &format!("{name}.toml"))
+                .map_err(|e| LoadError::Invalid(Box::new(e)));
+        }
+        let path = Path::new(name_or_path);
+        if path.extension().is_none_or(|e| e != "toml") && !path.exists() {
+            return Err(LoadError::UnknownScene(name_or_path.to_owned()));
+        }
+        let source = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+            path: name_or_path.to_owned(),
+            source,
+        })?;
+        Scene::parse(&source, name_or_path).map_err(|e| LoadError::Invalid(Box::new(e)))
+    }
+}

@@ -1,0 +1,126 @@
+//! The scene file's shape, as serde reads it. Every table refuses unknown
+//! keys; values a check needs to point at are `Spanned`.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+/// `[x, y, z]`.
+pub type Vector = [f32; 3];
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScene {
+    pub name: Option<String>,
+    pub description: Option<String>,
+    pub fluid: Spanned<RawFluid>,
+    pub tank: Option<Spanned<RawTank>>,
+    #[serde(default)]
+    pub walls: Vec<Spanned<RawWall>>,
+    #[serde(default)]
+    pub fields: Vec<Spanned<RawField>>,
+    #[serde(default)]
+    pub simulation: RawSimulation,
+    #[serde(default)]
+    pub output: RawOutput,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFluid {
+    pub rest_density: Option<Spanned<f32>>,
+    pub spacing: Spanned<f32>,
+    pub h: Option<Spanned<f32>>,
+    pub eos: Option<Spanned<RawEos>>,
+    pub viscosity: Option<Spanned<f32>>,
+    pub surface_tension: Option<Spanned<f32>>,
+    pub surface_threshold: Option<Spanned<f32>>,
+    pub pressure_force: Option<Spanned<String>>,
+    pub clamp_negative_pressure: Option<bool>,
+    #[serde(default)]
+    pub blocks: Vec<Spanned<RawBlock>>,
+    #[serde(default)]
+    pub spheres: Vec<Spanned<RawSphere>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RawEos {
+    Linear {
+        stiffness: f32,
+    },
+    Tait {
+        speed_of_sound: f32,
+        gamma: Option<f32>,
+    },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBlock {
+    pub min: Vector,
+    pub max: Vector,
+    #[serde(default)]
+    pub velocity: Vector,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSphere {
+    pub centre: Vector,
+    pub radius: f32,
+    #[serde(default)]
+    pub velocity: Vector,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTank {
+    pub min: Vector,
+    pub max: Vector,
+    pub boundary: Option<Spanned<String>>,
+    pub restitution: Option<Spanned<f32>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawWall {
+    pub point: Vector,
+    pub normal: Vector,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RawField {
+    Uniform {
+        acceleration: Vector,
+    },
+    Vortex {
+        centre: Vector,
+        axis: Vector,
+        strength: f32,
+        radius: f32,
+    },
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSimulation {
+    pub gravity: Option<Vector>,
+    pub integrator: Option<Spanned<String>>,
+    pub time_step: Option<Spanned<String>>,
+    pub dt: Option<Spanned<f32>>,
+    pub cfl: Option<Spanned<f32>>,
+    pub max_dt: Option<Spanned<f32>>,
+    pub neighbours: Option<Spanned<String>>,
+    pub sort_every: Option<u32>,
+    pub max_density_ratio: Option<Spanned<f32>>,
+    pub max_cfl: Option<Spanned<f32>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOutput {
+    pub frames: Option<Spanned<u32>>,
+    pub frame_time: Option<Spanned<f32>>,
+    pub formats: Option<Vec<Spanned<String>>>,
+}

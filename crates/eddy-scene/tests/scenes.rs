@@ -1,0 +1,77 @@
+//! Every built-in scene parses; every bad scene in `tests/bad/` is an
+//! error at the line and column its first line names (`# expect: L:C: text`),
+//! displayed with the source line and a caret.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use eddy_scene::{BUILTINS, LoadError, Scene};
+
+#[test]
+fn builtin_scenes_parse() {
+    for (name, _) in BUILTINS {
+        let scene = Scene::load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(scene.name, name);
+        assert!(!scene.setup.positions.is_empty() && !scene.description.is_empty());
+        assert!(
+            scene.setup.positions.len() < 40_000,
+            "{name}: keep built-ins quick to run"
+        );
+    }
+}
+
+#[test]
+fn bad_scenes_are_located_errors() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/bad");
+    let mut checked = 0;
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for path in entries {
+        let source = std::fs::read_to_string(&path).unwrap();
+        let expect = source
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .expect("an expect header");
+        let mut parts = expect.splitn(3, ':');
+        let line: usize = parts.next().unwrap().parse().unwrap();
+        let column: usize = parts.next().unwrap().parse().unwrap();
+        let text = parts.next().unwrap().trim();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let err = match Scene::load(path.to_str().unwrap()) {
+            Err(LoadError::Invalid(e)) => e,
+            other => panic!("{name}: expected a scene error, got {other:?}"),
+        };
+        assert_eq!((err.line, err.column), (line, column), "{name}: {err}");
+        assert!(
+            err.message.contains(text),
+            "{name}: `{}` lacks `{text}`",
+            err.message
+        );
+        let shown = err.to_string();
+        assert!(
+            shown.starts_with(&format!("{}:{line}:{column}: ", path.to_str().unwrap())),
+            "{shown}"
+        );
+        assert!(
+            shown.contains(&err.source_line) && shown.contains('^'),
+            "{shown}"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 15, "only {checked} bad scenes");
+}
+
+#[test]
+fn unknown_names_and_missing_files_are_errors() {
+    assert!(matches!(
+        Scene::load("no-such-scene"),
+        Err(LoadError::UnknownScene(_))
+    ));
+    assert!(matches!(
+        Scene::load("/no/such/file.toml"),
+        Err(LoadError::Io { .. })
+    ));
+}
