@@ -1,0 +1,65 @@
+//! Output for Eddy simulations: frames ParaView opens (VTK XML PolyData,
+//! `.vtp`, with a `.pvd` series), PLY point clouds (Blender, MeshLab), a
+//! per-frame CSV of statistics, and checkpoints to resume from.
+//!
+//! Every file is written atomically: to a temporary file beside the
+//! target, then renamed over it, so an interrupted run never leaves a
+//! truncated frame. Frames list particles in stable-id order, so point `k`
+//! is the same particle in every frame however the solver reorders them.
+//!
+//! The VTK and PLY writers are hand-written: both formats are a page of
+//! text, and the crates for them (vtkio, ply-rs) bring dependencies and
+//! APIs larger than the little that particles need; the tests read the
+//! files back with an independent XML parser.
+//!
+//! # Example
+//!
+//! ```
+//! use eddy_io::{FrameStats, write_vtp};
+//! use eddy_solvers::Particles;
+//! use glam::Vec3;
+//!
+//! let particles = Particles::new(vec![Vec3::ZERO, Vec3::X], vec![Vec3::ZERO; 2]);
+//! let dir = std::env::temp_dir().join(format!("eddy-io-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir)?;
+//! write_vtp(&dir.join("frame.vtp"), &particles, 0.0)?;
+//! let text = std::fs::read_to_string(dir.join("frame.vtp"))?;
+//! assert!(text.contains("NumberOfPoints=\"2\""));
+//! let stats = FrameStats::of(&particles, 0.001, 1000.0, 0.0, 0.0, 0.0, 0);
+//! assert_eq!(stats.particles, 2);
+//! # std::fs::remove_dir_all(&dir)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod atomic;
+mod checkpoint;
+mod csv;
+mod ply;
+mod stats;
+mod vtk;
+
+pub use atomic::write_atomic;
+pub use checkpoint::{Checkpoint, read_checkpoint, write_checkpoint};
+pub use csv::StatsCsv;
+pub use ply::write_ply;
+pub use stats::FrameStats;
+pub use vtk::{write_pvd, write_vtp};
+
+/// An output error: which file, and what the system said.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {source}")]
+pub struct IoError {
+    /// The file.
+    pub path: String,
+    /// The cause.
+    pub source: std::io::Error,
+}
+
+impl IoError {
+    pub(crate) fn new(path: &std::path::Path, source: std::io::Error) -> Self {
+        IoError {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+}

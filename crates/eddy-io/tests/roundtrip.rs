@@ -1,0 +1,160 @@
+//! Frames read back with an independent XML parser; checkpoints restore
+//! every bit; an interrupted write leaves no partial file.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::PathBuf;
+
+use eddy_io::{
+    FrameStats, StatsCsv, read_checkpoint, write_atomic, write_checkpoint, write_ply, write_pvd,
+    write_vtp,
+};
+use eddy_solvers::Particles;
+use glam::Vec3;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("eddy-io-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Particles stored out of id order, as the solver keeps them.
+fn shuffled() -> Particles {
+    let n = 50;
+    let positions = (0..n)
+        .map(|i| Vec3::new(i as f32 * 0.1, (i % 7) as f32, -0.5 * i as f32))
+        .collect();
+    let velocities = (0..n).map(|i| Vec3::new(0.0, -(i as f32), 0.25)).collect();
+    let mut p = Particles::new(positions, velocities);
+    p.densities = (0..n).map(|i| 1000.0 + i as f32).collect();
+    p.pressures = (0..n).map(|i| 3.5 * i as f32).collect();
+    let order: Vec<u32> = (0..n as u32).rev().collect();
+    p.permute(&order);
+    p
+}
+
+/// A named DataArray's values, parsed as f32: the writer prints each f32's
+/// shortest round-trip form, so parsing recovers it exactly.
+fn array(doc: &roxmltree::Document<'_>, name: &str) -> Vec<f32> {
+    let node = doc
+        .descendants()
+        .find(|n| n.has_tag_name("DataArray") && n.attribute("Name") == Some(name))
+        .unwrap_or_else(|| panic!("no DataArray {name}"));
+    node.text()
+        .unwrap_or("")
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn vtp_frames_read_back_in_id_order() {
+    let dir = temp_dir("vtp");
+    let p = shuffled();
+    let path = dir.join("frame_0000.vtp");
+    write_vtp(&path, &p, 0.25).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).unwrap();
+    assert_eq!(piece.attribute("NumberOfPoints"), Some("50"));
+    let (positions, ids, density) = (
+        array(&doc, "position"),
+        array(&doc, "id"),
+        array(&doc, "density"),
+    );
+    assert_eq!(positions.len(), 150);
+    assert_eq!(ids, (0..50).map(|i| i as f32).collect::<Vec<_>>());
+    let slots = p.slots_by_id();
+    for id in 0..50 {
+        let k = slots[id];
+        assert_eq!(positions[3 * id..3 * id + 3], p.positions[k].to_array());
+        assert_eq!(density[id], p.densities[k]);
+    }
+    assert_eq!(array(&doc, "velocity").len(), 150);
+    assert_eq!(array(&doc, "pressure").len(), 50);
+    assert_eq!(array(&doc, "offsets").last(), Some(&50.0));
+
+    write_pvd(
+        &dir.join("run.pvd"),
+        &[
+            (0.0, "frame_0000.vtp".into()),
+            (0.25, "frame_0001.vtp".into()),
+        ],
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(dir.join("run.pvd")).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let files: Vec<&str> = doc
+        .descendants()
+        .filter_map(|n| n.attribute("file"))
+        .collect();
+    assert_eq!(files, ["frame_0000.vtp", "frame_0001.vtp"]);
+}
+
+#[test]
+fn ply_and_csv() {
+    let dir = temp_dir("ply");
+    let p = shuffled();
+    write_ply(&dir.join("f.ply"), &p).unwrap();
+    let text = std::fs::read_to_string(dir.join("f.ply")).unwrap();
+    let body: Vec<&str> = text.split("end_header\n").nth(1).unwrap().lines().collect();
+    assert!(text.starts_with("ply\nformat ascii 1.0") && text.contains("element vertex 50"));
+    assert_eq!(body.len(), 50);
+    assert!(body[0].ends_with(" 0") && body[49].ends_with(" 49"));
+
+    let mut csv = StatsCsv::new(&dir.join("stats.csv"), Vec::new());
+    for t in 0..3 {
+        csv.push(FrameStats::of(
+            &p,
+            0.008,
+            1000.0,
+            f64::from(t),
+            1e-3,
+            0.3,
+            0,
+        ))
+        .unwrap();
+    }
+    let text = std::fs::read_to_string(dir.join("stats.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4);
+    assert!(lines[0].starts_with("time,dt,cfl,kinetic_energy"));
+    assert!(lines[3].starts_with("2,0.001,0.3,"));
+}
+
+#[test]
+fn checkpoints_restore_every_bit() {
+    let dir = temp_dir("ckpt");
+    let p = shuffled();
+    write_checkpoint(&dir.join("c.bin"), &p, 123, 0.456, 7).unwrap();
+    let c = read_checkpoint(&dir.join("c.bin")).unwrap();
+    assert_eq!((c.steps, c.time, c.frames), (123, 0.456, 7));
+    assert_eq!(c.particles, p);
+    // Truncated and foreign files are errors, not panics.
+    let bytes = std::fs::read(dir.join("c.bin")).unwrap();
+    std::fs::write(dir.join("short.bin"), &bytes[..bytes.len() / 2]).unwrap();
+    assert!(
+        read_checkpoint(&dir.join("short.bin"))
+            .unwrap_err()
+            .to_string()
+            .contains("truncated")
+    );
+    std::fs::write(dir.join("other.bin"), b"hello").unwrap();
+    assert!(read_checkpoint(&dir.join("other.bin")).is_err());
+}
+
+#[test]
+fn an_interrupted_write_leaves_no_partial_file() {
+    let dir = temp_dir("atomic");
+    let target = dir.join("frame.vtp");
+    std::fs::write(&target, "previous frame").unwrap();
+    let err = write_atomic(&target, |w| {
+        w.write_all(b"half a frame")?;
+        Err(std::io::Error::other("killed"))
+    });
+    assert!(err.is_err());
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "previous frame");
+    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert_eq!(leftovers.len(), 1, "the temporary file was removed");
+}
