@@ -7,51 +7,73 @@ use crate::{FrameStats, IoError, write_atomic};
 #[derive(Debug, Clone)]
 pub struct StatsCsv {
     path: PathBuf,
-    rows: Vec<FrameStats>,
+    rows: Vec<String>,
 }
 
 const HEADER: &str =
     "time,dt,cfl,kinetic_energy,mean_density_error,max_density_error,max_speed,particles,drops";
 
 impl StatsCsv {
-    /// A CSV at `path`, starting empty (or with `rows` from a resumed run).
-    pub fn new(path: &Path, rows: Vec<FrameStats>) -> Self {
+    /// A new, empty CSV at `path`.
+    pub fn new(path: &Path) -> Self {
         StatsCsv {
             path: path.to_owned(),
-            rows,
+            rows: Vec::new(),
         }
+    }
+
+    /// The CSV of a resumed run: its first `frames` rows are kept.
+    ///
+    /// # Errors
+    /// If the file cannot be read.
+    pub fn resume(path: &Path, frames: usize) -> Result<Self, IoError> {
+        let text = std::fs::read_to_string(path).map_err(|e| IoError::new(path, e))?;
+        let rows = text
+            .lines()
+            .skip(1)
+            .take(frames)
+            .map(str::to_owned)
+            .collect();
+        Ok(StatsCsv {
+            path: path.to_owned(),
+            rows,
+        })
     }
 
     /// Adds a row and rewrites the file.
     ///
     /// # Errors
     /// If the file cannot be written.
-    pub fn push(&mut self, row: FrameStats) -> Result<(), IoError> {
-        self.rows.push(row);
+    pub fn push(&mut self, r: FrameStats) -> Result<(), IoError> {
+        self.rows.push(format!(
+            "{},{},{},{},{},{},{},{},{}",
+            r.time,
+            r.dt,
+            r.cfl,
+            r.kinetic_energy,
+            r.mean_density_error,
+            r.max_density_error,
+            r.max_speed,
+            r.particles,
+            r.drops
+        ));
         let rows = &self.rows;
         write_atomic(&self.path, |w| {
             writeln!(w, "{HEADER}")?;
-            for r in rows {
-                writeln!(
-                    w,
-                    "{},{},{},{},{},{},{},{},{}",
-                    r.time,
-                    r.dt,
-                    r.cfl,
-                    r.kinetic_energy,
-                    r.mean_density_error,
-                    r.max_density_error,
-                    r.max_speed,
-                    r.particles,
-                    r.drops
-                )?;
+            for row in rows {
+                writeln!(w, "{row}")?;
             }
             Ok(())
         })
     }
 
-    /// The rows so far.
-    pub fn rows(&self) -> &[FrameStats] {
-        &self.rows
+    /// Rows written so far.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether no row was written.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
     }
 }

@@ -43,7 +43,7 @@ pub use checkpoint::{Checkpoint, read_checkpoint, write_checkpoint};
 pub use csv::StatsCsv;
 pub use ply::write_ply;
 pub use stats::FrameStats;
-pub use vtk::{write_pvd, write_vtp};
+pub use vtk::{read_pvd, write_pvd, write_vtp};
 
 /// An output error: which file, and what the system said.
 #[derive(Debug, thiserror::Error)]

@@ -115,3 +115,33 @@ pub fn write_pvd(path: &Path, frames: &[(f64, String)]) -> Result<(), IoError> {
         writeln!(w, "</Collection>\n</VTKFile>")
     })
 }
+
+/// Reads back the `(time, file)` entries of a `.pvd` written by
+/// [`write_pvd`] (to continue a series when a run resumes).
+///
+/// # Errors
+/// If the file cannot be read or an entry is malformed.
+pub fn read_pvd(path: &Path) -> Result<Vec<(f64, String)>, IoError> {
+    let text = std::fs::read_to_string(path).map_err(|e| IoError::new(path, e))?;
+    let attribute = |line: &str, name: &str| -> Option<String> {
+        let start = line.find(&format!("{name}=\""))? + name.len() + 2;
+        let end = start + line[start..].find('"')?;
+        Some(line[start..end].to_owned())
+    };
+    text.lines()
+        .filter(|l| l.trim_start().starts_with("<DataSet"))
+        .map(|l| {
+            let time = attribute(l, "timestep").and_then(|t| t.parse().ok());
+            match (time, attribute(l, "file")) {
+                (Some(t), Some(f)) => Ok((t, f)),
+                _ => Err(IoError::new(
+                    path,
+                    std::io::Error::new(
+                        std::io::ErrorKind::InvalidData,
+                        format!("malformed entry: {l}"),
+                    ),
+                )),
+            }
+        })
+        .collect()
+}

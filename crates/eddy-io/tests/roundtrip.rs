@@ -90,6 +90,14 @@ fn vtp_frames_read_back_in_id_order() {
         .filter_map(|n| n.attribute("file"))
         .collect();
     assert_eq!(files, ["frame_0000.vtp", "frame_0001.vtp"]);
+    let back = eddy_io::read_pvd(&dir.join("run.pvd")).unwrap();
+    assert_eq!(
+        back,
+        [
+            (0.0, "frame_0000.vtp".to_owned()),
+            (0.25, "frame_0001.vtp".to_owned())
+        ]
+    );
 }
 
 #[test]
@@ -103,7 +111,7 @@ fn ply_and_csv() {
     assert_eq!(body.len(), 50);
     assert!(body[0].ends_with(" 0") && body[49].ends_with(" 49"));
 
-    let mut csv = StatsCsv::new(&dir.join("stats.csv"), Vec::new());
+    let mut csv = StatsCsv::new(&dir.join("stats.csv"));
     for t in 0..3 {
         csv.push(FrameStats::of(
             &p,
@@ -121,6 +129,8 @@ fn ply_and_csv() {
     assert_eq!(lines.len(), 4);
     assert!(lines[0].starts_with("time,dt,cfl,kinetic_energy"));
     assert!(lines[3].starts_with("2,0.001,0.3,"));
+    let resumed = StatsCsv::resume(&dir.join("stats.csv"), 2).unwrap();
+    assert_eq!(resumed.len(), 2);
 }
 
 #[test]

@@ -92,6 +92,60 @@ impl<E: Executor> Simulation<E> {
         })
     }
 
+    /// Continues a run from a saved state (a checkpoint): `particles` after
+    /// `steps` steps at simulated `time`. The setup's own particle arrays
+    /// are ignored. Stepping on gives the same bits as the run that saved
+    /// the state would have.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new), and [`SolverError::InvalidParameter`] if the
+    /// ids are not a permutation of `0..n` or the arrays differ in length.
+    pub fn resume(
+        mut setup: Setup,
+        exec: E,
+        particles: Particles,
+        steps: u64,
+        time: f64,
+    ) -> Result<Self, SolverError> {
+        let n = particles.len();
+        let lengths = [
+            particles.velocities.len(),
+            particles.half_velocities.len(),
+            particles.densities.len(),
+            particles.pressures.len(),
+            particles.accelerations.len(),
+            particles.ids.len(),
+        ];
+        let mut seen = vec![false; n];
+        let ids_ok = particles.ids.iter().all(|&id| {
+            let fresh = (id as usize) < n && !seen[id as usize];
+            if fresh {
+                seen[id as usize] = true;
+            }
+            fresh
+        });
+        if lengths.iter().any(|&l| l != n) || !ids_ok || !time.is_finite() {
+            return Err(SolverError::InvalidParameter {
+                name: "checkpoint",
+                value: format!("{n} particles"),
+                expected: "arrays of equal length, ids a permutation of 0..n, and a finite time",
+            });
+        }
+        setup.positions = particles.positions.clone();
+        setup.velocities = particles.velocities.clone();
+        let mut sim = Self::new(setup, exec)?;
+        sim.particles = particles;
+        sim.step = steps;
+        sim.time = time;
+        sim.started = steps > 0;
+        Ok(sim)
+    }
+
+    /// The neighbour structure of the last step.
+    pub fn structure(&self) -> &AnyStructure {
+        &self.structure
+    }
+
     /// The state, without a read-back.
     pub fn particles(&self) -> &Particles {
         &self.particles

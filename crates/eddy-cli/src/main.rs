@@ -1,0 +1,150 @@
+//! `eddy`: run SPH scenes.
+//!
+//! ```text
+//! eddy run <built-in name | file.toml> [--backend serial|rayon|wgpu]
+//!          [--neighbours uniform|hashed|buckets|sliced|brute] [--frames N]
+//!          [--out DIR] [--resume]
+//! eddy scenes
+//! eddy check <file.toml>
+//! ```
+//!
+//! Exit codes: 0 success; 1 the simulation failed (diverged, or output
+//! could not be written); 2 bad input (a scene error, an unknown name, a
+//! bad flag); 130 stopped by Ctrl-C (after writing the current frame).
+
+mod run;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use eddy_scene::{BUILTINS, LoadError, Scene};
+use eddy_spatial::StructureKind;
+
+/// Exit code for bad input.
+const BAD_INPUT: u8 = 2;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "eddy",
+    version,
+    about = "Particle-based fluid simulation (SPH)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scene and write its frames.
+    Run(run::RunArgs),
+    /// List the built-in scenes.
+    Scenes,
+    /// Validate a scene file and print what it would run.
+    Check {
+        /// A scene file (or a built-in scene name).
+        scene: String,
+    },
+}
+
+/// The CPU and GPU backends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BackendChoice {
+    /// One thread: the reference.
+    Serial,
+    /// All cores; the same bits as serial.
+    Rayon,
+    /// The GPU (not built yet).
+    Wgpu,
+}
+
+/// `--neighbours` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum NeighboursChoice {
+    /// Uniform grid.
+    Uniform,
+    /// Hashed 64³ grid.
+    Hashed,
+    /// Harada's 4-slot buckets.
+    Buckets,
+    /// Sliced grid.
+    Sliced,
+    /// Brute force.
+    Brute,
+}
+
+impl NeighboursChoice {
+    fn kind(self) -> StructureKind {
+        match self {
+            NeighboursChoice::Uniform => StructureKind::Uniform,
+            NeighboursChoice::Hashed => StructureKind::Hashed,
+            NeighboursChoice::Buckets => StructureKind::Buckets,
+            NeighboursChoice::Sliced => StructureKind::Sliced,
+            NeighboursChoice::Brute => StructureKind::BruteForce,
+        }
+    }
+}
+
+/// Loads a scene, printing a located error.
+pub fn load(name: &str) -> Result<Scene, ExitCode> {
+    Scene::load(name).map_err(|e| {
+        match &e {
+            LoadError::Invalid(err) => eprintln!("error: {err}"),
+            other => eprintln!("error: {other}"),
+        }
+        ExitCode::from(BAD_INPUT)
+    })
+}
+
+fn check(name: &str) -> ExitCode {
+    let scene = match load(name) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    let setup = &scene.setup;
+    let passes: Vec<&str> = eddy_solvers::pipeline::plan(setup)
+        .iter()
+        .map(|p| p.name())
+        .collect();
+    println!("{}: {}", scene.name, scene.description);
+    println!("  particles   {}", setup.positions.len());
+    println!(
+        "  h           {} m (spacing {} m)",
+        setup.fluid.h, setup.fluid.spacing
+    );
+    println!(
+        "  walls       {} planes, {:?}",
+        setup.walls.planes.len(),
+        setup.walls.model
+    );
+    println!("  integrator  {:?}", setup.integrator);
+    println!("  time step   {:?}", setup.time_step);
+    println!("  neighbours  {}", setup.neighbours);
+    println!("  passes      {}", passes.join(", "));
+    println!(
+        "  output      {} frames every {} s: {:?}",
+        scene.output.frames, scene.output.frame_time, scene.output.formats
+    );
+    ExitCode::SUCCESS
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run(args) => run::run(&args),
+        Command::Scenes => {
+            for (name, _) in BUILTINS {
+                match Scene::load(name) {
+                    Ok(scene) => println!(
+                        "{name:16} {:>7} particles  {}",
+                        scene.setup.positions.len(),
+                        scene.description
+                    ),
+                    Err(e) => println!("{name:16} (invalid: {e})"),
+                }
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Check { scene } => check(&scene),
+    }
+}

@@ -1,0 +1,220 @@
+//! The `eddy` binary as a person uses it: runs write frames, bad scenes
+//! are located errors with exit code 2, resume reproduces the
+//! uninterrupted run, a killed run leaves only whole frames.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn eddy(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_eddy"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("eddy-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn frames(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "vtp"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn run_writes_frames_a_series_and_statistics() {
+    let out = temp("run");
+    let o = eddy(&[
+        "run",
+        "dam-break",
+        "--frames",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(frames(&out).len(), 3);
+    let pvd = std::fs::read_to_string(out.join("dam-break.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 3);
+    let csv = std::fs::read_to_string(out.join("stats.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("3 frames") && stdout.contains("ms per step"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn bad_scenes_fail_with_location_and_exit_code_2() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../eddy-scene/tests/bad");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let o = eddy(&["check", path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{}", path.display());
+        let err = String::from_utf8_lossy(&o.stderr);
+        let header = std::fs::read_to_string(&path).unwrap();
+        let expect = header
+            .lines()
+            .next()
+            .unwrap()
+            .trim_start_matches("# expect: ");
+        let location: String = expect.split(':').take(2).collect::<Vec<_>>().join(":");
+        assert!(
+            err.contains(&format!("{}:{location}:", path.display())),
+            "{err}"
+        );
+        assert!(err.contains('^'), "{err}");
+        n += 1;
+    }
+    assert!(n >= 15);
+}
+
+#[test]
+fn check_prints_what_would_run() {
+    let o = eddy(&["check", "swirl"]);
+    assert!(o.status.success());
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        s.contains("particles") && s.contains("surface tension") && s.contains("external fields"),
+        "{s}"
+    );
+    let o = eddy(&["scenes"]);
+    let s = String::from_utf8_lossy(&o.stdout);
+    for name in [
+        "dam-break",
+        "drop-into-tank",
+        "pour-into-tank",
+        "swirl",
+        "tank-at-rest",
+    ] {
+        assert!(s.contains(name), "{s}");
+    }
+}
+
+#[test]
+fn unknown_names_and_the_missing_gpu_backend_are_clear_errors() {
+    let o = eddy(&["run", "no-such-scene"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("eddy scenes"));
+    let out = temp("wgpu");
+    let o = eddy(&[
+        "run",
+        "dam-break",
+        "--backend",
+        "wgpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--backend rayon"));
+}
+
+#[test]
+fn a_diverging_run_names_step_and_particle_and_exits_1() {
+    let dir = temp("diverge");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("stiff.toml");
+    std::fs::write(
+        &scene,
+        "[fluid]\nspacing = 0.02\neos = { kind = \"linear\", stiffness = 1.0e6 }\nblocks = [{ min = [0, 0, 0], max = [0.1, 0.2, 0.1] }]\n\
+         [tank]\nmin = [0, 0, 0]\nmax = [0.4, 0.4, 0.1]\n[simulation]\ntime_step = \"fixed\"\ndt = 0.005\n",
+    )
+    .unwrap();
+    let o = eddy(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--frames",
+        "2",
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("step 1") && err.contains("particle id") && err.contains("smaller dt"),
+        "{err}"
+    );
+}
+
+#[test]
+fn resume_reproduces_the_uninterrupted_run() {
+    let (whole, split) = (temp("whole"), temp("split"));
+    let run = |out: &Path, frames: &str, resume: bool| {
+        let mut args = vec![
+            "run",
+            "dam-break",
+            "--frames",
+            frames,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let o = eddy(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&whole, "4", false);
+    run(&split, "2", false);
+    run(&split, "4", true);
+    for name in [
+        "frame_0002.vtp",
+        "frame_0003.vtp",
+        "stats.csv",
+        "dam-break.pvd",
+    ] {
+        let (a, b) = (
+            std::fs::read(whole.join(name)).unwrap(),
+            std::fs::read(split.join(name)).unwrap(),
+        );
+        assert!(a == b, "{name} differs after resume");
+    }
+}
+
+#[test]
+fn a_killed_run_leaves_only_whole_frames() {
+    let out = temp("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_eddy"))
+        .args([
+            "run",
+            "dam-break",
+            "--frames",
+            "1000",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until a few frames exist, then kill mid-run.
+    for _ in 0..200 {
+        if out.exists() && frames(&out).len() >= 3 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let written = frames(&out);
+    assert!(written.len() >= 3);
+    for f in written {
+        let text = std::fs::read_to_string(&f).unwrap();
+        assert!(
+            text.ends_with("</VTKFile>\n"),
+            "{} is truncated",
+            f.display()
+        );
+    }
+}
