@@ -17,7 +17,6 @@ fn every_builtin_scene_runs_with_every_structure() {
         for kind in StructureKind::ALL {
             let mut scene = Scene::load(name).unwrap();
             scene.setup.neighbours = kind;
-            let n = scene.setup.positions.len();
             let mut sim = RayonBackend::new(scene.setup, Rayon::global()).unwrap();
             for step in 0..100 {
                 if let Err(e) = sim.step() {
@@ -26,6 +25,8 @@ fn every_builtin_scene_runs_with_every_structure() {
             }
             let time = sim.time();
             let state = sim.read_state().unwrap();
+            let n = state.len();
+            assert!(n > 0, "{name}: no particles after 100 steps");
             assert!(state.positions.iter().all(|p| p.is_finite()));
             if kind != StructureKind::Uniform {
                 continue;

@@ -107,7 +107,13 @@ fn check(name: &str) -> ExitCode {
         .map(|p| p.name())
         .collect();
     println!("{}: {}", scene.name, scene.description);
-    println!("  particles   {}", setup.positions.len());
+    println!("  particles   {} at the start", setup.positions.len());
+    for e in &setup.emitters {
+        println!(
+            "  emitter     at {} towards {}, {} m/s, radius {} m, from {} s for {} s",
+            e.position, e.direction, e.speed, e.radius, e.start, e.duration
+        );
+    }
     println!(
         "  h           {} m (spacing {} m)",
         setup.fluid.h, setup.fluid.spacing

@@ -188,7 +188,6 @@ fn simulate(
     } else {
         Vec::new()
     };
-    let particles = scene.setup.positions.len();
     let rho0 = scene.setup.fluid.rest_density;
     let bar = ProgressBar::new(u64::from(spec.frames));
     bar.set_style(
@@ -206,9 +205,10 @@ fn simulate(
             last = Some(report);
             let elapsed = start.elapsed().as_secs_f64().max(1e-9);
             let rate = (sim.backend().steps() - first_step) as f64 / elapsed;
+            let time = sim.backend().time();
+            let particles = sim.backend().read_state().map_or(0, |s| s.len());
             bar.set_message(format!(
-                "t = {:.4} s, {rate:.0} steps/s, {particles} particles",
-                sim.backend().time()
+                "t = {time:.4} s, {rate:.0} steps/s, {particles} particles"
             ));
         }
         let drops = sim.drops();

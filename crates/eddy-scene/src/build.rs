@@ -279,10 +279,51 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         velocities.extend(std::iter::repeat_n(vec3(s.velocity), filled.len()));
         positions.extend(filled);
     }
-    if positions.is_empty() {
+    let mut emitters = Vec::new();
+    for emitter in &raw.emitters {
+        let e = emitter.get_ref();
+        let (position, direction) = (vec3(e.position), vec3(e.direction));
+        let ok = position.is_finite()
+            && direction.is_finite()
+            && direction.length() > 1e-6
+            && e.speed.is_finite()
+            && e.speed > 0.0
+            && e.radius.is_finite()
+            && e.radius >= 0.5 * spacing
+            && e.start.is_none_or(|s| s.is_finite() && s >= 0.0)
+            && e.duration.is_none_or(|d| d > 0.0);
+        if !ok {
+            return Err(ctx.error(
+                emitter.span(),
+                format!(
+                    "an emitter needs a finite position, a non-zero direction, a speed above zero, a radius of at least \
+                     half the spacing ({}), a start of zero or more and a duration above zero",
+                    0.5 * spacing
+                ),
+            ));
+        }
+        let direction = direction.normalize();
+        // The jet must start inside the tank and point into it.
+        let ahead = position + direction * (2.0 * spacing);
+        if !inside(position, position) || !inside(ahead, ahead) {
+            return Err(ctx.error(
+                emitter.span(),
+                "the emitter is outside the tank or points out of it",
+            ));
+        }
+        emitters.push(eddy_solvers::Emitter {
+            position,
+            direction,
+            speed: e.speed,
+            radius: e.radius,
+            start: e.start.unwrap_or(0.0),
+            duration: e.duration.unwrap_or(f32::INFINITY),
+        });
+    }
+    if positions.is_empty() && emitters.is_empty() {
         return Err(ctx.error(
             fluid_span,
-            "the scene has no fluid: add a [[fluid.blocks]] (min, max) or [[fluid.spheres]] (centre, radius)",
+            "the scene has no fluid: add a [[fluid.blocks]] (min, max), [[fluid.spheres]] (centre, radius) or [[emitters]]",
         ));
     }
 
@@ -416,6 +457,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     setup.gravity = gravity;
     setup.walls = Walls { planes, model };
     setup.fields = fields;
+    setup.emitters = emitters;
     setup.integrator = integrator;
     setup.time_step = time_step;
     setup.neighbours = neighbours;

@@ -19,6 +19,8 @@ pub struct RawScene {
     #[serde(default)]
     pub fields: Vec<Spanned<RawField>>,
     #[serde(default)]
+    pub emitters: Vec<Spanned<RawEmitter>>,
+    #[serde(default)]
     pub simulation: RawSimulation,
     #[serde(default)]
     pub output: RawOutput,
@@ -123,4 +125,15 @@ pub struct RawOutput {
     pub frames: Option<Spanned<u32>>,
     pub frame_time: Option<Spanned<f32>>,
     pub formats: Option<Vec<Spanned<String>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawEmitter {
+    pub position: Vector,
+    pub direction: Vector,
+    pub speed: f32,
+    pub radius: f32,
+    pub start: Option<f32>,
+    pub duration: Option<f32>,
 }

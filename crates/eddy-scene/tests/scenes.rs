@@ -11,7 +11,8 @@ fn builtin_scenes_parse() {
     for (name, _) in BUILTINS {
         let scene = Scene::load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(scene.name, name);
-        assert!(!scene.setup.positions.is_empty() && !scene.description.is_empty());
+        assert!(!scene.setup.positions.is_empty() || !scene.setup.emitters.is_empty());
+        assert!(!scene.description.is_empty());
         assert!(
             scene.setup.positions.len() < 40_000,
             "{name}: keep built-ins quick to run"

@@ -35,6 +35,7 @@
 pub mod backend;
 pub mod benchmark;
 pub mod boundary;
+pub mod emitter;
 mod error;
 pub mod exec;
 pub mod fields;
@@ -49,6 +50,7 @@ pub mod timestep;
 
 pub use backend::{Backend, PassTimings, StepReport};
 pub use boundary::{BoundaryModel, Plane, WallWeightTable, Walls};
+pub use emitter::Emitter;
 pub use error::{Divergence, DivergenceReason, SolverError};
 pub use exec::{Executor, Serial};
 pub use fields::ForceField;

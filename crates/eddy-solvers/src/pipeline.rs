@@ -30,6 +30,8 @@ pub enum Pass {
     Integrate,
     /// Müller walls: clamp and reflect.
     WallCollision,
+    /// Emitters add the layers due by the new time.
+    Emit,
 }
 
 impl Pass {
@@ -47,11 +49,12 @@ impl Pass {
             Pass::WallPushBack => "wall push-back",
             Pass::Integrate => "integrate",
             Pass::WallCollision => "wall collision",
+            Pass::Emit => "emit",
         }
     }
 
     /// Every pass, in pipeline order.
-    pub const ALL: [Pass; 11] = [
+    pub const ALL: [Pass; 12] = [
         Pass::Neighbours,
         Pass::Density,
         Pass::WallDensity,
@@ -63,11 +66,13 @@ impl Pass {
         Pass::WallPushBack,
         Pass::Integrate,
         Pass::WallCollision,
+        Pass::Emit,
     ];
 }
 
 /// The passes a setup needs, in order: no walls, no wall passes; zero
-/// surface tension, no colour-field pass; no fields, no field pass.
+/// surface tension, no colour-field pass; no fields, no field pass; no
+/// emitters, no emission pass.
 pub fn plan(setup: &Setup) -> Vec<Pass> {
     let walls = !setup.walls.planes.is_empty();
     let harada = walls && matches!(setup.walls.model, BoundaryModel::Harada { .. });
@@ -79,6 +84,7 @@ pub fn plan(setup: &Setup) -> Vec<Pass> {
             Pass::WallCollision => muller,
             Pass::SurfaceTension => setup.fluid.surface_tension > 0.0,
             Pass::ExternalFields => !setup.fields.is_empty(),
+            Pass::Emit => !setup.emitters.is_empty(),
             _ => true,
         })
         .collect()

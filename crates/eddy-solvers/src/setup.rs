@@ -26,6 +26,8 @@ pub struct Setup {
     pub walls: Walls,
     /// External force fields (empty: no field pass).
     pub fields: Vec<ForceField>,
+    /// Emitters (empty: no emission pass).
+    pub emitters: Vec<crate::Emitter>,
     /// Time integration.
     pub integrator: Integrator,
     /// Time-step policy.
@@ -50,6 +52,7 @@ impl Setup {
             gravity: Vec3::new(0.0, -9.81, 0.0),
             walls: Walls::none(),
             fields: Vec::new(),
+            emitters: Vec::new(),
             integrator: Integrator::default(),
             time_step: TimeStep::Adaptive {
                 cfl: 0.4,
@@ -67,8 +70,11 @@ impl Setup {
     /// The first problem found.
     pub fn validate(&self) -> Result<(), SolverError> {
         self.fluid.validate()?;
-        if self.positions.is_empty() {
+        if self.positions.is_empty() && self.emitters.is_empty() {
             return Err(SolverError::NoParticles);
+        }
+        for e in &self.emitters {
+            e.validate(self.fluid.spacing)?;
         }
         if self.positions.len() != self.velocities.len() {
             return Err(SolverError::LengthMismatch {

@@ -51,6 +51,8 @@ pub struct Simulation<E: Executor> {
     time: f64,
     started: bool,
     timings: PassTimings,
+    /// Layers each emitter has emitted.
+    emitted: Vec<u64>,
 }
 
 impl<E: Executor> Simulation<E> {
@@ -89,7 +91,33 @@ impl<E: Executor> Simulation<E> {
             time: 0.0,
             started: false,
             timings: PassTimings::default(),
+            emitted: Vec::new(),
         })
+        .map(|mut sim| {
+            sim.emitted = vec![0; sim.setup.emitters.len()];
+            sim.emit();
+            sim
+        })
+    }
+
+    /// Emits every layer due by the current time (a function of time
+    /// alone, so a resumed run continues the same schedule).
+    fn emit(&mut self) {
+        let dx = self.setup.fluid.spacing;
+        for (e, emitter) in self.setup.emitters.iter().enumerate() {
+            let due = emitter.layers_due(dx, self.time);
+            if due <= self.emitted[e] {
+                continue;
+            }
+            let layer = emitter.layer(dx);
+            let velocity = emitter.direction * emitter.speed;
+            for k in self.emitted[e]..due {
+                for x in emitter.layer_positions(dx, k, self.time, &layer) {
+                    self.particles.push(x, velocity);
+                }
+            }
+            self.emitted[e] = due;
+        }
     }
 
     /// Continues a run from a saved state (a checkpoint): `particles` after
@@ -138,6 +166,13 @@ impl<E: Executor> Simulation<E> {
         sim.step = steps;
         sim.time = time;
         sim.started = steps > 0;
+        let dx = sim.setup.fluid.spacing;
+        sim.emitted = sim
+            .setup
+            .emitters
+            .iter()
+            .map(|e| e.layers_due(dx, time))
+            .collect();
         Ok(sim)
     }
 
@@ -185,6 +220,20 @@ impl<E: Executor> Simulation<E> {
     fn time_step(&self) -> Result<StepReport, SolverError> {
         let p = &self.particles;
         let n = p.len();
+        let h = self.setup.fluid.h;
+        if n == 0 {
+            // Nothing to move yet (emitters not started): the policy's dt.
+            let dt = self.setup.time_step.choose(h, self.sound, 0.0, 0.0);
+            return Ok(StepReport {
+                step: self.step + 1,
+                time: self.time + f64::from(dt),
+                dt,
+                cfl: cfl_number(dt, h, self.sound, 0.0),
+                max_speed: 0.0,
+                max_acceleration: 0.0,
+                max_density_ratio: 0.0,
+            });
+        }
         let rho0 = self.setup.fluid.rest_density;
         let finite = |v: Vec3, x: f32| if v.is_finite() { x } else { f32::NAN };
         let (ratio, at) = self.exec.max(n, |i| p.densities[i] / rho0);
@@ -218,7 +267,6 @@ impl<E: Executor> Simulation<E> {
                 },
             ));
         }
-        let h = self.setup.fluid.h;
         let dt = self.setup.time_step.choose(h, self.sound, speed, accel);
         let cfl = cfl_number(dt, h, self.sound, speed);
         let limits = self.setup.limits;
@@ -328,6 +376,13 @@ impl<E: Executor> Simulation<E> {
                             quantity: "position",
                         },
                     ));
+                }
+            }
+            Pass::Emit => {
+                // Runs after the step's time is known: emit at the new time.
+                if let Some(r) = report {
+                    self.time = r.time;
+                    self.emit();
                 }
             }
             Pass::WallCollision => {

@@ -38,6 +38,17 @@ impl Particles {
         }
     }
 
+    /// Appends a particle with the next id.
+    pub fn push(&mut self, position: Vec3, velocity: Vec3) {
+        self.ids.push(self.positions.len() as u32);
+        self.positions.push(position);
+        self.velocities.push(velocity);
+        self.half_velocities.push(velocity);
+        self.densities.push(0.0);
+        self.pressures.push(0.0);
+        self.accelerations.push(Vec3::ZERO);
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.positions.len()

@@ -354,3 +354,54 @@ fn bad_setups_are_errors() {
     bad.walls.model = BoundaryModel::Muller { restitution: 1.5 };
     assert!(SerialBackend::new(bad, Serial).is_err());
 }
+
+#[test]
+fn emitters_pour_at_their_rate_on_a_time_schedule() {
+    let dx = 0.02;
+    let mut setup = Setup::new(FluidParams::water(dx), Vec::new());
+    let emitter = eddy_solvers::Emitter {
+        position: Vec3::new(0.2, 0.5, 0.2),
+        direction: Vec3::new(0.0, -1.0, 0.0),
+        speed: 1.0,
+        radius: 0.03,
+        start: 0.01,
+        duration: 0.1,
+    };
+    setup.emitters.push(emitter);
+    setup.walls.planes = boundary::tank(Vec3::ZERO, Vec3::new(0.4, 1.0, 0.4));
+    setup.time_step = TimeStep::Fixed(5e-4);
+    assert!(eddy_solvers::pipeline::plan(&setup).contains(&Pass::Emit));
+    let layer = emitter.layer(dx).len();
+    assert!(layer >= 9, "a disc of radius 1.5 dx holds {layer}");
+    let mut sim = SerialBackend::new(setup.clone(), Serial).unwrap();
+    assert_eq!(sim.particles().len(), 0, "nothing before the start time");
+    let mut resumed = None;
+    for step in 0..300 {
+        if step == 100 {
+            // Save the state here and continue a second run from it.
+            let p = sim.particles().clone();
+            resumed = Some(
+                eddy_solvers::Simulation::resume(setup.clone(), Serial, p, sim.steps(), sim.time())
+                    .unwrap(),
+            );
+        }
+        sim.step().unwrap();
+        if let Some(r) = resumed.as_mut() {
+            r.step().unwrap();
+            assert_eq!(
+                r.particles(),
+                sim.particles(),
+                "resumed run differs at step {step}"
+            );
+        }
+        let t = sim.time();
+        let expected = emitter.layers_due(dx, t) as usize * layer;
+        assert_eq!(sim.particles().len(), expected, "at t = {t}");
+    }
+    // 0.1 s at one layer per dx / speed = 0.02 s: 5 layers (plus the first).
+    assert_eq!(sim.particles().len(), 6 * layer);
+    let state = sim.particles();
+    let mut ids = state.ids.clone();
+    ids.sort_unstable();
+    assert_eq!(ids, (0..state.len() as u32).collect::<Vec<_>>());
+}

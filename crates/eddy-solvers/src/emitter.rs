@@ -1,0 +1,112 @@
+//! Emitters: nozzles that pour particles into the scene at a rate.
+
+use glam::Vec3;
+
+use crate::SolverError;
+use crate::params::{non_negative, positive};
+
+/// A nozzle: a disc of radius `radius` at `position`, facing `direction`,
+/// that emits layers of particles (on a square lattice of the fluid's
+/// spacing across the disc) moving at `speed`, one layer each time the
+/// previous one has travelled a spacing, from `start` for `duration`
+/// seconds. The flow rate is `speed × disc area` (m³/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Emitter {
+    /// Centre of the nozzle, m.
+    pub position: Vec3,
+    /// Direction of the jet (unit).
+    pub direction: Vec3,
+    /// Jet speed, m/s.
+    pub speed: f32,
+    /// Nozzle radius, m.
+    pub radius: f32,
+    /// When emission starts, s.
+    pub start: f32,
+    /// How long it lasts, s (`f32::INFINITY`: forever).
+    pub duration: f32,
+}
+
+impl Emitter {
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`SolverError::InvalidParameter`].
+    pub fn validate(&self, spacing: f32) -> Result<(), SolverError> {
+        if !(self.position.is_finite()
+            && self.direction.is_finite()
+            && (self.direction.length() - 1.0).abs() < 1e-3)
+        {
+            return Err(SolverError::InvalidParameter {
+                name: "emitter",
+                value: format!("position {} direction {}", self.position, self.direction),
+                expected: "a finite position and a unit direction",
+            });
+        }
+        positive("emitter speed", self.speed)?;
+        non_negative("emitter start", self.start)?;
+        if !(self.duration > 0.0) {
+            return Err(SolverError::InvalidParameter {
+                name: "emitter duration",
+                value: self.duration.to_string(),
+                expected: "greater than zero (or infinite)",
+            });
+        }
+        if !(self.radius.is_finite() && self.radius >= 0.5 * spacing) {
+            return Err(SolverError::InvalidParameter {
+                name: "emitter radius",
+                value: self.radius.to_string(),
+                expected: "at least half the particle spacing",
+            });
+        }
+        Ok(())
+    }
+
+    /// Seconds between layers.
+    fn period(&self, spacing: f32) -> f64 {
+        f64::from(spacing) / f64::from(self.speed)
+    }
+
+    /// Layers due by time `t`: a function of time alone, so a resumed run
+    /// knows how many were emitted.
+    pub fn layers_due(&self, spacing: f32, t: f64) -> u64 {
+        let start = f64::from(self.start);
+        if t < start {
+            return 0;
+        }
+        let end = start + f64::from(self.duration);
+        let last = if end.is_finite() {
+            ((end - start) / self.period(spacing)).ceil() as u64
+        } else {
+            u64::MAX
+        };
+        (((t.min(end) - start) / self.period(spacing)).floor() as u64 + 1).min(last.max(1))
+    }
+
+    /// The lattice offsets of one layer across the disc.
+    pub fn layer(&self, spacing: f32) -> Vec<Vec3> {
+        let d = self.direction;
+        let helper = if d.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+        let u = d.cross(helper).normalize();
+        let v = d.cross(u);
+        let n = (self.radius / spacing).floor() as i32;
+        let mut out = Vec::new();
+        for i in -n..=n {
+            for j in -n..=n {
+                let offset = u * (i as f32 * spacing) + v * (j as f32 * spacing);
+                if offset.length() <= self.radius {
+                    out.push(offset);
+                }
+            }
+        }
+        out
+    }
+
+    /// Positions of layer `k` at time `t`: it left the nozzle at
+    /// `start + k · period` and has travelled since.
+    pub fn layer_positions(&self, spacing: f32, k: u64, t: f64, layer: &[Vec3]) -> Vec<Vec3> {
+        let born = f64::from(self.start) + k as f64 * self.period(spacing);
+        let travelled = ((t - born).max(0.0) * f64::from(self.speed)) as f32;
+        let centre = self.position + self.direction * travelled;
+        layer.iter().map(|&o| centre + o).collect()
+    }
+}
