@@ -44,7 +44,7 @@ impl Emitter {
         }
         positive("emitter speed", self.speed)?;
         non_negative("emitter start", self.start)?;
-        if !(self.duration > 0.0) {
+        if self.duration.is_nan() || self.duration <= 0.0 {
             return Err(SolverError::InvalidParameter {
                 name: "emitter duration",
                 value: self.duration.to_string(),
