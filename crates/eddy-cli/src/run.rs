@@ -188,7 +188,12 @@ fn simulate(
     } else {
         Vec::new()
     };
-    let rho0 = scene.setup.fluid.rest_density;
+    let rest: Vec<f32> = scene
+        .setup
+        .fluids()
+        .iter()
+        .map(|f| f.rest_density)
+        .collect();
     let bar = ProgressBar::new(u64::from(spec.frames));
     bar.set_style(
         ProgressStyle::with_template("{bar:30} frame {pos}/{len} {msg}")
@@ -213,7 +218,8 @@ fn simulate(
         }
         let drops = sim.drops();
         let backend = sim.backend();
-        let (time, steps, mass) = (backend.time(), backend.steps(), backend.particle_mass());
+        let (time, steps) = (backend.time(), backend.steps());
+        let masses = backend.particle_masses().to_vec();
         let state = backend.read_state().map_err(|e| e.to_string())?;
         let name = frame_name(written);
         if formats.contains(&Format::Vtk) {
@@ -226,7 +232,7 @@ fn simulate(
         }
         if formats.contains(&Format::Csv) {
             let (dt, cfl) = last.map_or((0.0, 0.0), |r| (r.dt, r.cfl));
-            csv.push(FrameStats::of(state, mass, rho0, time, dt, cfl, drops))
+            csv.push(FrameStats::of(state, &masses, &rest, time, dt, cfl, drops))
                 .map_err(|e| e.to_string())?;
         }
         written += 1;

@@ -10,7 +10,7 @@ use glam::Vec3;
 use crate::{IoError, write_atomic};
 
 const MAGIC: &[u8; 8] = b"EDDYCKPT";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 /// A restored checkpoint.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,6 +61,7 @@ pub fn write_checkpoint(
         for id in &particles.ids {
             w.write_all(&id.to_le_bytes())?;
         }
+        w.write_all(&particles.phases)?;
         Ok(())
     })
 }
@@ -118,6 +119,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, IoError> {
             scalars.push(take(4 * n)?.chunks_exact(4).map(f32_of).collect::<Vec<_>>());
         }
         let ids: Vec<u32> = take(4 * n)?.chunks_exact(4).map(u32_of).collect();
+        let phases: Vec<u8> = take(n)?.to_vec();
         let mut vectors = vectors.into_iter();
         let mut scalars = scalars.into_iter();
         let mut next_v = || vectors.next().unwrap_or_default();
@@ -134,6 +136,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, IoError> {
                 pressures,
                 accelerations,
                 ids,
+                phases,
             },
             steps,
             time,

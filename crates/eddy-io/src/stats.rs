@@ -24,29 +24,30 @@ pub struct FrameStats {
 }
 
 impl FrameStats {
-    /// Statistics of `particles` (mass `mass`, rest density `rho0`) at
-    /// `time`, after a step of `dt` with CFL number `cfl`.
+    /// Statistics of `particles` (particle mass and rest density of each
+    /// fluid in `masses` and `rest_densities`) at `time`, after a step of
+    /// `dt` with CFL number `cfl`.
     #[allow(clippy::too_many_arguments)]
     pub fn of(
         particles: &Particles,
-        mass: f32,
-        rho0: f32,
+        masses: &[f32],
+        rest_densities: &[f32],
         time: f64,
         dt: f32,
         cfl: f32,
         drops: usize,
     ) -> Self {
         let n = particles.len();
-        let errors = particles
-            .densities
-            .iter()
-            .map(|&rho| f64::from((rho / rho0 - 1.0).abs()));
+        let errors = (0..n).map(|k| {
+            let rho0 = rest_densities[usize::from(particles.phases[k])];
+            f64::from((particles.densities[k] / rho0 - 1.0).abs())
+        });
         let (sum, max) = errors.fold((0.0, 0.0f64), |(s, m), e| (s + e, m.max(e)));
         FrameStats {
             time,
             dt,
             cfl,
-            kinetic_energy: particles.kinetic_energy(mass),
+            kinetic_energy: particles.kinetic_energy(masses),
             mean_density_error: if n > 0 { sum / n as f64 } else { 0.0 },
             max_density_error: max,
             max_speed: particles

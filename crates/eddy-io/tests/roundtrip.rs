@@ -115,8 +115,8 @@ fn ply_and_csv() {
     for t in 0..3 {
         csv.push(FrameStats::of(
             &p,
-            0.008,
-            1000.0,
+            &[0.008],
+            &[1000.0],
             f64::from(t),
             1e-3,
             0.3,

@@ -10,7 +10,7 @@ use eddy_spatial::StructureKind;
 use glam::Vec3;
 use toml::Spanned;
 
-use crate::schema::{RawBlock, RawEos, RawField, RawScene, RawSphere};
+use crate::schema::{RawBlock, RawEos, RawField, RawFluid, RawScene, RawSphere};
 use crate::{Format, OutputSpec, Scene, SceneError};
 
 /// Builds errors that point into one source.
@@ -103,11 +103,8 @@ fn fill_sphere(sphere: &RawSphere, dx: f32) -> Vec<Vec3> {
 /// here, not exhaust memory).
 const MAX_PARTICLES: usize = 50_000_000;
 
-pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, SceneError> {
-    let ctx = Ctx { file, source };
-    let fluid_span = raw.fluid.span();
-    let f = raw.fluid.into_inner();
-
+/// A fluid's parameters from its table.
+fn fluid_params(ctx: &Ctx<'_>, f: &RawFluid) -> Result<FluidParams, SceneError> {
     let spacing = ctx.positive("spacing", &f.spacing)?;
     let h = match &f.h {
         Some(h) => {
@@ -197,27 +194,18 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         pressure_force,
     };
 
-    // The tank, if any: blocks and spheres must lie inside it.
-    let tank = match &raw.tank {
-        Some(t) => {
-            let (min, max) = (vec3(t.get_ref().min), vec3(t.get_ref().max));
-            if !(min.is_finite() && max.is_finite() && min.cmplt(max).all()) {
-                return Err(ctx.error(
-                    t.span(),
-                    format!("the tank's min {min} must be below its max {max} on every axis"),
-                ));
-            }
-            Some((min, max, t))
-        }
-        None => None,
-    };
-    let inside = |lo: Vec3, hi: Vec3| {
-        tank.as_ref()
-            .is_none_or(|(min, max, _)| lo.cmpge(*min).all() && hi.cmple(*max).all())
-    };
+    Ok(fluid)
+}
 
-    let mut positions = Vec::new();
-    let mut velocities = Vec::new();
+/// Fills a fluid's blocks and spheres with particles.
+fn fill(
+    ctx: &Ctx<'_>,
+    f: &RawFluid,
+    spacing: f32,
+    inside: &dyn Fn(Vec3, Vec3) -> bool,
+    positions: &mut Vec<Vec3>,
+    velocities: &mut Vec<Vec3>,
+) -> Result<(), SceneError> {
     for block in &f.blocks {
         let b = block.get_ref();
         let (lo, hi) = (vec3(b.min), vec3(b.max));
@@ -279,6 +267,62 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         velocities.extend(std::iter::repeat_n(vec3(s.velocity), filled.len()));
         positions.extend(filled);
     }
+    Ok(())
+}
+
+pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, SceneError> {
+    let ctx = Ctx { file, source };
+    let fluid_span = raw.fluid.span();
+    let f = raw.fluid.into_inner();
+
+    let fluid = fluid_params(&ctx, &f)?;
+    let spacing = fluid.spacing;
+
+    // The tank, if any: blocks and spheres must lie inside it.
+    let tank = match &raw.tank {
+        Some(t) => {
+            let (min, max) = (vec3(t.get_ref().min), vec3(t.get_ref().max));
+            if !(min.is_finite() && max.is_finite() && min.cmplt(max).all()) {
+                return Err(ctx.error(
+                    t.span(),
+                    format!("the tank's min {min} must be below its max {max} on every axis"),
+                ));
+            }
+            Some((min, max, t))
+        }
+        None => None,
+    };
+    let inside = |lo: Vec3, hi: Vec3| {
+        tank.as_ref()
+            .is_none_or(|(min, max, _)| lo.cmpge(*min).all() && hi.cmple(*max).all())
+    };
+
+    let mut positions = Vec::new();
+    let mut velocities = Vec::new();
+    fill(&ctx, &f, spacing, &inside, &mut positions, &mut velocities)?;
+    let mut phases = vec![0u8; positions.len()];
+    let mut names = vec![f.name.clone()];
+    let mut more_fluids = Vec::new();
+    for (k, extra) in raw.fluids.iter().enumerate() {
+        let e = extra.get_ref();
+        let params = fluid_params(&ctx, e)?;
+        if params.spacing != spacing || params.h != fluid.h {
+            return Err(ctx.error(
+                extra.span(),
+                format!(
+                    "every fluid needs the first fluid's spacing ({spacing}) and h ({}): one neighbour structure serves them all",
+                    fluid.h
+                ),
+            ));
+        }
+        if k + 2 > 256 {
+            return Err(ctx.error(extra.span(), "at most 256 fluids"));
+        }
+        fill(&ctx, e, spacing, &inside, &mut positions, &mut velocities)?;
+        phases.resize(positions.len(), (k + 1) as u8);
+        more_fluids.push(params);
+        names.push(e.name.clone());
+    }
     let mut emitters = Vec::new();
     for emitter in &raw.emitters {
         let e = emitter.get_ref();
@@ -302,6 +346,26 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
                 ),
             ));
         }
+        let phase = match &e.fluid {
+            None => 0,
+            Some(name) => match names
+                .iter()
+                .position(|n| n.as_deref() == Some(name.get_ref().as_str()))
+            {
+                Some(k) => k as u8,
+                None => {
+                    let known: Vec<&str> = names.iter().flatten().map(String::as_str).collect();
+                    return Err(ctx.error(
+                        name.span(),
+                        format!(
+                            "no fluid named `{}`; the fluids are named: {}",
+                            name.get_ref(),
+                            known.join(", ")
+                        ),
+                    ));
+                }
+            },
+        };
         let direction = direction.normalize();
         // The jet must start inside the tank and point into it.
         let ahead = position + direction * (2.0 * spacing);
@@ -318,6 +382,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             radius: e.radius,
             start: e.start.unwrap_or(0.0),
             duration: e.duration.unwrap_or(f32::INFINITY),
+            phase,
         });
     }
     if positions.is_empty() && emitters.is_empty() {
@@ -454,6 +519,8 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     }
     let mut setup = Setup::new(fluid, positions);
     setup.velocities = velocities;
+    setup.more_fluids = more_fluids;
+    setup.phases = phases;
     setup.gravity = gravity;
     setup.walls = Walls { planes, model };
     setup.fields = fields;

@@ -13,6 +13,8 @@ pub struct RawScene {
     pub name: Option<String>,
     pub description: Option<String>,
     pub fluid: Spanned<RawFluid>,
+    #[serde(default)]
+    pub fluids: Vec<Spanned<RawFluid>>,
     pub tank: Option<Spanned<RawTank>>,
     #[serde(default)]
     pub walls: Vec<Spanned<RawWall>>,
@@ -29,6 +31,7 @@ pub struct RawScene {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawFluid {
+    pub name: Option<String>,
     pub rest_density: Option<Spanned<f32>>,
     pub spacing: Spanned<f32>,
     pub h: Option<Spanned<f32>>,
@@ -136,4 +139,5 @@ pub struct RawEmitter {
     pub radius: f32,
     pub start: Option<f32>,
     pub duration: Option<f32>,
+    pub fluid: Option<Spanned<String>>,
 }

@@ -76,3 +76,38 @@ fn unknown_names_and_missing_files_are_errors() {
         Err(LoadError::Io { .. })
     ));
 }
+
+#[test]
+fn several_fluids_each_with_their_own_parameters() {
+    let scene = Scene::parse(
+        r#"
+        [fluid]
+        name = "water"
+        spacing = 0.02
+        blocks = [{ min = [0, 0, 0], max = [0.2, 0.2, 0.2] }]
+
+        [[fluids]]
+        name = "oil"
+        spacing = 0.02
+        rest_density = 800.0
+        viscosity = 0.5
+        blocks = [{ min = [0.3, 0, 0], max = [0.5, 0.2, 0.2] }]
+
+        [[emitters]]
+        position = [0.1, 0.5, 0.1]
+        direction = [0, -1, 0]
+        speed = 1.0
+        radius = 0.03
+        fluid = "oil"
+        "#,
+        "two.toml",
+    )
+    .unwrap();
+    let s = &scene.setup;
+    assert_eq!(s.more_fluids.len(), 1);
+    assert_eq!(s.more_fluids[0].rest_density, 800.0);
+    assert_eq!(s.phases.len(), s.positions.len());
+    assert_eq!(s.phases.iter().filter(|&&p| p == 0).count(), 1000);
+    assert_eq!(s.phases.iter().filter(|&&p| p == 1).count(), 1000);
+    assert_eq!(s.emitters[0].phase, 1);
+}

@@ -105,6 +105,12 @@ pub trait Backend {
     /// Steps taken.
     fn steps(&self) -> u64;
 
-    /// Mass of one particle, kg.
-    fn particle_mass(&self) -> f32;
+    /// Particle mass of each fluid, kg (fluid 0 first).
+    fn particle_masses(&self) -> &[f32];
+
+    /// Particle mass of fluid 0, kg: the mass of every particle in a
+    /// single-fluid setup.
+    fn particle_mass(&self) -> f32 {
+        self.particle_masses().first().copied().unwrap_or(0.0)
+    }
 }

@@ -24,6 +24,8 @@ pub struct Emitter {
     pub start: f32,
     /// How long it lasts, s (`f32::INFINITY`: forever).
     pub duration: f32,
+    /// Which of the setup's fluids it emits.
+    pub phase: u8,
 }
 
 impl Emitter {

@@ -36,6 +36,31 @@ impl Kernels {
     }
 }
 
+/// Which fluid each particle is, and each fluid's mass and parameters.
+#[derive(Debug, Clone, Copy)]
+pub struct Phases<'a> {
+    /// Fluid index of each particle.
+    pub of: &'a [u8],
+    /// Particle mass of each fluid.
+    pub mass: &'a [f32],
+    /// Parameters of each fluid.
+    pub fluids: &'a [FluidParams],
+}
+
+impl Phases<'_> {
+    /// Mass of particle `i`.
+    #[inline(always)]
+    pub fn mass_of(&self, i: usize) -> f32 {
+        self.mass[usize::from(self.of[i])]
+    }
+
+    /// Parameters of particle `i`'s fluid.
+    #[inline(always)]
+    pub fn fluid_of(&self, i: usize) -> &FluidParams {
+        &self.fluids[usize::from(self.of[i])]
+    }
+}
+
 /// The per-particle arrays a force evaluation reads.
 #[derive(Debug, Clone, Copy)]
 pub struct Fields<'a> {
@@ -47,12 +72,21 @@ pub struct Fields<'a> {
     pub velocities: &'a [Vec3],
 }
 
-/// `ρ_i = Σ_j m W_poly6(r_ij)`, the particle itself included (Müller eq. 3).
+/// `ρ_i = Σ_j m_j W_poly6(r_ij)`, the particle itself included (Müller
+/// eq. 3; with several fluids each neighbour brings its own mass).
 #[inline]
-pub fn density(s: &impl NeighbourSearch, kernels: &Kernels, mass: f32, i: usize) -> f32 {
-    let mut sum = kernels.poly6.value_r2(0.0);
-    s.for_each_neighbour(i, |n| sum += kernels.poly6.value_r2(n.r2));
-    mass * sum
+pub fn density(s: &impl NeighbourSearch, kernels: &Kernels, phases: Phases<'_>, i: usize) -> f32 {
+    let w0 = kernels.poly6.value_r2(0.0);
+    if phases.mass.len() == 1 {
+        let mut sum = w0;
+        s.for_each_neighbour(i, |n| sum += kernels.poly6.value_r2(n.r2));
+        return phases.mass[0] * sum;
+    }
+    let mut rho = phases.mass_of(i) * w0;
+    s.for_each_neighbour(i, |n| {
+        rho += phases.mass_of(n.index) * kernels.poly6.value_r2(n.r2)
+    });
+    rho
 }
 
 /// Acceleration from pressure and viscosity, plus gravity:
@@ -61,14 +95,15 @@ pub fn density(s: &impl NeighbourSearch, kernels: &Kernels, mass: f32, i: usize)
 /// with the 2 the source summary drops; or Monaghan's form, see
 /// [`PressureForce`]) and
 /// `f_viscosity = μ Σ_j m (v_j − v_i) / ρ_j ∇²W_viscosity(r_ij)` (eq. 14,
-/// the velocity difference, not the summary's sum). Both sums are
-/// antisymmetric in `i, j`, so total momentum is conserved.
+/// the velocity difference, not the summary's sum). With several fluids
+/// `m` is the neighbour's mass and the viscosity the mean of the pair's.
+/// Both sums are antisymmetric in `i, j`, so total momentum is conserved.
+/// The pressure-force form is fluid 0's.
 #[inline]
 pub fn forces(
     s: &impl NeighbourSearch,
     kernels: &Kernels,
-    fluid: &FluidParams,
-    mass: f32,
+    phases: Phases<'_>,
     gravity: Vec3,
     f: Fields<'_>,
     i: usize,
@@ -76,8 +111,10 @@ pub fn forces(
     let (rho_i, p_i, v_i) = (f.densities[i], f.pressures[i], f.velocities[i]);
     let mut pressure = Vec3::ZERO;
     let mut viscous = Vec3::ZERO;
-    let mu = fluid.viscosity;
-    let monaghan = fluid.pressure_force == PressureForce::Monaghan;
+    let single = phases.mass.len() == 1;
+    let mu_i = phases.fluid_of(i).viscosity;
+    let any_viscosity = phases.fluids.iter().any(|f| f.viscosity > 0.0);
+    let monaghan = phases.fluids[0].pressure_force == PressureForce::Monaghan;
     let own = p_i / (rho_i * rho_i);
     s.for_each_neighbour(i, |n| {
         let j = n.index;
@@ -88,36 +125,45 @@ pub fn forces(
         } else {
             (p_i + f.pressures[j]) / (2.0 * rho_j)
         };
-        pressure -= n.r * (shared * kernels.spiky.gradient_factor(n.r2));
-        if mu > 0.0 {
+        let m_j = if single {
+            phases.mass[0]
+        } else {
+            phases.mass_of(j)
+        };
+        pressure -= n.r * (m_j * shared * kernels.spiky.gradient_factor(n.r2));
+        if any_viscosity {
+            let mu = if single {
+                mu_i
+            } else {
+                0.5 * (mu_i + phases.fluid_of(j).viscosity)
+            };
             let lap = kernels.viscosity.laplacian(n.r2.sqrt());
-            viscous += (f.velocities[j] - v_i) * (lap / rho_j);
+            viscous += (f.velocities[j] - v_i) * (m_j * mu * lap / rho_j);
         }
     });
-    (pressure + viscous * mu) * (mass / rho_i) + gravity
+    (pressure + viscous) / rho_i + gravity
 }
 
 /// Colour-field surface tension (Müller §4.4): `c = Σ_j m/ρ_j W_poly6`,
 /// `n = ∇c`, and where `|n|` exceeds the threshold the acceleration
-/// `−σ ∇²c n/|n| / ρ_i`.
+/// `−σ ∇²c n/|n| / ρ_i` (σ and the threshold of particle `i`'s fluid).
 #[inline]
 pub fn surface_tension(
     s: &impl NeighbourSearch,
     kernels: &Kernels,
-    fluid: &FluidParams,
-    mass: f32,
+    phases: Phases<'_>,
     densities: &[f32],
     i: usize,
 ) -> Vec3 {
     let rho_i = densities[i];
+    let fluid = phases.fluid_of(i);
     let mut normal = Vec3::ZERO;
-    let mut curvature = kernels.poly6.laplacian(0.0) / rho_i;
+    let mut curvature = phases.mass_of(i) * kernels.poly6.laplacian(0.0) / rho_i;
     s.for_each_neighbour(i, |n| {
-        let weight = 1.0 / densities[n.index];
+        let weight = phases.mass_of(n.index) / densities[n.index];
         normal += n.r * (weight * kernels.poly6.gradient_factor(n.r2));
         curvature += weight * kernels.poly6.laplacian(n.r2.sqrt());
     });
-    let (normal, curvature) = (normal * mass, curvature * mass);
     let length = normal.length();
     if length > fluid.surface_threshold {
         normal * (-fluid.surface_tension * curvature / (length * rho_i))

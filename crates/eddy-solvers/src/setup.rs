@@ -14,8 +14,12 @@ use crate::timestep::{Limits, TimeStep};
 /// from a scene file) and hand it to a backend, which validates it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setup {
-    /// The fluid.
+    /// The fluid (fluid 0). Its `h` and `spacing` hold for every fluid.
     pub fluid: FluidParams,
+    /// Further fluids, 1, 2, ... (same `h` and `spacing` as `fluid`).
+    pub more_fluids: Vec<FluidParams>,
+    /// Fluid of each initial particle (empty: all fluid 0).
+    pub phases: Vec<u8>,
     /// Initial positions, m.
     pub positions: Vec<Vec3>,
     /// Initial velocities, m/s (same length).
@@ -47,6 +51,8 @@ impl Setup {
         let velocities = vec![Vec3::ZERO; positions.len()];
         Setup {
             fluid,
+            more_fluids: Vec::new(),
+            phases: Vec::new(),
             positions,
             velocities,
             gravity: Vec3::new(0.0, -9.81, 0.0),
@@ -64,6 +70,13 @@ impl Setup {
         }
     }
 
+    /// Every fluid, fluid 0 first.
+    pub fn fluids(&self) -> Vec<FluidParams> {
+        std::iter::once(self.fluid)
+            .chain(self.more_fluids.iter().copied())
+            .collect()
+    }
+
     /// Checks everything a user can get wrong.
     ///
     /// # Errors
@@ -73,8 +86,42 @@ impl Setup {
         if self.positions.is_empty() && self.emitters.is_empty() {
             return Err(SolverError::NoParticles);
         }
+        let fluids = 1 + self.more_fluids.len();
         for e in &self.emitters {
             e.validate(self.fluid.spacing)?;
+            if usize::from(e.phase) >= fluids {
+                return Err(SolverError::InvalidParameter {
+                    name: "emitter fluid",
+                    value: e.phase.to_string(),
+                    expected: "the index of one of the setup's fluids",
+                });
+            }
+        }
+        if fluids > 256 {
+            return Err(SolverError::InvalidParameter {
+                name: "fluids",
+                value: fluids.to_string(),
+                expected: "at most 256 fluids",
+            });
+        }
+        for f in &self.more_fluids {
+            f.validate()?;
+            if f.h != self.fluid.h || f.spacing != self.fluid.spacing {
+                return Err(SolverError::InvalidParameter {
+                    name: "fluid h / spacing",
+                    value: format!("{} / {}", f.h, f.spacing),
+                    expected: "the same h and spacing as the first fluid (one neighbour structure serves them all)",
+                });
+            }
+        }
+        if !(self.phases.is_empty() || self.phases.len() == self.positions.len())
+            || self.phases.iter().any(|&p| usize::from(p) >= fluids)
+        {
+            return Err(SolverError::InvalidParameter {
+                name: "phases",
+                value: format!("{} entries", self.phases.len()),
+                expected: "one fluid index per particle, each naming a fluid of the setup",
+            });
         }
         if self.positions.len() != self.velocities.len() {
             return Err(SolverError::LengthMismatch {

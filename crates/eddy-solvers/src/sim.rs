@@ -12,7 +12,7 @@ use crate::boundary::{self, BoundaryModel, WallWeightTable};
 use crate::error::{Divergence, DivergenceReason};
 use crate::exec::Executor;
 use crate::fields::field_acceleration;
-use crate::physics::{self, Fields, Kernels};
+use crate::physics::{self, Fields, Kernels, Phases};
 use crate::pipeline::{self, Pass};
 use crate::setup::Setup;
 use crate::state::Particles;
@@ -45,7 +45,9 @@ pub struct Simulation<E: Executor> {
     kernels: Kernels,
     wall_table: Option<WallWeightTable>,
     passes: Vec<Pass>,
-    mass: f32,
+    /// Every fluid, fluid 0 first, and the particle mass of each.
+    fluids: Vec<crate::FluidParams>,
+    masses: Vec<f32>,
     sound: f32,
     step: u64,
     time: f64,
@@ -63,30 +65,40 @@ impl<E: Executor> Simulation<E> {
     pub fn new(mut setup: Setup, exec: E) -> Result<Self, SolverError> {
         setup.validate()?;
         let fluid = setup.fluid;
-        let mass = fluid.particle_mass();
+        let fluids = setup.fluids();
+        let masses: Vec<f32> = fluids.iter().map(|f| f.particle_mass()).collect();
+        let mass = masses[0];
         let wall_table = match setup.walls.model {
             BoundaryModel::Harada { .. } if !setup.walls.planes.is_empty() => {
                 Some(WallWeightTable::new(fluid.h, fluid.spacing, mass)?)
             }
             _ => None,
         };
-        let particles = Particles::new(
+        let mut particles = Particles::new(
             std::mem::take(&mut setup.positions),
             std::mem::take(&mut setup.velocities),
         );
+        let phases = std::mem::take(&mut setup.phases);
+        if !phases.is_empty() {
+            particles.phases = phases;
+        }
         let mut structure = AnyStructure::new(setup.neighbours);
         // Fails early on bad positions or a grid over budget.
         exec.build(&mut structure, &particles.positions, fluid.h)?;
         Ok(Simulation {
             passes: pipeline::plan(&setup),
             kernels: Kernels::new(fluid.h)?,
-            sound: fluid.eos.speed_of_sound(),
+            sound: fluids
+                .iter()
+                .map(|f| f.eos.speed_of_sound())
+                .fold(0.0, f32::max),
+            fluids,
+            masses,
             exec,
             setup,
             particles,
             structure,
             wall_table,
-            mass,
             step: 0,
             time: 0.0,
             started: false,
@@ -113,7 +125,7 @@ impl<E: Executor> Simulation<E> {
             let velocity = emitter.direction * emitter.speed;
             for k in self.emitted[e]..due {
                 for x in emitter.layer_positions(dx, k, self.time, &layer) {
-                    self.particles.push(x, velocity);
+                    self.particles.push(x, velocity, emitter.phase);
                 }
             }
             self.emitted[e] = due;
@@ -143,6 +155,7 @@ impl<E: Executor> Simulation<E> {
             particles.pressures.len(),
             particles.accelerations.len(),
             particles.ids.len(),
+            particles.phases.len(),
         ];
         let mut seen = vec![false; n];
         let ids_ok = particles.ids.iter().all(|&id| {
@@ -161,6 +174,7 @@ impl<E: Executor> Simulation<E> {
         }
         setup.positions = particles.positions.clone();
         setup.velocities = particles.velocities.clone();
+        setup.phases = particles.phases.clone();
         let mut sim = Self::new(setup, exec)?;
         sim.particles = particles;
         sim.step = steps;
@@ -234,9 +248,11 @@ impl<E: Executor> Simulation<E> {
                 max_density_ratio: 0.0,
             });
         }
-        let rho0 = self.setup.fluid.rest_density;
+        let rest: Vec<f32> = self.fluids.iter().map(|f| f.rest_density).collect();
         let finite = |v: Vec3, x: f32| if v.is_finite() { x } else { f32::NAN };
-        let (ratio, at) = self.exec.max(n, |i| p.densities[i] / rho0);
+        let (ratio, at) = self
+            .exec
+            .max(n, |i| p.densities[i] / rest[usize::from(p.phases[i])]);
         if ratio.is_nan() || !p.pressures[at].is_finite() {
             return Err(self.diverged(
                 at,
@@ -290,28 +306,37 @@ impl<E: Executor> Simulation<E> {
     }
 
     fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
-        let fluid = self.setup.fluid;
-        let mass = self.mass;
         let (s, k, exec) = (&self.structure, &self.kernels, &self.exec);
         let p = &mut self.particles;
+        let (fluids, masses) = (&self.fluids, &self.masses);
         match pass {
             Pass::Neighbours => self.neighbours()?,
             Pass::Density => {
-                exec.for_each(&mut p.densities, |i, rho| {
-                    *rho = physics::density(s, k, mass, i)
+                let phases = Phases {
+                    of: &p.phases,
+                    mass: masses,
+                    fluids,
+                };
+                with_structure!(s, s => {
+                    exec.for_each(&mut p.densities, |i, rho| *rho = physics::density(s, k, phases, i));
                 });
             }
             Pass::WallDensity => {
                 if let Some(table) = &self.wall_table {
-                    let (planes, x) = (&self.setup.walls.planes, &p.positions);
+                    // The table is for fluid 0's mass; a wall of another
+                    // fluid's particles weighs in proportion.
+                    let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
                     exec.for_each(&mut p.densities, |i, rho| {
-                        *rho += table.density(planes, x[i])
+                        let scale = masses[usize::from(of[i])] / masses[0];
+                        *rho += scale * table.density(planes, x[i]);
                     });
                 }
             }
             Pass::Pressure => {
-                let rho = &p.densities;
-                exec.for_each(&mut p.pressures, |i, pr| *pr = fluid.pressure(rho[i]));
+                let (rho, of) = (&p.densities, &p.phases);
+                exec.for_each(&mut p.pressures, |i, pr| {
+                    *pr = fluids[usize::from(of[i])].pressure(rho[i])
+                });
             }
             Pass::Forces => {
                 let g = self.setup.gravity;
@@ -320,15 +345,25 @@ impl<E: Executor> Simulation<E> {
                     pressures: &p.pressures,
                     velocities: &p.velocities,
                 };
-                exec.for_each(&mut p.accelerations, |i, a| {
-                    *a = physics::forces(s, k, &fluid, mass, g, f, i)
+                let phases = Phases {
+                    of: &p.phases,
+                    mass: masses,
+                    fluids,
+                };
+                with_structure!(s, s => {
+                    exec.for_each(&mut p.accelerations, |i, a| *a = physics::forces(s, k, phases, g, f, i));
                 });
             }
             Pass::SurfaceTension => {
                 let rho = &p.densities;
+                let phases = Phases {
+                    of: &p.phases,
+                    mass: masses,
+                    fluids,
+                };
                 with_structure!(s, s => {
                     exec.for_each(&mut p.accelerations, |i, a| {
-                        *a += physics::surface_tension(s, k, &fluid, mass, rho, i);
+                        *a += physics::surface_tension(s, k, phases, rho, i);
                     });
                 });
             }
@@ -441,7 +476,7 @@ impl<E: Executor> Backend for Simulation<E> {
         self.step
     }
 
-    fn particle_mass(&self) -> f32 {
-        self.mass
+    fn particle_masses(&self) -> &[f32] {
+        &self.masses
     }
 }

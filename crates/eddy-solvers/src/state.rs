@@ -20,6 +20,8 @@ pub struct Particles {
     pub accelerations: Vec<Vec3>,
     /// Stable particle ids: `ids[k]` is the id of the particle in slot `k`.
     pub ids: Vec<u32>,
+    /// Which fluid each particle is (an index into the setup's fluids).
+    pub phases: Vec<u8>,
 }
 
 impl Particles {
@@ -35,12 +37,14 @@ impl Particles {
             pressures: vec![0.0; n],
             accelerations: vec![Vec3::ZERO; n],
             ids: (0..n as u32).collect(),
+            phases: vec![0; n],
         }
     }
 
-    /// Appends a particle with the next id.
-    pub fn push(&mut self, position: Vec3, velocity: Vec3) {
+    /// Appends a particle of fluid `phase` with the next id.
+    pub fn push(&mut self, position: Vec3, velocity: Vec3, phase: u8) {
         self.ids.push(self.positions.len() as u32);
+        self.phases.push(phase);
         self.positions.push(position);
         self.velocities.push(velocity);
         self.half_velocities.push(velocity);
@@ -71,6 +75,7 @@ impl Particles {
         apply(order, &mut self.pressures);
         apply(order, &mut self.accelerations);
         apply(order, &mut self.ids);
+        apply(order, &mut self.phases);
     }
 
     /// Slot of each id: `slots[id] = k` (ids are `0..n`).
@@ -82,19 +87,27 @@ impl Particles {
         slots
     }
 
-    /// Total linear momentum `Σ m v`, summed in f64 in id order.
-    pub fn momentum(&self, mass: f32) -> glam::DVec3 {
+    /// Mass of the particle in slot `k`, from the masses of each fluid.
+    #[inline]
+    pub fn mass(&self, masses: &[f32], k: usize) -> f32 {
+        masses[usize::from(self.phases[k])]
+    }
+
+    /// Total linear momentum `Σ m v` (masses per fluid), summed in f64 in id order.
+    pub fn momentum(&self, masses: &[f32]) -> glam::DVec3 {
         self.slots_by_id()
             .iter()
-            .map(|&k| self.velocities[k].as_dvec3() * f64::from(mass))
+            .map(|&k| self.velocities[k].as_dvec3() * f64::from(self.mass(masses, k)))
             .sum()
     }
 
-    /// Kinetic energy `Σ ½ m |v|²`, in f64.
-    pub fn kinetic_energy(&self, mass: f32) -> f64 {
-        self.velocities
-            .iter()
-            .map(|v| 0.5 * f64::from(mass) * f64::from(v.length_squared()))
+    /// Kinetic energy `Σ ½ m |v|²` (masses per fluid), in f64.
+    pub fn kinetic_energy(&self, masses: &[f32]) -> f64 {
+        (0..self.len())
+            .map(|k| {
+                0.5 * f64::from(self.mass(masses, k))
+                    * f64::from(self.velocities[k].length_squared())
+            })
             .sum()
     }
 }

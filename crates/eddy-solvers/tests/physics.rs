@@ -62,7 +62,8 @@ fn pipeline_runs_only_what_the_setup_needs() {
     assert_eq!(ran, plan);
 }
 
-/// A free blob (no walls, no gravity) with random velocities.
+/// A free blob (no walls, no gravity) with random velocities, of two
+/// fluids (the second half as dense and twice as viscous).
 fn free_blob(integrator: Integrator, kind: StructureKind) -> Setup {
     let dx = 0.02;
     let mut setup = block_setup([7, 7, 7], dx);
@@ -70,6 +71,12 @@ fn free_blob(integrator: Integrator, kind: StructureKind) -> Setup {
     setup.fluid.viscosity = 0.5;
     setup.integrator = integrator;
     setup.neighbours = kind;
+    let mut light = setup.fluid;
+    light.rest_density = 500.0;
+    light.viscosity = 1.0;
+    setup.more_fluids.push(light);
+    let n = setup.positions.len();
+    setup.phases = (0..n).map(|k| u8::from(k >= n / 2)).collect();
     let mut seed = 12345u32;
     for v in &mut setup.velocities {
         let mut next = || {
@@ -82,7 +89,7 @@ fn free_blob(integrator: Integrator, kind: StructureKind) -> Setup {
 }
 
 #[test]
-fn mass_is_exact_and_momentum_is_conserved() {
+fn mass_is_exact_and_momentum_is_conserved_with_two_fluids() {
     for integrator in [
         Integrator::SymplecticEuler,
         Integrator::ExplicitEuler,
@@ -91,26 +98,25 @@ fn mass_is_exact_and_momentum_is_conserved() {
         let setup = free_blob(integrator, StructureKind::Uniform);
         let n = setup.positions.len();
         let mut sim = SerialBackend::new(setup, Serial).unwrap();
-        let mass = sim.particle_mass();
-        let start = sim.read_state().unwrap().momentum(mass);
+        let masses = sim.particle_masses().to_vec();
+        assert_eq!(masses.len(), 2);
+        assert!((masses[1] / masses[0] - 0.5).abs() < 1e-6);
+        let start = sim.read_state().unwrap().momentum(&masses);
         let mut scale = 0.0f64;
         for _ in 0..200 {
             sim.step().unwrap();
             let state = sim.read_state().unwrap();
-            scale = scale.max(
-                state
-                    .velocities
-                    .iter()
-                    .map(|v| f64::from(mass * v.length()))
-                    .sum(),
-            );
+            let total: f64 = (0..state.len())
+                .map(|k| f64::from(state.mass(&masses, k) * state.velocities[k].length()))
+                .sum();
+            scale = scale.max(total);
         }
         let state = sim.read_state().unwrap();
         // Mass: every particle is still there, once.
         let mut ids = state.ids.clone();
         ids.sort_unstable();
         assert_eq!(ids, (0..n as u32).collect::<Vec<_>>());
-        let drift = (state.momentum(mass) - start).length();
+        let drift = (state.momentum(&masses) - start).length();
         // f32 round-off: a few ulp of the momentum magnitudes involved.
         assert!(
             drift <= 1e-5 * scale,
@@ -366,6 +372,7 @@ fn emitters_pour_at_their_rate_on_a_time_schedule() {
         radius: 0.03,
         start: 0.01,
         duration: 0.1,
+        phase: 0,
     };
     setup.emitters.push(emitter);
     setup.walls.planes = boundary::tank(Vec3::ZERO, Vec3::new(0.4, 1.0, 0.4));
