@@ -236,12 +236,17 @@ fn simulate(
                 .map_err(|e| e.to_string())?;
         }
         written += 1;
-        write_checkpoint(&out.join("checkpoint.bin"), state, steps, time, written)
-            .map_err(|e| e.to_string())?;
+        let interrupted = stop.load(Ordering::SeqCst);
+        if written % spec.checkpoint_every == 0 || written == spec.frames || interrupted {
+            write_checkpoint(&out.join("checkpoint.bin"), state, steps, time, written)
+                .map_err(|e| e.to_string())?;
+        }
         bar.set_position(u64::from(written));
-        if stop.load(Ordering::SeqCst) {
-            bar.abandon_with_message(
-                "stopped by Ctrl-C after writing this frame; continue with --resume",
+        if interrupted {
+            bar.abandon();
+            eprintln!(
+                "stopped by Ctrl-C after writing frame {written} of {}; continue with `eddy run {} --resume`",
+                spec.frames, scene.name
             );
             return Ok(ExitCode::from(INTERRUPTED));
         }

@@ -218,3 +218,62 @@ fn a_killed_run_leaves_only_whole_frames() {
         );
     }
 }
+
+#[test]
+fn ctrl_c_stops_after_a_whole_frame_and_the_run_resumes() {
+    let out = temp("ctrlc");
+    let child = Command::new(env!("CARGO_BIN_EXE_eddy"))
+        .args([
+            "run",
+            "dam-break",
+            "--frames",
+            "1000",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    for _ in 0..200 {
+        if out.exists() && frames(&out).len() >= 2 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--resume"), "{err}");
+    let written = frames(&out).len();
+    for f in frames(&out) {
+        assert!(
+            std::fs::read_to_string(&f)
+                .unwrap()
+                .ends_with("</VTKFile>\n")
+        );
+    }
+    // The checkpoint is of the last frame written: resuming adds one more.
+    let next = (written + 1).to_string();
+    let o = eddy(&[
+        "run",
+        "dam-break",
+        "--frames",
+        &next,
+        "--resume",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(frames(&out).len(), written + 1);
+}

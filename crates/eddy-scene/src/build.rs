@@ -571,6 +571,13 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             .collect::<Result<Vec<_>, _>>()?,
         None => vec![Format::Vtk, Format::Csv],
     };
+    let checkpoint_every = match &out.checkpoint_every {
+        Some(v) if *v.get_ref() == 0 => {
+            return Err(ctx.error(v.span(), "checkpoint_every must be at least 1 (frames)"));
+        }
+        Some(v) => *v.get_ref(),
+        None => 1,
+    };
     Ok(Scene {
         name: raw
             .name
@@ -581,6 +588,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             frames,
             frame_time,
             formats,
+            checkpoint_every,
         },
     })
 }

@@ -60,6 +60,8 @@ pub struct OutputSpec {
     pub frame_time: f32,
     /// Formats to write.
     pub formats: Vec<Format>,
+    /// Save a checkpoint every this many frames (and after the last).
+    pub checkpoint_every: u32,
 }
 
 /// A validated scene.

@@ -128,6 +128,7 @@ pub struct RawOutput {
     pub frames: Option<Spanned<u32>>,
     pub frame_time: Option<Spanned<f32>>,
     pub formats: Option<Vec<Spanned<String>>>,
+    pub checkpoint_every: Option<Spanned<u32>>,
 }
 
 #[derive(Debug, Deserialize)]
