@@ -237,7 +237,7 @@ fn simulate(
         }
         written += 1;
         let interrupted = stop.load(Ordering::SeqCst);
-        if written % spec.checkpoint_every == 0 || written == spec.frames || interrupted {
+        if written.is_multiple_of(spec.checkpoint_every) || written == spec.frames || interrupted {
             write_checkpoint(&out.join("checkpoint.bin"), state, steps, time, written)
                 .map_err(|e| e.to_string())?;
         }
