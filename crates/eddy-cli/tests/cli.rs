@@ -182,10 +182,10 @@ fn resume_reproduces_the_uninterrupted_run() {
     }
 }
 
-#[test]
-fn a_killed_run_leaves_only_whole_frames() {
-    let out = temp("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_eddy"))
+/// Starts a long dam-break run into `out` and returns once it has written
+/// `frames_written` frames (or after 10 s).
+fn long_run(out: &Path, frames_written: usize) -> std::process::Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_eddy"))
         .args([
             "run",
             "dam-break",
@@ -195,16 +195,23 @@ fn a_killed_run_leaves_only_whole_frames() {
             out.to_str().unwrap(),
         ])
         .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until a few frames exist, then kill mid-run.
     for _ in 0..200 {
-        if out.exists() && frames(&out).len() >= 3 {
+        if out.exists() && frames(out).len() >= frames_written {
             break;
         }
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
+    child
+}
+
+#[test]
+fn a_killed_run_leaves_only_whole_frames() {
+    let out = temp("killed");
+    // Kill mid-run, once a few frames exist.
+    let mut child = long_run(&out, 3);
     child.kill().unwrap();
     child.wait().unwrap();
     let written = frames(&out);
@@ -222,25 +229,7 @@ fn a_killed_run_leaves_only_whole_frames() {
 #[test]
 fn ctrl_c_stops_after_a_whole_frame_and_the_run_resumes() {
     let out = temp("ctrlc");
-    let child = Command::new(env!("CARGO_BIN_EXE_eddy"))
-        .args([
-            "run",
-            "dam-break",
-            "--frames",
-            "1000",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    for _ in 0..200 {
-        if out.exists() && frames(&out).len() >= 2 {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
+    let child = long_run(&out, 2);
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

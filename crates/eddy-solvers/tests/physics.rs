@@ -272,6 +272,14 @@ fn dam_break(nx: usize, dx: f32) -> Setup {
     setup
 }
 
+fn all_finite(sim: &mut SerialBackend) -> bool {
+    sim.read_state()
+        .unwrap()
+        .positions
+        .iter()
+        .all(|p| p.is_finite())
+}
+
 #[test]
 fn a_stiff_setup_with_a_large_fixed_dt_is_reported_not_nan() {
     let dx = 0.02;
@@ -287,13 +295,7 @@ fn a_stiff_setup_with_a_large_fixed_dt_is_reported_not_nan() {
         text.contains("step 1") && text.contains("particle id") && text.contains("smaller dt"),
         "{text}"
     );
-    assert!(
-        sim.read_state()
-            .unwrap()
-            .positions
-            .iter()
-            .all(|p| p.is_finite())
-    );
+    assert!(all_finite(&mut sim));
 
     // With the CFL check out of the way, the blow-up itself is caught:
     // by the density ratio or as a non-finite number, never returned as NaN.
@@ -305,13 +307,7 @@ fn a_stiff_setup_with_a_large_fixed_dt_is_reported_not_nan() {
             outcome = Some(e);
             break;
         }
-        assert!(
-            sim.read_state()
-                .unwrap()
-                .positions
-                .iter()
-                .all(|p| p.is_finite())
-        );
+        assert!(all_finite(&mut sim));
     }
     // Diverged, or the particles flew so far apart that the grid refused
     // them: an error either way, with finite positions.
