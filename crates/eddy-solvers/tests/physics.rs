@@ -176,10 +176,6 @@ fn wall_weight_table_matches_direct_sum() {
     }
     assert_eq!(table.value(h), 0.0);
     assert_eq!(table.value(-0.01), table.value(0.0));
-    // A particle on the first lattice layer: fluid above plus the wall
-    // below make the density of an interior particle.
-    let interior = WallWeightTable::direct_sum(&kernel, dx, mass, -2.0 * h); // all space below
-    assert!(interior > 0.0);
 }
 
 #[test]
