@@ -1,0 +1,292 @@
+//! The GPU device: adapter choice, limits, buffers and read-back.
+
+use wgpu::util::DeviceExt;
+
+/// Why GPU work could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter was found.
+    #[error(
+        "no GPU adapter found ({0}); install a Vulkan, Metal or DX12 driver (on Linux without a GPU, \
+         Mesa's lavapipe: `apt-get install mesa-vulkan-drivers`), or use --backend rayon"
+    )]
+    NoAdapter(String),
+    /// The adapter refused a device.
+    #[error("the GPU adapter refused a device: {0}")]
+    Device(String),
+    /// More data than the device can hold in one buffer.
+    #[error(
+        "{what} needs {bytes} bytes in one buffer; this device allows at most {max}, i.e. about {items} items"
+    )]
+    TooLarge {
+        /// What was being stored.
+        what: &'static str,
+        /// Bytes needed.
+        bytes: u64,
+        /// The device's largest storage binding.
+        max: u64,
+        /// The largest item count that fits.
+        items: u64,
+    },
+    /// Reading results back failed.
+    #[error("reading back from the GPU failed: {0}")]
+    ReadBack(String),
+}
+
+/// The kind of one binding in a bind group layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Binding {
+    /// A storage buffer.
+    Storage {
+        /// Read-only in the shader.
+        read_only: bool,
+    },
+    /// A uniform buffer.
+    Uniform,
+}
+
+/// A wgpu device and queue, chosen once.
+#[derive(Debug)]
+pub struct GpuContext {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+}
+
+impl GpuContext {
+    /// Picks an adapter (`WGPU_BACKEND` and `WGPU_ADAPTER_NAME` from the
+    /// environment are honoured; otherwise the default, high-performance
+    /// preference) and opens a device with the adapter's own limits.
+    ///
+    /// # Errors
+    /// [`GpuError::NoAdapter`] or [`GpuError::Device`].
+    pub fn new() -> Result<Self, GpuError> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let options = wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        };
+        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
+            Ok(name) => {
+                pollster::block_on(wgpu::util::initialize_adapter_from_env(&instance, None))
+                    .map_err(|e| GpuError::NoAdapter(format!("WGPU_ADAPTER_NAME={name}: {e}")))?
+            }
+            Err(_) => pollster::block_on(instance.request_adapter(&options))
+                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
+        };
+        let descriptor = wgpu::DeviceDescriptor {
+            label: Some("eddy"),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        };
+        let (device, queue) = pollster::block_on(adapter.request_device(&descriptor))
+            .map_err(|e| GpuError::Device(e.to_string()))?;
+        Ok(GpuContext {
+            device,
+            queue,
+            info: adapter.get_info(),
+        })
+    }
+
+    /// The adapter's name, e.g. `llvmpipe (LLVM 15.0.6, 256 bits)`.
+    pub fn adapter_name(&self) -> &str {
+        &self.info.name
+    }
+
+    /// The adapter's details.
+    pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
+        &self.info
+    }
+
+    /// The wgpu device.
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The wgpu queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    /// Refuses a buffer larger than one storage binding may be.
+    pub(crate) fn check_size(
+        &self,
+        what: &'static str,
+        items: usize,
+        item_bytes: u64,
+    ) -> Result<(), GpuError> {
+        let max = self
+            .device
+            .limits()
+            .max_storage_buffer_binding_size
+            .min(self.device.limits().max_buffer_size);
+        let bytes = items as u64 * item_bytes;
+        if bytes > max {
+            return Err(GpuError::TooLarge {
+                what,
+                bytes,
+                max,
+                items: max / item_bytes,
+            });
+        }
+        Ok(())
+    }
+
+    /// A storage buffer holding `data` (at least 4 bytes, so empty inputs
+    /// still bind).
+    pub(crate) fn storage(&self, label: &str, data: &[u32]) -> wgpu::Buffer {
+        let contents: &[u32] = if data.is_empty() { &[0] } else { data };
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::cast_slice(contents),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+            })
+    }
+
+    /// A uniform buffer of four `u32`s.
+    pub(crate) fn uniform(&self, label: &str, values: [u32; 4]) -> wgpu::Buffer {
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::cast_slice(&values),
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
+    }
+
+    /// A bind group layout of `kinds` at bindings 0, 1, ..., and the
+    /// pipeline layout made of it: for shaders whose entry points use
+    /// different subsets of one set of bindings (an automatic layout only
+    /// has the bindings its entry point uses).
+    pub(crate) fn layout(
+        &self,
+        kinds: &[Binding],
+    ) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+        let entries: Vec<wgpu::BindGroupLayoutEntry> = kinds
+            .iter()
+            .enumerate()
+            .map(|(i, kind)| wgpu::BindGroupLayoutEntry {
+                binding: i as u32,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: match kind {
+                    Binding::Uniform => wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    Binding::Storage { read_only } => wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage {
+                            read_only: *read_only,
+                        },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                },
+                count: None,
+            })
+            .collect();
+        let group = self
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: None,
+                entries: &entries,
+            });
+        let pipeline = self
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: None,
+                bind_group_layouts: &[Some(&group)],
+                immediate_size: 0,
+            });
+        (group, pipeline)
+    }
+
+    /// A compute pipeline for `entry` of shader `module`, with `layout` or
+    /// (`None`) the layout wgpu derives from the entry point.
+    pub(crate) fn pipeline(
+        &self,
+        module: &wgpu::ShaderModule,
+        entry: &str,
+        layout: Option<&wgpu::PipelineLayout>,
+    ) -> wgpu::ComputePipeline {
+        self.device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout,
+                module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+    }
+
+    /// The compiled module of shader `name` (a name from [`SHADERS`](crate::SHADERS)).
+    pub(crate) fn module(&self, name: &str) -> wgpu::ShaderModule {
+        let source = crate::shader(name).unwrap_or_default();
+        self.device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(name),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            })
+    }
+
+    /// A bind group of `buffers` at bindings 0, 1, ... for `layout`.
+    pub(crate) fn bind(
+        &self,
+        layout: &wgpu::BindGroupLayout,
+        buffers: &[&wgpu::Buffer],
+    ) -> wgpu::BindGroup {
+        let entries: Vec<wgpu::BindGroupEntry<'_>> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout,
+            entries: &entries,
+        })
+    }
+
+    /// Copies the first `n` `u32`s of `buffer` back to the CPU (waits).
+    pub(crate) fn read(&self, buffer: &wgpu::Buffer, n: usize) -> Result<Vec<u32>, GpuError> {
+        if n == 0 {
+            return Ok(Vec::new());
+        }
+        let bytes = (n * 4) as u64;
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("read-back"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, bytes);
+        self.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| GpuError::ReadBack(e.to_string()))?
+            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+        let view = staging
+            .get_mapped_range(..)
+            .map_err(|e| GpuError::ReadBack(format!("{e:?}")))?;
+        let out = bytemuck::cast_slice::<u8, u32>(&view).to_vec();
+        drop(view);
+        staging.unmap();
+        Ok(out)
+    }
+}
