@@ -4,10 +4,14 @@
 //!   builds every neighbour structure on a dam-break block and compares
 //!   build time, full-pass time, memory, candidates, false candidates,
 //!   aliasing, drops and missed neighbours against the reference.
+//! - `cargo xtask conformance [--quick] [--json]`: every built-in scene ×
+//!   backend × structure compared (bitwise between CPU backends; neighbour
+//!   sets against brute force; physics against the uniform grid).
 //! - `cargo xtask bench [--quick] [--serial]`: the dam-break benchmark scene
 //!   on the CPU backends, the same table as `cargo bench -p eddy-rayon`.
 
 mod bench;
+mod conformance;
 mod machine;
 mod neighbours;
 mod timing;
@@ -29,6 +33,8 @@ enum Command {
     Neighbours(neighbours::Args),
     /// The dam-break benchmark on the CPU backends.
     Bench(bench::Args),
+    /// Every built-in scene x backend x neighbour structure, compared.
+    Conformance(conformance::Args),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +42,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Neighbours(args) => neighbours::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Conformance(args) => conformance::run_all(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

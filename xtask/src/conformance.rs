@@ -1,0 +1,268 @@
+//! `cargo xtask conformance`: every built-in scene × backend × neighbour
+//! structure, compared with numbers. The CPU backends must agree bit for
+//! bit; every structure must find brute force's neighbours (buckets: minus
+//! what they drop) and give the same physics as the uniform grid within
+//! stated f32 tolerances. (The wgpu backend joins when it exists.)
+
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use eddy_rayon::{Rayon, RayonBackend};
+use eddy_scene::{BUILTINS, Scene};
+use eddy_solvers::{Backend, Particles, Serial, SerialBackend, Setup};
+use eddy_spatial::{AnyStructure, NeighbourSearch, StructureKind};
+
+/// Options of `cargo xtask conformance`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Fewer steps (10 instead of 50): the CI size.
+    #[arg(long)]
+    quick: bool,
+    /// Print the rows as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// One comparison.
+#[derive(Debug, Clone)]
+struct Row {
+    scene: String,
+    subject: String,
+    quantity: &'static str,
+    error: f64,
+    tolerance: f64,
+    ms: f64,
+}
+
+impl Row {
+    fn pass(&self) -> bool {
+        self.error <= self.tolerance
+    }
+}
+
+fn run(backend: &mut dyn Backend, steps: usize) -> Result<Particles, String> {
+    for _ in 0..steps {
+        backend.step().map_err(|e| e.to_string())?;
+    }
+    backend.read_state().cloned().map_err(|e| e.to_string())
+}
+
+/// Values that differ in any bit, between two states (compared by slot:
+/// both backends keep the same order).
+fn bit_differences(a: &Particles, b: &Particles) -> f64 {
+    if a.len() != b.len() || a.ids != b.ids {
+        return f64::INFINITY;
+    }
+    let vectors = [
+        (&a.positions, &b.positions),
+        (&a.velocities, &b.velocities),
+        (&a.accelerations, &b.accelerations),
+    ];
+    let mut differ = 0usize;
+    for (x, y) in vectors {
+        differ += x
+            .iter()
+            .zip(y)
+            .filter(|(p, q)| p.to_array().map(f32::to_bits) != q.to_array().map(f32::to_bits))
+            .count();
+    }
+    for (x, y) in [(&a.densities, &b.densities), (&a.pressures, &b.pressures)] {
+        differ += x
+            .iter()
+            .zip(y)
+            .filter(|(p, q)| p.to_bits() != q.to_bits())
+            .count();
+    }
+    differ as f64
+}
+
+/// Neighbour sets of every particle, sorted.
+fn sets(s: &AnyStructure) -> Vec<Vec<usize>> {
+    (0..s.len())
+        .map(|i| {
+            let mut v = Vec::new();
+            s.for_each_neighbour(i, |n| v.push(n.index));
+            v.sort_unstable();
+            v
+        })
+        .collect()
+}
+
+/// `(max relative density difference, max acceleration difference)` by id after one step.
+fn physics_difference(reference: &Particles, other: &Particles) -> (f64, f64) {
+    let (ra, oa) = (reference.slots_by_id(), other.slots_by_id());
+    let mut worst = (0.0f64, 0.0f64);
+    for (&r, &o) in ra.iter().zip(&oa) {
+        let rho = f64::from(
+            (reference.densities[r] - other.densities[o]).abs() / reference.densities[r].max(1e-6),
+        );
+        let acc = f64::from((reference.accelerations[r] - other.accelerations[o]).length());
+        worst = (worst.0.max(rho), worst.1.max(acc));
+    }
+    worst
+}
+
+fn scene_rows(name: &str, setup: &Setup, steps: usize, rows: &mut Vec<Row>) -> Result<(), String> {
+    let h = setup.fluid.h;
+    let sound = setup
+        .fluids()
+        .iter()
+        .map(|f| f.eos.speed_of_sound())
+        .fold(0.0, f32::max);
+    // One-step physics by the uniform grid: the reference for the others.
+    let mut uniform = setup.clone();
+    uniform.neighbours = StructureKind::Uniform;
+    let mut reference = SerialBackend::new(uniform, Serial).map_err(|e| e.to_string())?;
+    let reference = run(&mut reference, 1)?;
+    // Neighbour sets on the state after that step (emitter scenes start empty).
+    let positions = &reference.positions;
+    let mut brute = AnyStructure::new(StructureKind::BruteForce);
+    brute.build(positions, h).map_err(|e| e.to_string())?;
+    let truth = sets(&brute);
+    for kind in StructureKind::ALL {
+        let mut s = setup.clone();
+        s.neighbours = kind;
+        let subject = kind.name().to_owned();
+
+        let start = Instant::now();
+        let serial = run(
+            &mut SerialBackend::new(s.clone(), Serial).map_err(|e| e.to_string())?,
+            steps,
+        )?;
+        let rayon = run(
+            &mut RayonBackend::new(s.clone(), Rayon::global()).map_err(|e| e.to_string())?,
+            steps,
+        )?;
+        rows.push(Row {
+            scene: name.into(),
+            subject: format!("serial vs rayon, {subject}"),
+            quantity: "values differing in any bit",
+            error: bit_differences(&serial, &rayon),
+            tolerance: 0.0,
+            ms: start.elapsed().as_secs_f64() * 1e3,
+        });
+
+        // Brute force is the reference for neighbour sets.
+        let mut dropped = std::collections::HashSet::new();
+        if kind != StructureKind::BruteForce {
+            let start = Instant::now();
+            let mut structure = AnyStructure::new(kind);
+            structure.build(positions, h).map_err(|e| e.to_string())?;
+            dropped = structure.dropped().iter().map(|&d| d as usize).collect();
+            let found = sets(&structure);
+            let wrong: usize = truth
+                .iter()
+                .zip(&found)
+                .map(|(t, f)| {
+                    let expected: Vec<usize> =
+                        t.iter().copied().filter(|j| !dropped.contains(j)).collect();
+                    usize::from(expected != *f)
+                })
+                .sum();
+            rows.push(Row {
+                scene: name.into(),
+                subject: format!("{subject} vs brute"),
+                quantity: "particles with wrong neighbour sets",
+                error: wrong as f64,
+                tolerance: 0.0,
+                ms: start.elapsed().as_secs_f64() * 1e3,
+            });
+        }
+
+        if kind != StructureKind::Uniform && dropped.is_empty() {
+            let start = Instant::now();
+            let one = run(
+                &mut SerialBackend::new(s, Serial).map_err(|e| e.to_string())?,
+                1,
+            )?;
+            let (rho, acc) = physics_difference(&reference, &one);
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            rows.push(Row {
+                scene: name.into(),
+                subject: format!("{subject} vs uniform"),
+                quantity: "density, relative",
+                error: rho,
+                tolerance: 1e-5,
+                ms,
+            });
+            // A density difference δρ/ρ becomes c²(δρ/ρ)/h of acceleration.
+            let tolerance = f64::from(sound * sound * 2e-6 / h);
+            rows.push(Row {
+                scene: name.into(),
+                subject: format!("{subject} vs uniform"),
+                quantity: "acceleration, m/s²",
+                error: acc,
+                tolerance,
+                ms,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Runs the comparison.
+pub fn run_all(args: &Args) -> Result<(), String> {
+    let steps = if args.quick { 10 } else { 50 };
+    let mut rows = Vec::new();
+    for (name, _) in BUILTINS {
+        let scene = Scene::load(name).map_err(|e| e.to_string())?;
+        eprintln!("  {name} ...");
+        scene_rows(name, &scene.setup, steps, &mut rows)?;
+    }
+    if args.json {
+        let mut out = String::from("[\n");
+        for (k, r) in rows.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "  {{\"scene\": \"{}\", \"subject\": \"{}\", \"quantity\": \"{}\", \"error\": {}, \"tolerance\": {}, \"pass\": {}, \"ms\": {:.3}}}{}",
+                r.scene,
+                r.subject,
+                r.quantity,
+                json_number(r.error),
+                json_number(r.tolerance),
+                r.pass(),
+                r.ms,
+                if k + 1 < rows.len() { "," } else { "" }
+            );
+        }
+        out.push(']');
+        println!("{out}");
+    } else {
+        println!(
+            "| scene | compared | quantity | max error | tolerance | pass | ms |\n|---|---|---|---:|---:|---|---:|"
+        );
+        for r in &rows {
+            println!(
+                "| {} | {} | {} | {:.3e} | {:.1e} | {} | {:.1} |",
+                r.scene,
+                r.subject,
+                r.quantity,
+                r.error,
+                r.tolerance,
+                if r.pass() { "pass" } else { "FAIL" },
+                r.ms
+            );
+        }
+    }
+    match rows.iter().find(|r| !r.pass()) {
+        Some(r) => Err(format!(
+            "conformance failed: {} / {} / {}: {} > {}",
+            r.scene, r.subject, r.quantity, r.error, r.tolerance
+        )),
+        None => {
+            eprintln!(
+                "conformance: {} rows, all pass (steps: {steps})",
+                rows.len()
+            );
+            Ok(())
+        }
+    }
+}
+
+fn json_number(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x}")
+    } else {
+        "null".into()
+    }
+}
