@@ -106,7 +106,7 @@ fn gpu_counting_sort_is_the_cpu_stable_sort() {
 }
 
 #[test]
-fn every_shader_is_listed_and_compiles_on_the_device() {
+fn every_shader_in_the_folder_is_listed_by_name() {
     let names: Vec<&str> = eddy_wgpu::SHADERS.iter().map(|(n, _)| *n).collect();
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shaders");
     let mut files: Vec<String> = std::fs::read_dir(dir)
