@@ -48,6 +48,7 @@ pub struct Simulation<E: Executor> {
     /// Every fluid, fluid 0 first, and the particle mass of each.
     fluids: Vec<crate::FluidParams>,
     masses: Vec<f32>,
+    rest_densities: Vec<f32>,
     sound: f32,
     step: u64,
     time: f64,
@@ -92,6 +93,7 @@ impl<E: Executor> Simulation<E> {
                 .iter()
                 .map(|f| f.eos.speed_of_sound())
                 .fold(0.0, f32::max),
+            rest_densities: fluids.iter().map(|f| f.rest_density).collect(),
             fluids,
             masses,
             exec,
@@ -248,7 +250,7 @@ impl<E: Executor> Simulation<E> {
                 max_density_ratio: 0.0,
             });
         }
-        let rest: Vec<f32> = self.fluids.iter().map(|f| f.rest_density).collect();
+        let rest = &self.rest_densities;
         let finite = |v: Vec3, x: f32| if v.is_finite() { x } else { f32::NAN };
         let (ratio, at) = self
             .exec

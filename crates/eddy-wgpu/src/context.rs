@@ -254,6 +254,21 @@ impl GpuContext {
         })
     }
 
+    /// Records one dispatch of `pipeline` over `workgroups` workgroups with
+    /// `bind` as group 0.
+    pub(crate) fn dispatch(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pipeline: &wgpu::ComputePipeline,
+        bind: &wgpu::BindGroup,
+        workgroups: u32,
+    ) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, bind, &[]);
+        pass.dispatch_workgroups(workgroups, 1, 1);
+    }
+
     /// Copies the first `n` `u32`s of `buffer` back to the CPU (waits).
     pub(crate) fn read(&self, buffer: &wgpu::Buffer, n: usize) -> Result<Vec<u32>, GpuError> {
         if n == 0 {

@@ -20,12 +20,7 @@ pub(crate) fn encode_scan(
     let params = gpu.uniform("scan params", [n as u32, 0, 0, 0]);
     let scan = gpu.pipeline(module, "scan_blocks", None);
     let bind = gpu.bind(&scan.get_bind_group_layout(0), &[data, &sums, &params]);
-    {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-        pass.set_pipeline(&scan);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(blocks as u32, 1, 1);
-    }
+    gpu.dispatch(encoder, &scan, &bind, blocks as u32);
     if blocks == 1 {
         // One block: its total is the whole total.
         return sums;
@@ -33,12 +28,7 @@ pub(crate) fn encode_scan(
     let total = encode_scan(gpu, encoder, module, &sums, blocks);
     let add = gpu.pipeline(module, "add_block_offsets", None);
     let bind = gpu.bind(&add.get_bind_group_layout(0), &[data, &sums, &params]);
-    {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-        pass.set_pipeline(&add);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(blocks as u32, 1, 1);
-    }
+    gpu.dispatch(encoder, &add, &bind, blocks as u32);
     total
 }
 

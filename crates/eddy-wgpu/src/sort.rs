@@ -50,13 +50,7 @@ pub fn counting_sort(
     let run = |encoder: &mut wgpu::CommandEncoder,
                pipeline: &wgpu::ComputePipeline,
                buffers: &[&wgpu::Buffer],
-               x: u32| {
-        let bind = gpu.bind(&group, buffers);
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(x, 1, 1);
-    };
+               x: u32| gpu.dispatch(encoder, pipeline, &gpu.bind(&group, buffers), x);
     // Every entry point binds the same five buffers; `counts` is the
     // histogram, then (a copy of) the scan is the cursor.
     run(
