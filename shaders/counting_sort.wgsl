@@ -3,6 +3,7 @@
 // prefix sum (prefix_sum.wgsl, run by the host), scatter (atomic cursors),
 // then each cell's slice sorted by index so the result is the stable sort
 // the CPU computes, bit for bit, whatever order the atomics ran in.
+// Dispatches are 2-D past 65,535 workgroups (index = x + y · width).
 
 struct Params {
     n: u32,
@@ -18,8 +19,8 @@ struct Params {
 @group(0) @binding(4) var<uniform> params: Params;
 
 @compute @workgroup_size(256)
-fn histogram(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn histogram(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = gid.x + gid.y * nwg.x * 256u;
     if (i < params.n) {
         atomicAdd(&counts[keys[i]], 1u);
     }
@@ -28,8 +29,8 @@ fn histogram(@builtin(global_invocation_id) gid: vec3<u32>) {
 // `counts` holds each cell's start on entry (a copy of cell_start) and is
 // used as the cell's cursor.
 @compute @workgroup_size(256)
-fn scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn scatter(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = gid.x + gid.y * nwg.x * 256u;
     if (i < params.n) {
         let slot = atomicAdd(&counts[keys[i]], 1u);
         order[slot] = i;
@@ -39,8 +40,8 @@ fn scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
 // Insertion sort of one cell's slice, one thread per cell: quadratic in
 // the cell's count, meant for cells of a handful of particles.
 @compute @workgroup_size(256)
-fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let c = gid.x;
+fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let c = gid.x + gid.y * nwg.x * 256u;
     if (c >= params.cells) {
         return;
     }

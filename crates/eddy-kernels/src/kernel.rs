@@ -81,6 +81,24 @@ pub trait Profile: Copy + Send + Sync + 'static {
     }
 }
 
+/// A kernel's precomputed `f32` constants (see [`SmoothingKernel::scales`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KernelScales {
+    /// `h²`.
+    pub h2: f32,
+    /// `1 / h`.
+    pub inv_h: f32,
+    /// `1 / h²`.
+    pub inv_h2: f32,
+    /// `σ / h^d`: scales the profile `f` to `W`.
+    pub value: f32,
+    /// `σ / h^(d+2)`: scales `f'/q` to `(dW/dr)/r`, and the profile
+    /// Laplacian to `∇²W`.
+    pub curvature: f32,
+    /// `σ / h^(d+1)`: scales `f'` to `dW/dr`.
+    pub derivative: f32,
+}
+
 /// A smoothing kernel: a [`Profile`] scaled to support radius `h` in a
 /// [`Dimension`], with its constants precomputed.
 ///
@@ -159,6 +177,19 @@ impl<P: Profile> SmoothingKernel<P> {
             derivative_scale: constants[2] as f32,
             profile: PhantomData,
         })
+    }
+
+    /// The `f32` constants the kernel evaluates with, for code that must
+    /// compute the same values elsewhere (a GPU shader).
+    pub fn scales(&self) -> KernelScales {
+        KernelScales {
+            h2: self.h2,
+            inv_h: self.inv_h,
+            inv_h2: self.inv_h2,
+            value: self.value_scale,
+            curvature: self.curvature_scale,
+            derivative: self.derivative_scale,
+        }
     }
 
     /// The kernel's name, e.g. `"poly6"`.

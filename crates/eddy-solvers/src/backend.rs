@@ -105,6 +105,12 @@ pub trait Backend {
     /// Steps taken.
     fn steps(&self) -> u64;
 
+    /// Particles the neighbour structure dropped in the last step (only
+    /// Harada's buckets drop: a full voxel has no slot left).
+    fn dropped(&self) -> usize {
+        0
+    }
+
     /// Particle mass of each fluid, kg (fluid 0 first).
     fn particle_masses(&self) -> &[f32];
 

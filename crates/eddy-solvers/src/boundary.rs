@@ -207,6 +207,17 @@ impl WallWeightTable {
         (total / f64::from(samples * samples)) as f32 * mass
     }
 
+    /// The table: `values()[k]` is `Z_wall(k · step())` (for GPU backends,
+    /// which interpolate it the same way as [`value`](Self::value)).
+    pub fn values(&self) -> &[f32] {
+        &self.values
+    }
+
+    /// The distance between table entries, m.
+    pub fn step(&self) -> f32 {
+        self.step
+    }
+
     /// `Z_wall(d)`: zero for `d ≥ h`, `Z(0)` for particles at or behind the wall.
     #[inline]
     pub fn value(&self, d: f32) -> f32 {

@@ -112,3 +112,31 @@ impl Emitter {
         layer.iter().map(|&o| centre + o).collect()
     }
 }
+
+/// Emits every layer of `emitters` due by time `t` that `emitted` (layers
+/// emitted so far, one count per emitter) does not count yet, calling
+/// `push(position, velocity, fluid)` per particle in emission order, and
+/// updates `emitted`. Every backend emits through this, so the particles
+/// and their ids agree.
+pub fn emit_due(
+    emitters: &[Emitter],
+    spacing: f32,
+    t: f64,
+    emitted: &mut [u64],
+    mut push: impl FnMut(Vec3, Vec3, u8),
+) {
+    for (emitter, done) in emitters.iter().zip(emitted.iter_mut()) {
+        let due = emitter.layers_due(spacing, t);
+        if due <= *done {
+            continue;
+        }
+        let layer = emitter.layer(spacing);
+        let velocity = emitter.direction * emitter.speed;
+        for k in *done..due {
+            for x in emitter.layer_positions(spacing, k, t, &layer) {
+                push(x, velocity, emitter.phase);
+            }
+        }
+        *done = due;
+    }
+}

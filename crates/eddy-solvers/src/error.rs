@@ -31,6 +31,10 @@ pub enum SolverError {
     /// The neighbour structure refused the particles.
     #[error(transparent)]
     Spatial(#[from] SpatialError),
+    /// A backend's own machinery failed (e.g. a GPU device lost or too
+    /// small); the message says what and what to do.
+    #[error("{0}")]
+    Backend(String),
     /// The simulation diverged; the state before this step is kept.
     #[error("{0}")]
     Diverged(Box<Divergence>),

@@ -16,7 +16,7 @@ use crate::physics::{self, Fields, Kernels, Phases};
 use crate::pipeline::{self, Pass};
 use crate::setup::Setup;
 use crate::state::Particles;
-use crate::timestep::cfl_number;
+use crate::timestep::{StepMaxima, assess};
 
 /// Runs `$body` with `$s` bound to the concrete structure inside an
 /// [`AnyStructure`]: one `match` per pass rather than per query, so each
@@ -117,21 +117,14 @@ impl<E: Executor> Simulation<E> {
     /// Emits every layer due by the current time (a function of time
     /// alone, so a resumed run continues the same schedule).
     fn emit(&mut self) {
-        let dx = self.setup.fluid.spacing;
-        for (e, emitter) in self.setup.emitters.iter().enumerate() {
-            let due = emitter.layers_due(dx, self.time);
-            if due <= self.emitted[e] {
-                continue;
-            }
-            let layer = emitter.layer(dx);
-            let velocity = emitter.direction * emitter.speed;
-            for k in self.emitted[e]..due {
-                for x in emitter.layer_positions(dx, k, self.time, &layer) {
-                    self.particles.push(x, velocity, emitter.phase);
-                }
-            }
-            self.emitted[e] = due;
-        }
+        let p = &mut self.particles;
+        crate::emitter::emit_due(
+            &self.setup.emitters,
+            self.setup.fluid.spacing,
+            self.time,
+            &mut self.emitted,
+            |x, v, phase| p.push(x, v, phase),
+        );
     }
 
     /// Continues a run from a saved state (a checkpoint): `particles` after
@@ -149,31 +142,7 @@ impl<E: Executor> Simulation<E> {
         steps: u64,
         time: f64,
     ) -> Result<Self, SolverError> {
-        let n = particles.len();
-        let lengths = [
-            particles.velocities.len(),
-            particles.half_velocities.len(),
-            particles.densities.len(),
-            particles.pressures.len(),
-            particles.accelerations.len(),
-            particles.ids.len(),
-            particles.phases.len(),
-        ];
-        let mut seen = vec![false; n];
-        let ids_ok = particles.ids.iter().all(|&id| {
-            let fresh = (id as usize) < n && !seen[id as usize];
-            if fresh {
-                seen[id as usize] = true;
-            }
-            fresh
-        });
-        if lengths.iter().any(|&l| l != n) || !ids_ok || !time.is_finite() {
-            return Err(SolverError::InvalidParameter {
-                name: "checkpoint",
-                value: format!("{n} particles"),
-                expected: "arrays of equal length, ids a permutation of 0..n, and a finite time",
-            });
-        }
+        particles.check_resumable(time)?;
         setup.positions = particles.positions.clone();
         setup.velocities = particles.velocities.clone();
         setup.phases = particles.phases.clone();
@@ -232,79 +201,37 @@ impl<E: Executor> Simulation<E> {
         Ok(())
     }
 
-    /// Chooses `dt` and runs the divergence checks; returns the report.
+    /// Measures the step's maxima and lets [`assess`](crate::timestep::assess)
+    /// choose `dt` and run the divergence checks.
     fn time_step(&self) -> Result<StepReport, SolverError> {
         let p = &self.particles;
         let n = p.len();
-        let h = self.setup.fluid.h;
-        if n == 0 {
-            // Nothing to move yet (emitters not started): the policy's dt.
-            let dt = self.setup.time_step.choose(h, self.sound, 0.0, 0.0);
-            return Ok(StepReport {
-                step: self.step + 1,
-                time: self.time + f64::from(dt),
-                dt,
-                cfl: cfl_number(dt, h, self.sound, 0.0),
-                max_speed: 0.0,
-                max_acceleration: 0.0,
-                max_density_ratio: 0.0,
+        let maxima = (n > 0).then(|| {
+            let rest = &self.rest_densities;
+            let finite = |v: Vec3, x: f32| if v.is_finite() { x } else { f32::NAN };
+            let (ratio, at) = self
+                .exec
+                .max(n, |i| p.densities[i] / rest[usize::from(p.phases[i])]);
+            // A non-finite pressure where the density peaks counts as a
+            // non-finite density.
+            let ratio = if p.pressures[at].is_finite() {
+                ratio
+            } else {
+                f32::NAN
+            };
+            let (accel, ai) = self.exec.max(n, |i| {
+                finite(p.accelerations[i], p.accelerations[i].length())
             });
-        }
-        let rest = &self.rest_densities;
-        let finite = |v: Vec3, x: f32| if v.is_finite() { x } else { f32::NAN };
-        let (ratio, at) = self
-            .exec
-            .max(n, |i| p.densities[i] / rest[usize::from(p.phases[i])]);
-        if ratio.is_nan() || !p.pressures[at].is_finite() {
-            return Err(self.diverged(
-                at,
-                DivergenceReason::NonFinite {
-                    quantity: "density",
-                },
-            ));
-        }
-        let (accel, ai) = self.exec.max(n, |i| {
-            finite(p.accelerations[i], p.accelerations[i].length())
+            let (speed, vi) = self
+                .exec
+                .max(n, |i| finite(p.velocities[i], p.velocities[i].length()));
+            StepMaxima {
+                density_ratio: (ratio, p.ids[at]),
+                acceleration: (accel, p.ids[ai]),
+                speed: (speed, p.ids[vi]),
+            }
         });
-        if !accel.is_finite() {
-            return Err(self.diverged(
-                ai,
-                DivergenceReason::NonFinite {
-                    quantity: "acceleration",
-                },
-            ));
-        }
-        let (speed, vi) = self
-            .exec
-            .max(n, |i| finite(p.velocities[i], p.velocities[i].length()));
-        if !speed.is_finite() {
-            return Err(self.diverged(
-                vi,
-                DivergenceReason::NonFinite {
-                    quantity: "velocity",
-                },
-            ));
-        }
-        let dt = self.setup.time_step.choose(h, self.sound, speed, accel);
-        let cfl = cfl_number(dt, h, self.sound, speed);
-        let limits = self.setup.limits;
-        if cfl > limits.max_cfl {
-            let bound = limits.max_cfl;
-            return Err(self.diverged(vi, DivergenceReason::Cfl { cfl, bound, dt }));
-        }
-        if ratio > limits.max_density_ratio {
-            let bound = limits.max_density_ratio;
-            return Err(self.diverged(at, DivergenceReason::DensityRatio { ratio, bound }));
-        }
-        Ok(StepReport {
-            step: self.step + 1,
-            time: self.time + f64::from(dt),
-            dt,
-            cfl,
-            max_speed: speed,
-            max_acceleration: accel,
-            max_density_ratio: ratio,
-        })
+        assess(&self.setup, self.sound, self.step, self.time, maxima)
     }
 
     fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
@@ -476,6 +403,10 @@ impl<E: Executor> Backend for Simulation<E> {
 
     fn steps(&self) -> u64 {
         self.step
+    }
+
+    fn dropped(&self) -> usize {
+        self.structure.dropped().len()
     }
 
     fn particle_masses(&self) -> &[f32] {

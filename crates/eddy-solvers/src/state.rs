@@ -53,6 +53,40 @@ impl Particles {
         self.accelerations.push(Vec3::ZERO);
     }
 
+    /// Checks a saved state before a backend resumes from it: arrays of
+    /// equal length, ids a permutation of `0..n`, and a finite `time`.
+    ///
+    /// # Errors
+    /// [`SolverError::InvalidParameter`](crate::SolverError::InvalidParameter).
+    pub fn check_resumable(&self, time: f64) -> Result<(), crate::SolverError> {
+        let n = self.len();
+        let lengths = [
+            self.velocities.len(),
+            self.half_velocities.len(),
+            self.densities.len(),
+            self.pressures.len(),
+            self.accelerations.len(),
+            self.ids.len(),
+            self.phases.len(),
+        ];
+        let mut seen = vec![false; n];
+        let ids_ok = self.ids.iter().all(|&id| {
+            let fresh = (id as usize) < n && !seen[id as usize];
+            if fresh {
+                seen[id as usize] = true;
+            }
+            fresh
+        });
+        if lengths.iter().any(|&l| l != n) || !ids_ok || !time.is_finite() {
+            return Err(crate::SolverError::InvalidParameter {
+                name: "checkpoint",
+                value: format!("{n} particles"),
+                expected: "arrays of equal length, ids a permutation of 0..n, and a finite time",
+            });
+        }
+        Ok(())
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.positions.len()

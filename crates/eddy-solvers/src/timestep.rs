@@ -73,3 +73,92 @@ impl Default for Limits {
         }
     }
 }
+
+/// The maxima a backend measures at the time-step pass, each with the id
+/// of a particle that has it. A value is NaN (or infinite) when some
+/// particle's quantity is not finite, and the id is then that particle's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepMaxima {
+    /// Largest `ρ / ρ0` (NaN if a density, or the pressure where the
+    /// density peaks, is not finite).
+    pub density_ratio: (f32, u32),
+    /// Largest `|a|`, m/s².
+    pub acceleration: (f32, u32),
+    /// Largest `|v|`, m/s.
+    pub speed: (f32, u32),
+}
+
+/// The time-step pass, shared by every backend: from the maxima of the
+/// state (`None`: no particles yet) chooses `dt` by the setup's policy and
+/// runs the divergence checks in a fixed order (non-finite density,
+/// acceleration, velocity; CFL number; density ratio). `step` is the number
+/// of steps done and `time` the time now.
+///
+/// # Errors
+/// [`SolverError::Diverged`] naming the step, time, particle and check.
+pub fn assess(
+    setup: &crate::Setup,
+    sound: f32,
+    step: u64,
+    time: f64,
+    maxima: Option<StepMaxima>,
+) -> Result<crate::StepReport, SolverError> {
+    use crate::{Divergence, DivergenceReason};
+    let h = setup.fluid.h;
+    let diverged = |particle: u32, reason: DivergenceReason| {
+        SolverError::Diverged(Box::new(Divergence {
+            step: step + 1,
+            time,
+            particle,
+            reason,
+        }))
+    };
+    let Some(m) = maxima else {
+        // Nothing to move yet (emitters not started): the policy's dt.
+        let dt = setup.time_step.choose(h, sound, 0.0, 0.0);
+        return Ok(crate::StepReport {
+            step: step + 1,
+            time: time + f64::from(dt),
+            dt,
+            cfl: cfl_number(dt, h, sound, 0.0),
+            max_speed: 0.0,
+            max_acceleration: 0.0,
+            max_density_ratio: 0.0,
+        });
+    };
+    let (ratio, at) = m.density_ratio;
+    let (accel, ai) = m.acceleration;
+    let (speed, vi) = m.speed;
+    for (value, id, quantity) in [
+        (ratio, at, "density"),
+        (accel, ai, "acceleration"),
+        (speed, vi, "velocity"),
+    ] {
+        if !value.is_finite() {
+            return Err(diverged(id, DivergenceReason::NonFinite { quantity }));
+        }
+    }
+    let dt = setup.time_step.choose(h, sound, speed, accel);
+    let cfl = cfl_number(dt, h, sound, speed);
+    let limits = setup.limits;
+    if cfl > limits.max_cfl {
+        let bound = limits.max_cfl;
+        return Err(diverged(vi, DivergenceReason::Cfl { cfl, bound, dt }));
+    }
+    if ratio > limits.max_density_ratio {
+        let bound = limits.max_density_ratio;
+        return Err(diverged(
+            at,
+            DivergenceReason::DensityRatio { ratio, bound },
+        ));
+    }
+    Ok(crate::StepReport {
+        step: step + 1,
+        time: time + f64::from(dt),
+        dt,
+        cfl,
+        max_speed: speed,
+        max_acceleration: accel,
+        max_density_ratio: ratio,
+    })
+}

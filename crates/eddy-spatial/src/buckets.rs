@@ -113,6 +113,34 @@ impl Buckets {
         })
     }
 
+    /// The voxel geometry and voxel counts per axis a build fits to
+    /// particles with bounding box `aabb`.
+    ///
+    /// # Errors
+    /// [`SpatialError::GridTooLarge`] when the slot array is over budget.
+    pub fn fit_box(
+        config: &BucketsConfig,
+        aabb: &Aabb,
+        h: f32,
+    ) -> Result<(CellGeometry, IVec3), SpatialError> {
+        let side = match config.voxel_side {
+            VoxelSide::OfSupport(f) => f * h,
+            VoxelSide::Absolute(s) => s,
+        };
+        // Half a voxel below the lowest particle: a lattice of spacing equal
+        // to the voxel side then sits at voxel centres, one particle each,
+        // instead of on voxel faces where round-off would pile them up.
+        let geometry = CellGeometry::new(aabb.min - Vec3::splat(0.5 * side), side);
+        let [x, y, z] = geometry.cells_to_cover(aabb);
+        check_cells(
+            StructureKind::Buckets,
+            x * y * z,
+            4.0 * config.slots as f64,
+            config.memory_budget,
+        )?;
+        Ok((geometry, IVec3::new(x as i32, y as i32, z as i32)))
+    }
+
     /// The configuration.
     pub fn config(&self) -> &BucketsConfig {
         &self.config
@@ -169,24 +197,11 @@ impl Buckets {
         let Some(aabb) = Aabb::of(positions, par) else {
             return Ok(());
         };
-        let side = match self.config.voxel_side {
-            VoxelSide::OfSupport(f) => f * h,
-            VoxelSide::Absolute(s) => s,
-        };
-        // Half a voxel below the lowest particle: a lattice of spacing equal
-        // to the voxel side then sits at voxel centres, one particle each,
-        // instead of on voxel faces where round-off would pile them up.
-        self.geometry = CellGeometry::new(aabb.min - Vec3::splat(0.5 * side), side);
-        let [x, y, z] = self.geometry.cells_to_cover(&aabb);
+        let (geometry, dims) = Self::fit_box(&self.config, &aabb, h)?;
+        self.geometry = geometry;
+        self.dims = dims;
         let slots = self.config.slots;
-        check_cells(
-            StructureKind::Buckets,
-            x * y * z,
-            4.0 * slots as f64,
-            self.config.memory_budget,
-        )?;
-        self.dims = IVec3::new(x as i32, y as i32, z as i32);
-        let voxels = (x * y * z) as usize;
+        let voxels = (dims.x as usize) * (dims.y as usize) * (dims.z as usize);
 
         let geometry = self.geometry;
         let dims = self.dims;

@@ -34,6 +34,12 @@ pub struct HashLayout {
 }
 
 impl HashLayout {
+    /// The cell geometry a build uses for particles with bounding box
+    /// `aabb` (anchored at the world origin; the box only sets the padding).
+    pub fn geometry_for(config: &HashedGridConfig, aabb: &Aabb, h: f32) -> CellGeometry {
+        CellGeometry::new(Vec3::ZERO, padded_cell(h, config.cell_scale, aabb))
+    }
+
     /// Folds one axis's inclusive coordinate range onto the table: the
     /// concrete cells it touches, as at most two inclusive runs.
     #[inline(always)]
@@ -83,7 +89,15 @@ impl CellLayout for HashLayout {
     fn fit(&mut self, _: &[Vec3], aabb: &Aabb, h: f32, _: bool) -> Result<usize, SpatialError> {
         // Anchored at the world origin: the abstract grid does not move with
         // the particles.
-        self.geometry = CellGeometry::new(Vec3::ZERO, padded_cell(h, self.cell_scale, aabb));
+        let config = HashedGridConfig {
+            table: [
+                self.table.x as u32,
+                self.table.y as u32,
+                self.table.z as u32,
+            ],
+            cell_scale: self.cell_scale,
+        };
+        self.geometry = Self::geometry_for(&config, aabb, h);
         Ok((self.table.x * self.table.y * self.table.z) as usize)
     }
 

@@ -130,6 +130,36 @@ impl SliceLayout {
     pub fn slices(&self) -> &[Slice] {
         &self.slices
     }
+
+    /// The cell geometry and the number of slices a build fits to
+    /// particles with bounding box `aabb`.
+    ///
+    /// # Errors
+    /// [`SpatialError::GridTooLarge`] when the slice table is over budget.
+    pub fn fit_box(
+        config: &SlicedGridConfig,
+        aabb: &Aabb,
+        h: f32,
+    ) -> Result<(CellGeometry, usize), SpatialError> {
+        let geometry = CellGeometry::new(aabb.min, padded_cell(h, config.cell_scale, aabb));
+        let cover = geometry.cells_to_cover(aabb);
+        let count = match config.axis {
+            Axis::X => cover[0],
+            Axis::Y => cover[1],
+            Axis::Z => cover[2],
+        };
+        let slice_bytes = std::mem::size_of::<Slice>() as f64;
+        check_cells(Self::KIND, count, slice_bytes, config.memory_budget)?;
+        Ok((geometry, count as usize))
+    }
+
+    /// Checks the total cell count of the slices against the budget.
+    ///
+    /// # Errors
+    /// [`SpatialError::GridTooLarge`] when over budget.
+    pub fn check_total(config: &SlicedGridConfig, total: u64) -> Result<(), SpatialError> {
+        check_cells(Self::KIND, total as f64, 4.0, config.memory_budget)
+    }
 }
 
 impl CellLayout for SliceLayout {
@@ -155,17 +185,8 @@ impl CellLayout for SliceLayout {
         h: f32,
         par: bool,
     ) -> Result<usize, SpatialError> {
-        let geometry = CellGeometry::new(aabb.min, padded_cell(h, self.config.cell_scale, aabb));
+        let (geometry, count) = Self::fit_box(&self.config, aabb, h)?;
         self.geometry = geometry;
-        let cover = geometry.cells_to_cover(aabb);
-        let count = match self.config.axis {
-            Axis::X => cover[0],
-            Axis::Y => cover[1],
-            Axis::Z => cover[2],
-        };
-        let slice_bytes = std::mem::size_of::<Slice>() as f64;
-        check_cells(Self::KIND, count, slice_bytes, self.config.memory_budget)?;
-        let count = count as usize;
         let axis = self.config.axis;
 
         // Per-slice 2-D bounding boxes: a reduction over the particles.
@@ -209,7 +230,7 @@ impl CellLayout for SliceLayout {
             slice.offset = total.min(u64::from(u32::MAX)) as u32;
             total += slice.size();
         }
-        check_cells(Self::KIND, total as f64, 4.0, self.config.memory_budget)?;
+        Self::check_total(&self.config, total)?;
         Ok(total as usize)
     }
 

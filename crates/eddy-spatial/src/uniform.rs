@@ -43,6 +43,23 @@ impl DenseLayout {
     pub fn dims(&self) -> IVec3 {
         self.dims
     }
+
+    /// The cell geometry and cell counts per axis a build fits to particles
+    /// with bounding box `aabb` (for other implementations of the same grid,
+    /// e.g. on a GPU).
+    ///
+    /// # Errors
+    /// [`SpatialError::GridTooLarge`] when over the memory budget.
+    pub fn fit_box(
+        config: &UniformGridConfig,
+        aabb: &Aabb,
+        h: f32,
+    ) -> Result<(CellGeometry, IVec3), SpatialError> {
+        let geometry = CellGeometry::new(aabb.min, padded_cell(h, config.cell_scale, aabb));
+        let [x, y, z] = geometry.cells_to_cover(aabb);
+        check_cells(Self::KIND, x * y * z, 4.0, config.memory_budget)?;
+        Ok((geometry, IVec3::new(x as i32, y as i32, z as i32)))
+    }
 }
 
 impl CellLayout for DenseLayout {
@@ -62,11 +79,10 @@ impl CellLayout for DenseLayout {
     }
 
     fn fit(&mut self, _: &[Vec3], aabb: &Aabb, h: f32, _: bool) -> Result<usize, SpatialError> {
-        self.geometry = CellGeometry::new(aabb.min, padded_cell(h, self.config.cell_scale, aabb));
-        let [x, y, z] = self.geometry.cells_to_cover(aabb);
-        check_cells(Self::KIND, x * y * z, 4.0, self.config.memory_budget)?;
-        self.dims = IVec3::new(x as i32, y as i32, z as i32);
-        Ok((x * y * z) as usize)
+        let (geometry, dims) = Self::fit_box(&self.config, aabb, h)?;
+        self.geometry = geometry;
+        self.dims = dims;
+        Ok((dims.x as usize) * (dims.y as usize) * (dims.z as usize))
     }
 
     fn geometry(&self) -> &CellGeometry {

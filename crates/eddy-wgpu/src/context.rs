@@ -28,6 +28,9 @@ pub enum GpuError {
         /// The largest item count that fits.
         items: u64,
     },
+    /// The setup was refused, or the simulation diverged.
+    #[error(transparent)]
+    Setup(#[from] eddy_solvers::SolverError),
     /// Reading results back failed.
     #[error("reading back from the GPU failed: {0}")]
     ReadBack(String),
@@ -269,6 +272,50 @@ impl GpuContext {
         pass.dispatch_workgroups(workgroups, 1, 1);
     }
 
+    /// Records a dispatch with one thread per item (at least one
+    /// workgroup), 2-D past the per-dimension workgroup limit; shaders
+    /// index `x + y · width` (the prelude's `thread_index`).
+    pub(crate) fn dispatch_items(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pipeline: &wgpu::ComputePipeline,
+        bind: &wgpu::BindGroup,
+        items: usize,
+    ) {
+        let groups = items.div_ceil(crate::WORKGROUP as usize).max(1) as u32;
+        let limit = self
+            .device
+            .limits()
+            .max_compute_workgroups_per_dimension
+            .max(1);
+        let (x, y) = if groups <= limit {
+            (groups, 1)
+        } else {
+            (limit, groups.div_ceil(limit))
+        };
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, bind, &[]);
+        pass.dispatch_workgroups(x, y, 1);
+    }
+
+    /// The most items a 2-D dispatch reaches.
+    pub(crate) fn max_dispatch_items(&self) -> u64 {
+        let limit = u64::from(self.device.limits().max_compute_workgroups_per_dimension);
+        limit * limit * u64::from(crate::WORKGROUP)
+    }
+
+    /// Waits until the GPU has finished everything submitted.
+    ///
+    /// # Errors
+    /// [`GpuError::ReadBack`] if the device is lost.
+    pub(crate) fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| GpuError::ReadBack(e.to_string()))
+    }
+
     /// Copies the first `n` `u32`s of `buffer` back to the CPU (waits).
     pub(crate) fn read(&self, buffer: &wgpu::Buffer, n: usize) -> Result<Vec<u32>, GpuError> {
         if n == 0 {
@@ -303,5 +350,37 @@ impl GpuContext {
         drop(view);
         staging.unmap();
         Ok(out)
+    }
+}
+
+impl From<eddy_spatial::SpatialError> for GpuError {
+    fn from(e: eddy_spatial::SpatialError) -> Self {
+        GpuError::Setup(e.into())
+    }
+}
+
+/// A context for work that may skip without a GPU (tests, conformance):
+/// `Ok(Some)` with an adapter; without one, `Ok(None)` after saying loudly
+/// on stderr that `what` skipped, unless `EDDY_REQUIRE_GPU=1` is set (CI),
+/// where a missing adapter is the error.
+///
+/// # Errors
+/// [`GpuError::NoAdapter`] when `EDDY_REQUIRE_GPU=1` and there is none.
+pub fn context_or_skip(what: &str) -> Result<Option<GpuContext>, GpuError> {
+    match GpuContext::new() {
+        Ok(gpu) => Ok(Some(gpu)),
+        Err(e) if std::env::var("EDDY_REQUIRE_GPU").is_ok_and(|v| v == "1") => Err(
+            GpuError::NoAdapter(format!("EDDY_REQUIRE_GPU=1 is set: {e}")),
+        ),
+        Err(e) => {
+            // Straight to stderr, past a test harness's capture, so a skip
+            // is seen even when the test "passes".
+            use std::io::Write as _;
+            let _ = writeln!(
+                std::io::stderr(),
+                "SKIPPED: no GPU adapter, {what} did not run ({e})"
+            );
+            Ok(None)
+        }
     }
 }

@@ -22,24 +22,44 @@
 //! # Ok::<(), eddy_wgpu::GpuError>(())
 //! ```
 
+/// `(name, source)` of `shaders/<name>.wgsl`, embedded at compile time.
+macro_rules! shader_file {
+    ($name:literal) => {
+        (
+            $name,
+            include_str!(concat!("../../../shaders/", $name, ".wgsl")),
+        )
+    };
+}
+
+mod backend;
+pub mod compose;
 mod context;
+pub mod layout;
 mod scan;
 mod sort;
 
-pub use context::{GpuContext, GpuError};
+pub use backend::GpuBackend;
+pub use context::{GpuContext, GpuError, context_or_skip};
 pub use scan::exclusive_scan;
 pub use sort::counting_sort;
 
-/// The WGSL shaders, by name (the file name in `shaders/` without `.wgsl`).
-pub const SHADERS: [(&str, &str); 2] = [
-    (
-        "prefix_sum",
-        include_str!("../../../shaders/prefix_sum.wgsl"),
-    ),
-    (
-        "counting_sort",
-        include_str!("../../../shaders/counting_sort.wgsl"),
-    ),
+/// Every WGSL file of `shaders/`, by name (the file name without `.wgsl`).
+pub const SHADERS: [(&str, &str); 14] = [
+    shader_file!("prefix_sum"),
+    shader_file!("counting_sort"),
+    shader_file!("sph_prelude"),
+    shader_file!("neighbours_brute"),
+    shader_file!("neighbours_uniform"),
+    shader_file!("neighbours_hashed"),
+    shader_file!("neighbours_buckets"),
+    shader_file!("neighbours_sliced"),
+    shader_file!("grid_build"),
+    shader_file!("density"),
+    shader_file!("forces"),
+    shader_file!("boundaries"),
+    shader_file!("integration"),
+    shader_file!("statistics"),
 ];
 
 /// The WGSL source of shader `name`, if there is one.

@@ -9,25 +9,9 @@
 use eddy_wgpu::{GpuContext, counting_sort, exclusive_scan};
 
 fn gpu() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(gpu) => {
-            eprintln!("GPU tests on: {}", gpu.adapter_name());
-            Some(gpu)
-        }
-        Err(e) if std::env::var("EDDY_REQUIRE_GPU").is_ok_and(|v| v == "1") => {
-            panic!("EDDY_REQUIRE_GPU=1 but there is no GPU adapter: {e}")
-        }
-        Err(e) => {
-            // Straight to stderr, past the test harness's capture, so a
-            // skip is seen even when the test "passes".
-            use std::io::Write as _;
-            let _ = writeln!(
-                std::io::stderr(),
-                "SKIPPED: no GPU adapter, GPU tests did not run ({e})"
-            );
-            None
-        }
-    }
+    let gpu = eddy_wgpu::context_or_skip("the GPU primitive tests").unwrap()?;
+    eprintln!("GPU tests on: {}", gpu.adapter_name());
+    Some(gpu)
 }
 
 /// Sizes around every block boundary, and big ones.

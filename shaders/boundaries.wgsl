@@ -1,0 +1,69 @@
+// Walls: Harada's wall density Z_wall(d) (a table made on the host by
+// eddy_solvers::WallWeightTable, interpolated the same way) and push-back,
+// and Müller's clamp-and-reflect: the GPU twin of eddy_solvers::boundary.
+
+fn wall_weight(d: f32) -> f32 {
+    if (d >= params.h) {
+        return 0.0;
+    }
+    let t = max(d, 0.0) / params.table_step;
+    let k = min(u32(t), params.table_len - 2u);
+    let f = t - f32(k);
+    return wall_table[k] * (1.0 - f) + wall_table[k + 1u] * f;
+}
+
+@compute @workgroup_size(256)
+fn wall_density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    // The table is for fluid 0's mass; other fluids weigh in proportion.
+    let scale = fluids[phase[i]].mass / fluids[0].mass;
+    let x = pos[i].xyz;
+    var z = 0.0;
+    for (var k = 0u; k < params.plane_count; k = k + 1u) {
+        z = z + wall_weight(wall_distance(k, x));
+    }
+    rho[i] = rho[i] + scale * z;
+}
+
+@compute @workgroup_size(256)
+fn push_back(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    let x = pos[i].xyz;
+    var a = vec3<f32>(0.0);
+    for (var k = 0u; k < params.plane_count; k = k + 1u) {
+        let d = wall_distance(k, x);
+        if (d < params.push_distance) {
+            a = a + (params.push_distance - d) / (params.dt * params.dt) * planes[k].normal.xyz;
+        }
+    }
+    acc[i] = acc[i] + vec4<f32>(a, 0.0);
+}
+
+@compute @workgroup_size(256)
+fn collide(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    var x = pos[i].xyz;
+    var v = vel[i].xyz;
+    for (var k = 0u; k < params.plane_count; k = k + 1u) {
+        let d = wall_distance(k, x);
+        if (d < 0.0) {
+            let n = planes[k].normal.xyz;
+            x = x - d * n;
+            let vn = dot(v, n);
+            if (vn < 0.0) {
+                v = v - (1.0 + params.restitution) * vn * n;
+            }
+        }
+    }
+    pos[i] = vec4<f32>(x, 0.0);
+    vel[i] = vec4<f32>(v, 0.0);
+}

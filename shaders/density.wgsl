@@ -1,0 +1,85 @@
+// Density by poly6 summation (Müller 2003, eq. 3) and pressure from the
+// equation of state: the GPU twin of eddy_solvers::physics::density and
+// FluidParams::pressure.
+
+@compute @workgroup_size(256)
+fn density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    let q = pos[i].xyz;
+    let w0 = poly6_r2(0.0);
+    let single = params.fluid_count == 1u;
+    // One fluid: m (W(0) + Σ W); several: m_i W(0) + Σ m_j W, as on the CPU.
+    var sum = w0;
+    if (!single) {
+        sum = fluids[phase[i]].mass * w0;
+    }
+    let b = query_begin(q);
+    for (var t = 0u; t < b.rows; t = t + 1u) {
+        let range = query_row(b, t);
+        for (var k = range.x; k < range.y; k = k + 1u) {
+            let j = candidate(k);
+            if (j == NONE || j == i) {
+                continue;
+            }
+            let r = q - pos[j].xyz;
+            let r2 = dot(r, r);
+            if (r2 < params.h2) {
+                if (single) {
+                    sum = sum + poly6_r2(r2);
+                } else {
+                    sum = sum + fluids[phase[j]].mass * poly6_r2(r2);
+                }
+            }
+        }
+    }
+    if (single) {
+        rho[i] = fluids[0].mass * sum;
+    } else {
+        rho[i] = sum;
+    }
+}
+
+// x^γ: by repeated multiplication for whole γ up to 16 (a few ulp, where
+// GPU pow = exp2(γ log2 x) loses digits near x = 1), else pow.
+fn power(x: f32, gamma: f32) -> f32 {
+    let whole = round(gamma);
+    if (whole == gamma && gamma >= 1.0 && gamma <= 16.0) {
+        var result = 1.0;
+        var base = x;
+        var e = u32(whole);
+        loop {
+            if ((e & 1u) != 0u) {
+                result = result * base;
+            }
+            e = e >> 1u;
+            if (e == 0u) {
+                break;
+            }
+            base = base * base;
+        }
+        return result;
+    }
+    return pow(x, gamma);
+}
+
+@compute @workgroup_size(256)
+fn pressure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    let f = fluids[phase[i]];
+    var p: f32;
+    if (f.eos == 0u) {
+        p = f.stiffness * (rho[i] - f.rest_density);
+    } else {
+        p = f.stiffness * (power(rho[i] / f.rest_density, f.gamma) - 1.0);
+    }
+    if (f.clamp_negative != 0u) {
+        p = max(p, 0.0);
+    }
+    prs[i] = p;
+}

@@ -1,0 +1,216 @@
+// Shared by every SPH pass: the parameters, the particle buffers (one
+// bind group layout for all passes), the kernels and small helpers. The
+// host composes each pass as prelude + one neighbour module
+// (neighbours_<structure>.wgsl) + the pass file; `eddy_wgpu::compose`
+// does it, and build.rs validates every composition with naga.
+//
+// Each struct here is mirrored by a `#[repr(C)]` struct in
+// crates/eddy-wgpu/src/layout.rs; a test checks sizes and offsets agree.
+
+struct Params {
+    n: u32,
+    fluid_count: u32,
+    plane_count: u32,
+    field_count: u32,
+    cells: u32,
+    slice_count: u32,
+    slots: u32,
+    axis: u32,
+    origin: vec3<f32>,
+    cell: f32,
+    dims: vec3<i32>,
+    inv_cell: f32,
+    gravity: vec3<f32>,
+    h: f32,
+    h2: f32,
+    inv_h: f32,
+    inv_h2: f32,
+    poly6_value: f32,
+    poly6_curvature: f32,
+    spiky_curvature: f32,
+    viscosity_curvature: f32,
+    dt: f32,
+    integrator: u32,
+    started: u32,
+    monaghan: u32,
+    any_viscosity: u32,
+    restitution: f32,
+    push_distance: f32,
+    table_step: f32,
+    table_len: u32,
+}
+
+struct Fluid {
+    mass: f32,
+    rest_density: f32,
+    // 0: linear p = k (ρ − ρ0); 1: Tait p = B ((ρ/ρ0)^γ − 1).
+    eos: u32,
+    // k (linear) or B = ρ0 c² / γ (Tait), computed on the host as the CPU does.
+    stiffness: f32,
+    gamma: f32,
+    viscosity: f32,
+    surface_tension: f32,
+    surface_threshold: f32,
+    clamp_negative: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+struct Plane {
+    point: vec4<f32>,
+    normal: vec4<f32>,
+}
+
+struct Field {
+    // 0: uniform acceleration `a`; 1: vortex about `b` (axis) through `a` (centre).
+    kind: u32,
+    strength: f32,
+    radius: f32,
+    _pad: u32,
+    a: vec4<f32>,
+    b: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read_write> pos: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> vel: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> half_vel: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> acc: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> rho: array<f32>;
+@group(0) @binding(6) var<storage, read_write> prs: array<f32>;
+@group(0) @binding(7) var<storage, read_write> phase: array<u32>;
+@group(0) @binding(8) var<storage, read_write> ids: array<u32>;
+@group(0) @binding(9) var<storage, read> fluids: array<Fluid>;
+@group(0) @binding(10) var<storage, read> planes: array<Plane>;
+@group(0) @binding(11) var<storage, read> fields: array<Field>;
+@group(0) @binding(12) var<storage, read> wall_table: array<f32>;
+// cell_start after the counting sort: the particles of cell c are the
+// slots cell_start[c] .. cell_start[c + 1] (particles are reordered by cell).
+@group(0) @binding(13) var<storage, read_write> cell_start: array<u32>;
+// Buckets only: `slots` particle slots per voxel, NONE where empty.
+@group(0) @binding(14) var<storage, read_write> slots: array<u32>;
+// Sliced grid only: per slice (u0, u1, v0, v1) of its cells' 2-D box.
+@group(0) @binding(15) var<storage, read_write> slice_bounds: array<atomic<i32>>;
+// Sliced grid only: slice sizes, then (scanned) each slice's first cell.
+@group(0) @binding(16) var<storage, read_write> slice_offsets: array<u32>;
+@group(0) @binding(17) var<storage, read_write> keys: array<u32>;
+@group(0) @binding(18) var<storage, read_write> order: array<u32>;
+@group(0) @binding(19) var<storage, read_write> stats: array<atomic<u32>>;
+
+const NONE: u32 = 0xffffffffu;
+const WORKGROUP: u32 = 256u;
+
+// Layout of `stats` (eddy_wgpu::layout::stat mirrors it).
+const STAT_RATIO: u32 = 0u;
+const STAT_ACCEL: u32 = 1u;
+const STAT_SPEED: u32 = 2u;
+const STAT_RATIO_ID: u32 = 3u;
+const STAT_ACCEL_ID: u32 = 4u;
+const STAT_SPEED_ID: u32 = 5u;
+const STAT_BAD_DENSITY: u32 = 6u;
+const STAT_BAD_ACCEL: u32 = 7u;
+const STAT_BAD_SPEED: u32 = 8u;
+const STAT_DROPPED: u32 = 9u;
+const STAT_MIN: u32 = 10u;
+const STAT_MAX: u32 = 13u;
+const STAT_BAD_POSITION: u32 = 16u;
+
+// The particle a thread handles: dispatches are 2-D past 65,535 workgroups.
+fn thread_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {
+    return gid.x + gid.y * nwg.x * WORKGROUP;
+}
+
+// Cell coordinates, as eddy_spatial::CellGeometry::coord.
+fn cell_coord(p: vec3<f32>) -> vec3<i32> {
+    return vec3<i32>(floor((p - params.origin) * params.inv_cell));
+}
+
+// (slice, u, v) of a cell, as eddy_spatial's Axis::split.
+fn split(c: vec3<i32>) -> vec3<i32> {
+    if (params.axis == 0u) {
+        return vec3<i32>(c.x, c.y, c.z);
+    }
+    if (params.axis == 1u) {
+        return vec3<i32>(c.y, c.x, c.z);
+    }
+    return vec3<i32>(c.z, c.x, c.y);
+}
+
+// The query box's reach: h plus the round-off padding of eddy_spatial.
+fn query_reach(q: vec3<f32>) -> f32 {
+    let m = max(abs(q), abs(params.origin));
+    let magnitude = max(m.x, max(m.y, m.z));
+    return params.h + (params.h * 1e-4 + magnitude * 1e-6);
+}
+
+// Kernels, as eddy_kernels evaluates them from the same f32 constants.
+fn poly6_r2(r2: f32) -> f32 {
+    if (r2 < params.h2) {
+        let a = 1.0 - r2 * params.inv_h2;
+        return params.poly6_value * (a * a * a);
+    }
+    return 0.0;
+}
+
+fn poly6_gradient_factor(r2: f32) -> f32 {
+    if (r2 < params.h2 && r2 > 0.0) {
+        let q = sqrt(r2 * params.inv_h2);
+        let a = 1.0 - q * q;
+        return params.poly6_curvature * (-6.0 * a * a);
+    }
+    return 0.0;
+}
+
+fn poly6_laplacian(r: f32) -> f32 {
+    if (r < params.h) {
+        let q = r * params.inv_h;
+        let q2 = q * q;
+        let d2f = -6.0 * (1.0 - q2) * (1.0 - 5.0 * q2);
+        var over_q = -6.0;
+        if (q > 0.0) {
+            let a = 1.0 - q * q;
+            over_q = -6.0 * a * a;
+        }
+        return params.poly6_curvature * (d2f + 2.0 * over_q);
+    }
+    return 0.0;
+}
+
+fn spiky_gradient_factor(r2: f32) -> f32 {
+    if (r2 < params.h2 && r2 > 0.0) {
+        let q = sqrt(r2 * params.inv_h2);
+        let a = 1.0 - q;
+        return params.spiky_curvature * ((-3.0 * a * a) / q);
+    }
+    return 0.0;
+}
+
+fn viscosity_laplacian(r: f32) -> f32 {
+    if (r < params.h) {
+        return params.viscosity_curvature * (6.0 * (1.0 - r * params.inv_h));
+    }
+    return 0.0;
+}
+
+// Signed distance from wall k, positive on the fluid side.
+fn wall_distance(k: u32, x: vec3<f32>) -> f32 {
+    return dot(x - planes[k].point.xyz, planes[k].normal.xyz);
+}
+
+// f32 bits mapped so that unsigned order is float order (for atomics).
+fn ordered_bits(x: f32) -> u32 {
+    let b = bitcast<u32>(x);
+    if ((b & 0x80000000u) != 0u) {
+        return ~b;
+    }
+    return b | 0x80000000u;
+}
+
+fn is_finite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+fn is_finite3(v: vec3<f32>) -> bool {
+    return is_finite(v.x) && is_finite(v.y) && is_finite(v.z);
+}
