@@ -59,7 +59,7 @@ pub use params::{EquationOfState, FluidParams, PressureForce};
 pub use pipeline::Pass;
 pub use setup::{Setup, dam_break_benchmark};
 pub use sim::Simulation;
-pub use state::Particles;
+pub use state::{Aggregates, Particles, StateDifference};
 pub use timestep::{Limits, TimeStep};
 
 /// The serial reference backend.

@@ -144,4 +144,75 @@ impl Particles {
             })
             .sum()
     }
+
+    /// The whole-fluid quantities backends are compared on.
+    pub fn aggregates(&self, masses: &[f32]) -> Aggregates {
+        let n = self.len();
+        let mass = (0..n).map(|k| f64::from(self.mass(masses, k))).sum();
+        let density: f64 = self.densities.iter().map(|&d| f64::from(d)).sum();
+        Aggregates {
+            particles: n,
+            mass,
+            momentum: self.momentum(masses),
+            kinetic_energy: self.kinetic_energy(masses),
+            mean_density: if n > 0 { density / n as f64 } else { 0.0 },
+        }
+    }
+
+    /// How far `other` is from `self` particle by particle, matched by id
+    /// (never by slot: backends order particles differently).
+    /// `None` if the two do not hold the same ids.
+    pub fn difference_by_id(&self, other: &Particles) -> Option<StateDifference> {
+        if self.len() != other.len() {
+            return None;
+        }
+        let mut d = StateDifference::default();
+        let theirs = other.slots_by_id();
+        for (&id, k) in self.ids.iter().zip(0..) {
+            let j = *theirs.get(id as usize)?;
+            if other.ids[j] != id {
+                return None;
+            }
+            let rho = f64::from(self.densities[k]);
+            let relative = (rho - f64::from(other.densities[j])).abs() / rho.abs().max(1e-30);
+            d.density_relative = d.density_relative.max(relative);
+            let da = (self.accelerations[k] - other.accelerations[j]).as_dvec3();
+            d.acceleration = d.acceleration.max(da.length());
+            d.largest_acceleration = d
+                .largest_acceleration
+                .max(f64::from(self.accelerations[k].length()));
+            let dx = (self.positions[k] - other.positions[j]).as_dvec3();
+            d.position = d.position.max(dx.length());
+        }
+        Some(d)
+    }
+}
+
+/// Whole-fluid quantities of a state (see [`Particles::aggregates`]), in f64.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Aggregates {
+    /// Particles.
+    pub particles: usize,
+    /// Total mass, kg.
+    pub mass: f64,
+    /// Total momentum, kg·m/s.
+    pub momentum: glam::DVec3,
+    /// Kinetic energy, J.
+    pub kinetic_energy: f64,
+    /// Mean density, kg/m³.
+    pub mean_density: f64,
+}
+
+/// The largest per-particle differences between two states (see
+/// [`Particles::difference_by_id`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StateDifference {
+    /// Largest `|Δρ| / ρ`.
+    pub density_relative: f64,
+    /// Largest `|Δa|`, m/s².
+    pub acceleration: f64,
+    /// Largest `|a|` of the first state, m/s² (the scale of `acceleration`).
+    pub largest_acceleration: f64,
+    /// Largest `|Δx|`, m.
+    pub position: f64,
 }

@@ -13,7 +13,7 @@ use eddy_solvers::{
 };
 use eddy_spatial::{
     Aabb, Buckets, BucketsConfig, CellGeometry, DenseLayout, HashLayout, HashedGridConfig,
-    SliceLayout, SlicedGridConfig, StructureKind, UniformGridConfig,
+    SliceLayout, SlicedGridConfig, SpatialError, StructureKind, UniformGridConfig,
 };
 use glam::Vec3;
 use wgpu::util::DeviceExt;
@@ -26,10 +26,6 @@ use crate::{GpuContext, GpuError};
 
 /// Storage buffers the SPH passes bind at once (bindings 1–19 of the prelude).
 const STORAGE_BINDINGS: u32 = 19;
-
-/// Bytes per particle across all particle buffers (four `vec4`s, four
-/// 32-bit values, and the sort's key and order).
-const BYTES_PER_PARTICLE: u64 = 4 * 16 + 4 * 4 + 2 * 4;
 
 /// Every compute pipeline of the step, compiled once for the setup's
 /// neighbour structure.
@@ -235,8 +231,8 @@ impl GpuBackend {
     /// its neighbour structure.
     ///
     /// # Errors
-    /// [`GpuError::Setup`] for a bad setup; [`GpuError::TooLarge`] when the
-    /// particles do not fit the device (the message names the largest
+    /// [`GpuError::Setup`] for a bad setup; [`GpuError::TooManyParticles`] when
+    /// the particles do not fit the device (the message names the largest
     /// count that does); [`GpuError::Device`] when the adapter lacks what
     /// the passes need.
     pub fn new(setup: Setup, gpu: GpuContext) -> Result<Self, GpuError> {
@@ -302,6 +298,12 @@ impl GpuBackend {
             )));
         }
         Self::check_particles(&gpu, particles.len())?;
+        // As the CPU structures refuse them, before anything is uploaded.
+        if let Some(index) = particles.positions.iter().position(|p| !p.is_finite()) {
+            let p = particles.positions[index];
+            let (x, y, z) = (p.x, p.y, p.z);
+            return Err(SpatialError::NonFinitePosition { index, x, y, z }.into());
+        }
         let fluid = setup.fluid;
         let fluids = setup.fluids();
         let masses: Vec<f32> = fluids.iter().map(|f| f.particle_mass()).collect();
@@ -502,23 +504,31 @@ impl GpuBackend {
         &self.gpu
     }
 
-    /// The largest particle count this device can take.
+    /// The largest particle count this device can take: one `vec4` per
+    /// particle in one storage binding, and one thread per particle.
     pub fn max_particles(gpu: &GpuContext) -> u64 {
-        let limits = gpu.device().limits();
-        let binding = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size);
-        (binding / 16).min(gpu.max_dispatch_items())
+        (Self::binding_size(gpu) / 16).min(gpu.max_dispatch_items())
     }
 
-    fn check_particles(gpu: &GpuContext, n: usize) -> Result<(), GpuError> {
+    fn binding_size(gpu: &GpuContext) -> u64 {
+        let limits = gpu.device().limits();
+        limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+    }
+
+    /// Whether `n` particles fit this device.
+    ///
+    /// # Errors
+    /// [`GpuError::TooManyParticles`] naming the largest count that fits.
+    pub fn check_particles(gpu: &GpuContext, n: usize) -> Result<(), GpuError> {
         let max = Self::max_particles(gpu);
         if n as u64 > max {
-            return Err(GpuError::TooLarge {
-                what: "the particles",
-                bytes: n as u64 * BYTES_PER_PARTICLE,
-                max: max * BYTES_PER_PARTICLE,
-                items: max,
+            return Err(GpuError::TooManyParticles {
+                particles: n as u64,
+                max,
+                binding: Self::binding_size(gpu),
+                adapter: gpu.adapter_name().to_owned(),
             });
         }
         Ok(())

@@ -28,6 +28,22 @@ pub enum GpuError {
         /// The largest item count that fits.
         items: u64,
     },
+    /// The scene has more particles than the device can hold.
+    #[error(
+        "the scene has {particles} particles; this GPU ({adapter}) takes at most {max} \
+         (its largest storage buffer binding is {binding} bytes, 16 per particle); \
+         use fewer particles or --backend rayon"
+    )]
+    TooManyParticles {
+        /// Particles asked for.
+        particles: u64,
+        /// The most this device takes.
+        max: u64,
+        /// The device's largest storage binding, bytes.
+        binding: u64,
+        /// The adapter's name.
+        adapter: String,
+    },
     /// The setup was refused, or the simulation diverged.
     #[error(transparent)]
     Setup(#[from] eddy_solvers::SolverError),

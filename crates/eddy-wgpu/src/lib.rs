@@ -34,6 +34,7 @@ macro_rules! shader_file {
 
 mod backend;
 pub mod compose;
+pub mod conformance;
 mod context;
 pub mod layout;
 mod scan;

@@ -1,0 +1,129 @@
+//! What "the GPU computes the same physics as the CPU" means, in numbers:
+//! the comparisons and their stated f32 tolerances, used by this crate's
+//! tests and by `cargo xtask conformance` alike.
+//!
+//! - After **one step** from the same state, every particle's density and
+//!   acceleration, matched by id: the sums run in another order and the
+//!   GPU may fuse multiply-adds, so each differs by a few ulp of its terms.
+//!   Measured on lavapipe over every built-in scene and structure: density
+//!   ≤ 2.3e-7 relative, acceleration ≤ 1.6e-6 of the largest acceleration.
+//! - After **100 steps** only whole-fluid quantities: SPH amplifies those
+//!   ulp differences particle by particle (chaotically), but not mass,
+//!   momentum, energy or mean density. Measured on lavapipe: mass exact,
+//!   momentum ≤ 2.7e-3 of `M v_rms`, kinetic energy ≤ 3.2e-3 relative,
+//!   mean density ≤ 5.4e-6 relative, no drops.
+//!
+//! The tolerances below leave a margin of 3–40× over those measurements.
+
+use eddy_solvers::{Aggregates, Particles};
+
+/// One comparison: what, how far apart, and how far is allowed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Check {
+    /// The quantity compared, with its unit or normalisation.
+    pub quantity: &'static str,
+    /// The difference found.
+    pub error: f64,
+    /// The most allowed.
+    pub tolerance: f64,
+}
+
+impl Check {
+    /// Whether the difference is within tolerance (NaN never is).
+    pub fn pass(&self) -> bool {
+        self.error <= self.tolerance
+    }
+}
+
+/// Relative density tolerance after one step.
+pub const DENSITY_RELATIVE: f64 = 1e-5;
+/// Acceleration tolerance after one step, as a fraction of the largest
+/// acceleration of the reference state.
+pub const ACCELERATION_OF_LARGEST: f64 = 2e-5;
+/// Momentum tolerance after 100 steps, as a fraction of `M v_rms`.
+pub const MOMENTUM_OF_SCALE: f64 = 1e-2;
+/// Relative kinetic-energy tolerance after 100 steps.
+pub const KINETIC_ENERGY_RELATIVE: f64 = 1e-2;
+/// Relative mean-density tolerance after 100 steps.
+pub const MEAN_DENSITY_RELATIVE: f64 = 1e-4;
+/// Relative mass tolerance (f64 sums of equal masses in another order).
+pub const MASS_RELATIVE: f64 = 1e-12;
+/// Steps of the aggregate comparison.
+pub const AGGREGATE_STEPS: usize = 100;
+
+/// Per-particle checks after one step (`reference` from the serial
+/// backend). A state with other ids fails every check.
+pub fn one_step(reference: &Particles, gpu: &Particles) -> [Check; 2] {
+    let d = reference.difference_by_id(gpu);
+    let (rho, acc) = d.map_or((f64::INFINITY, f64::INFINITY), |d| {
+        (
+            d.density_relative,
+            d.acceleration / d.largest_acceleration.max(1e-30),
+        )
+    });
+    [
+        Check {
+            quantity: "density, relative",
+            error: rho,
+            tolerance: DENSITY_RELATIVE,
+        },
+        Check {
+            quantity: "acceleration, of the largest",
+            error: acc,
+            tolerance: ACCELERATION_OF_LARGEST,
+        },
+    ]
+}
+
+/// Whole-fluid checks after [`AGGREGATE_STEPS`] steps, with each
+/// backend's drop count.
+pub fn aggregates(reference: &Aggregates, gpu: &Aggregates, drops: (usize, usize)) -> [Check; 5] {
+    let relative = |a: f64, b: f64| {
+        if a == b {
+            0.0
+        } else {
+            (a - b).abs() / a.abs().max(1e-30)
+        }
+    };
+    let m = reference.mass;
+    let v_rms = (2.0 * reference.kinetic_energy / m.max(1e-30)).sqrt();
+    let momentum = (reference.momentum - gpu.momentum).length();
+    let count = reference.particles.max(gpu.particles);
+    [
+        Check {
+            quantity: "mass, relative",
+            error: if reference.particles == gpu.particles {
+                relative(m, gpu.mass)
+            } else {
+                f64::INFINITY
+            },
+            tolerance: MASS_RELATIVE,
+        },
+        Check {
+            quantity: "momentum, of M v_rms",
+            error: if momentum == 0.0 {
+                0.0
+            } else {
+                momentum / (m * v_rms).max(1e-30)
+            },
+            tolerance: MOMENTUM_OF_SCALE,
+        },
+        Check {
+            quantity: "kinetic energy, relative",
+            error: relative(reference.kinetic_energy, gpu.kinetic_energy),
+            tolerance: KINETIC_ENERGY_RELATIVE,
+        },
+        Check {
+            quantity: "mean density, relative",
+            error: relative(reference.mean_density, gpu.mean_density),
+            tolerance: MEAN_DENSITY_RELATIVE,
+        },
+        Check {
+            quantity: "drops, particles",
+            error: drops.0.abs_diff(drops.1) as f64,
+            // Orders differ after the first step, so which particles a full
+            // voxel keeps can differ: 1 % of the particles, at least one.
+            tolerance: (count / 100).max(1) as f64,
+        },
+    ]
+}

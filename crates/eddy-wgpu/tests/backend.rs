@@ -1,0 +1,214 @@
+//! The wgpu backend against the serial reference, for every built-in scene
+//! and every neighbour structure: per particle (by id) after one step,
+//! whole-fluid quantities after 100 steps, within the tolerances stated in
+//! `eddy_wgpu::conformance`. Also: divergence is an error, resume gives the
+//! same bits, too many particles is a clear error.
+//!
+//! Without a GPU adapter these tests print that they skipped; with
+//! `EDDY_REQUIRE_GPU=1` (CI, on Mesa's lavapipe) a missing adapter fails.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use eddy_scene::{BUILTINS, Scene};
+use eddy_solvers::{
+    Backend, DivergenceReason, EquationOfState, Serial, SerialBackend, Setup, SolverError, TimeStep,
+};
+use eddy_spatial::StructureKind;
+use eddy_wgpu::{GpuBackend, GpuContext, GpuError, conformance};
+
+fn gpu() -> Option<GpuContext> {
+    let gpu = eddy_wgpu::context_or_skip("the wgpu backend tests").unwrap()?;
+    eprintln!("GPU tests on: {}", gpu.adapter_name());
+    Some(gpu)
+}
+
+fn setups() -> Vec<(String, Setup)> {
+    let mut out = Vec::new();
+    for (name, _) in BUILTINS {
+        let scene = Scene::load(name).unwrap();
+        for kind in StructureKind::ALL {
+            let mut setup = scene.setup.clone();
+            setup.neighbours = kind;
+            out.push((format!("{name} / {}", kind.name()), setup));
+        }
+    }
+    out
+}
+
+fn assert_checks(what: &str, checks: &[conformance::Check]) {
+    for c in checks {
+        assert!(
+            c.pass(),
+            "{what}: {} differs by {:e} (tolerance {:e})",
+            c.quantity,
+            c.error,
+            c.tolerance
+        );
+    }
+}
+
+#[test]
+fn one_step_matches_the_serial_backend_particle_by_particle() {
+    let Some(_) = gpu() else { return };
+    for (what, setup) in setups() {
+        let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
+        let mut wgpu = GpuBackend::new(setup, GpuContext::new().unwrap()).unwrap();
+        cpu.step().unwrap();
+        wgpu.step().unwrap();
+        let (a, b) = (
+            cpu.read_state().unwrap().clone(),
+            wgpu.read_state().unwrap(),
+        );
+        assert_eq!(a.len(), b.len(), "{what}");
+        assert_checks(&what, &conformance::one_step(&a, b));
+        assert_eq!(cpu.dropped(), wgpu.dropped(), "{what}: drops");
+    }
+}
+
+#[test]
+fn aggregates_after_100_steps_match_the_serial_backend() {
+    let Some(_) = gpu() else { return };
+    for (what, setup) in setups() {
+        let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
+        let mut wgpu = GpuBackend::new(setup, GpuContext::new().unwrap()).unwrap();
+        for _ in 0..conformance::AGGREGATE_STEPS {
+            cpu.step().unwrap();
+            wgpu.step().unwrap();
+        }
+        let masses = cpu.particle_masses().to_vec();
+        assert_eq!(wgpu.particle_masses(), masses, "{what}");
+        let a = cpu.read_state().unwrap().aggregates(&masses);
+        let b = wgpu.read_state().unwrap().aggregates(&masses);
+        let drops = (cpu.dropped(), wgpu.dropped());
+        assert_checks(&what, &conformance::aggregates(&a, &b, drops));
+        // Adaptive dt follows the (slightly different) maxima.
+        let drift = (cpu.time() - wgpu.time()).abs() / cpu.time();
+        assert!(
+            drift < 1e-3,
+            "{what}: time {} vs {}",
+            cpu.time(),
+            wgpu.time()
+        );
+    }
+}
+
+#[test]
+fn the_same_passes_run_as_on_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    let scene = Scene::load("swirl").unwrap();
+    let cpu = SerialBackend::new(scene.setup.clone(), Serial).unwrap();
+    let wgpu = GpuBackend::new(scene.setup, gpu).unwrap();
+    assert_eq!(cpu.passes(), wgpu.passes());
+}
+
+#[test]
+fn resuming_from_a_read_back_state_gives_the_same_bits() {
+    let Some(gpu) = gpu() else { return };
+    let setup = Scene::load("dam-break").unwrap().setup;
+    let mut whole = GpuBackend::new(setup.clone(), gpu).unwrap();
+    for _ in 0..10 {
+        whole.step().unwrap();
+    }
+    let saved = whole.read_state().unwrap().clone();
+    let mut resumed = GpuBackend::resume(
+        setup,
+        GpuContext::new().unwrap(),
+        saved,
+        whole.steps(),
+        whole.time(),
+    )
+    .unwrap();
+    for _ in 0..10 {
+        whole.step().unwrap();
+        resumed.step().unwrap();
+    }
+    assert_eq!(whole.read_state().unwrap(), resumed.read_state().unwrap());
+    assert_eq!(whole.time(), resumed.time());
+}
+
+/// Runs both backends until they fail; returns both errors and the GPU's
+/// steps done.
+fn fail_both(setup: Setup, gpu: GpuContext, steps: usize) -> (SolverError, SolverError, u64) {
+    let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
+    let mut wgpu = GpuBackend::new(setup, gpu).unwrap();
+    let cpu_err = (0..steps)
+        .find_map(|_| cpu.step().err())
+        .expect("the CPU run should diverge");
+    let gpu_err = (0..steps)
+        .find_map(|_| match wgpu.step() {
+            Ok(_) => {
+                let state = wgpu.read_state().unwrap();
+                assert!(state.positions.iter().all(|p| p.is_finite()), "NaN output");
+                None
+            }
+            Err(e) => Some(e),
+        })
+        .expect("the GPU run should diverge");
+    (cpu_err, gpu_err, wgpu.steps())
+}
+
+#[test]
+fn a_stiff_setup_with_a_large_step_is_reported_never_nan() {
+    let Some(gpu) = gpu() else { return };
+    let mut setup = Scene::load("dam-break").unwrap().setup;
+    setup.fluid.eos = EquationOfState::Linear { stiffness: 1.0e6 };
+    setup.time_step = TimeStep::Fixed(5e-3);
+    // First the CFL check stops it, at step 1, as on the CPU.
+    let (cpu, wgpu, _) = fail_both(setup.clone(), GpuContext::new().unwrap(), 1);
+    let (a, b) = (cpu.divergence().unwrap(), wgpu.divergence().unwrap());
+    assert_eq!((a.step, a.reason), (b.step, b.reason));
+    assert!(b.to_string().contains("smaller dt"), "{b}");
+    // With the CFL check out of the way the blow-up itself is caught (by
+    // the density ratio, as a non-finite number, or by the grid refusing
+    // particles flown too far apart): an error either way, never NaN.
+    setup.limits.max_cfl = f32::MAX;
+    let (cpu, wgpu, done) = fail_both(setup, gpu, 200);
+    for err in [&cpu, &wgpu] {
+        assert!(
+            matches!(err, SolverError::Diverged(_) | SolverError::Spatial(_)),
+            "{err}"
+        );
+    }
+    if let Some(d) = wgpu.divergence() {
+        assert_eq!(d.step, done + 1);
+    }
+}
+
+#[test]
+fn a_non_finite_acceleration_is_an_error_naming_the_particle() {
+    let Some(gpu) = gpu() else { return };
+    let mut setup = Scene::load("dam-break").unwrap().setup;
+    // Pressures near f32::MAX: neighbour sums overflow to ±inf, then NaN.
+    setup.fluid.eos = EquationOfState::Linear { stiffness: 1e38 };
+    setup.fluid.clamp_negative_pressure = false;
+    setup.time_step = TimeStep::Fixed(1e-4);
+    setup.limits.max_cfl = 1e30;
+    let n = setup.positions.len() as u32;
+    let (cpu, wgpu, _) = fail_both(setup, gpu, 10);
+    let (a, b) = (cpu.divergence().unwrap(), wgpu.divergence().unwrap());
+    assert_eq!((a.step, a.reason), (b.step, b.reason), "{a} / {b}");
+    assert!(
+        matches!(b.reason, DivergenceReason::NonFinite { .. }),
+        "{b}"
+    );
+    assert!(b.particle < n);
+}
+
+#[test]
+fn too_many_particles_is_an_error_that_names_the_largest_count() {
+    let Some(gpu) = gpu() else { return };
+    let max = GpuBackend::max_particles(&gpu);
+    assert!(max >= 1 << 20, "{max}");
+    GpuBackend::check_particles(&gpu, max as usize).unwrap();
+    let err = GpuBackend::check_particles(&gpu, max as usize + 1).unwrap_err();
+    assert!(matches!(err, GpuError::TooManyParticles { max: m, .. } if m == max));
+    let message = err.to_string();
+    assert!(message.contains(&max.to_string()), "{message}");
+    assert!(message.contains("--backend rayon"), "{message}");
+}
+
+#[test]
+fn no_adapter_suggests_the_rayon_backend() {
+    let message = GpuError::NoAdapter("none".into()).to_string();
+    assert!(message.contains("--backend rayon"), "{message}");
+}
