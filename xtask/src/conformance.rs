@@ -2,7 +2,11 @@
 //! structure, compared with numbers. The CPU backends must agree bit for
 //! bit; every structure must find brute force's neighbours (buckets: minus
 //! what they drop) and give the same physics as the uniform grid within
-//! stated f32 tolerances. (The wgpu backend joins when it exists.)
+//! stated f32 tolerances; the wgpu backend must match the serial one
+//! within the tolerances of `eddy_wgpu::conformance` (per particle by id
+//! after one step, whole-fluid quantities after 100 steps). Without a GPU
+//! adapter the wgpu rows are skipped, loudly; with `EDDY_REQUIRE_GPU=1` a
+//! missing adapter fails the run.
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -11,6 +15,7 @@ use eddy_rayon::{Rayon, RayonBackend};
 use eddy_scene::{BUILTINS, Scene};
 use eddy_solvers::{Backend, Particles, Serial, SerialBackend, Setup};
 use eddy_spatial::{AnyStructure, NeighbourSearch, StructureKind};
+use eddy_wgpu::{GpuBackend, GpuContext, conformance};
 
 /// Options of `cargo xtask conformance`.
 #[derive(Debug, clap::Args)]
@@ -102,7 +107,63 @@ fn physics_difference(reference: &Particles, other: &Particles) -> (f64, f64) {
     worst
 }
 
-fn scene_rows(name: &str, setup: &Setup, steps: usize, rows: &mut Vec<Row>) -> Result<(), String> {
+/// The wgpu rows of one scene and structure: one step by id, then the
+/// aggregates after `AGGREGATE_STEPS`.
+fn gpu_rows(
+    name: &str,
+    setup: &Setup,
+    gpu: &GpuContext,
+    rows: &mut Vec<Row>,
+) -> Result<(), String> {
+    let subject = format!("serial vs wgpu, {}", setup.neighbours.name());
+    let start = Instant::now();
+    let mut cpu = SerialBackend::new(setup.clone(), Serial).map_err(|e| e.to_string())?;
+    let mut wgpu = GpuBackend::new(setup.clone(), gpu.clone()).map_err(|e| e.to_string())?;
+    let reference = run(&mut cpu, 1)?;
+    let state = run(&mut wgpu, 1)?;
+    let checks = conformance::one_step(&reference, &state);
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    for c in checks {
+        rows.push(Row {
+            scene: name.into(),
+            subject: format!("{subject}, 1 step"),
+            quantity: c.quantity,
+            error: c.error,
+            tolerance: c.tolerance,
+            ms,
+        });
+    }
+    let start = Instant::now();
+    let more = conformance::AGGREGATE_STEPS - 1;
+    let reference = run(&mut cpu, more)?;
+    let state = run(&mut wgpu, more)?;
+    let masses = cpu.particle_masses().to_vec();
+    let checks = conformance::aggregates(
+        &reference.aggregates(&masses),
+        &state.aggregates(&masses),
+        (cpu.dropped(), wgpu.dropped()),
+    );
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    for c in checks {
+        rows.push(Row {
+            scene: name.into(),
+            subject: format!("{subject}, {} steps", conformance::AGGREGATE_STEPS),
+            quantity: c.quantity,
+            error: c.error,
+            tolerance: c.tolerance,
+            ms,
+        });
+    }
+    Ok(())
+}
+
+fn scene_rows(
+    name: &str,
+    setup: &Setup,
+    steps: usize,
+    gpu: Option<&GpuContext>,
+    rows: &mut Vec<Row>,
+) -> Result<(), String> {
     let h = setup.fluid.h;
     let sound = setup
         .fluids()
@@ -141,6 +202,10 @@ fn scene_rows(name: &str, setup: &Setup, steps: usize, rows: &mut Vec<Row>) -> R
             tolerance: 0.0,
             ms: start.elapsed().as_secs_f64() * 1e3,
         });
+
+        if let Some(gpu) = gpu {
+            gpu_rows(name, &s, gpu, rows)?;
+        }
 
         // Brute force is the reference for neighbour sets.
         let mut dropped = std::collections::HashSet::new();
@@ -204,10 +269,15 @@ fn scene_rows(name: &str, setup: &Setup, steps: usize, rows: &mut Vec<Row>) -> R
 pub fn run_all(args: &Args) -> Result<(), String> {
     let steps = if args.quick { 10 } else { 50 };
     let mut rows = Vec::new();
+    let gpu = eddy_wgpu::context_or_skip("the wgpu rows of cargo xtask conformance")
+        .map_err(|e| e.to_string())?;
+    if let Some(gpu) = &gpu {
+        eprintln!("wgpu rows on: {}", gpu.adapter_name());
+    }
     for (name, _) in BUILTINS {
         let scene = Scene::load(name).map_err(|e| e.to_string())?;
         eprintln!("  {name} ...");
-        scene_rows(name, &scene.setup, steps, &mut rows)?;
+        scene_rows(name, &scene.setup, steps, gpu.as_ref(), &mut rows)?;
     }
     if args.json {
         let mut out = String::from("[\n");
@@ -251,8 +321,13 @@ pub fn run_all(args: &Args) -> Result<(), String> {
         )),
         None => {
             eprintln!(
-                "conformance: {} rows, all pass (steps: {steps})",
-                rows.len()
+                "conformance: {} rows, all pass (CPU steps: {steps}{})",
+                rows.len(),
+                if gpu.is_some() {
+                    ""
+                } else {
+                    "; wgpu rows SKIPPED, no adapter"
+                }
             );
             Ok(())
         }

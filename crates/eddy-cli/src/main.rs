@@ -3,7 +3,7 @@
 //! ```text
 //! eddy run <built-in name | file.toml> [--backend serial|rayon|wgpu]
 //!          [--neighbours uniform|hashed|buckets|sliced|brute] [--frames N]
-//!          [--out DIR] [--resume]
+//!          [--out DIR] [--resume] [--adapter NAME]
 //! eddy scenes
 //! eddy check <file.toml>
 //! ```
@@ -54,7 +54,7 @@ pub enum BackendChoice {
     Serial,
     /// All cores; the same bits as serial.
     Rayon,
-    /// The GPU (not built yet).
+    /// The GPU, through wgpu (Vulkan, Metal, DX12 or GL).
     Wgpu,
 }
 

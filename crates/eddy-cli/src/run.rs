@@ -10,10 +10,10 @@ use eddy_io::{
     FrameStats, StatsCsv, read_checkpoint, read_pvd, write_checkpoint, write_ply, write_pvd,
     write_vtp,
 };
-use eddy_rayon::{Rayon, RayonBackend};
+use eddy_rayon::Rayon;
 use eddy_scene::{Format, Scene};
-use eddy_solvers::{Backend, Serial, SerialBackend, Simulation, SolverError, StepReport};
-use eddy_spatial::NeighbourSearch;
+use eddy_solvers::{Backend, Serial, Simulation, StepReport};
+use eddy_wgpu::{GpuBackend, GpuContext};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::{BAD_INPUT, BackendChoice, NeighboursChoice, load};
@@ -40,40 +40,22 @@ pub struct RunArgs {
     /// Output folder (default: out/<scene name>).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// With `--backend wgpu`: the first GPU adapter whose name contains
+    /// this (default: `WGPU_ADAPTER_NAME`, else the high-performance one;
+    /// `WGPU_BACKEND` picks the API, e.g. vulkan).
+    #[arg(long)]
+    adapter: Option<String>,
     /// Continue from the checkpoint in the output folder.
     #[arg(long)]
     resume: bool,
 }
 
-/// A CPU backend behind one interface, with what the runner needs beyond
-/// [`Backend`].
-enum Cpu {
-    Serial(SerialBackend),
-    Rayon(RayonBackend),
-}
-
-impl Cpu {
-    fn backend(&mut self) -> &mut dyn Backend {
-        match self {
-            Cpu::Serial(s) => s,
-            Cpu::Rayon(s) => s,
-        }
-    }
-
-    fn drops(&self) -> usize {
-        match self {
-            Cpu::Serial(s) => s.structure().dropped().len(),
-            Cpu::Rayon(s) => s.structure().dropped().len(),
-        }
-    }
-}
-
-fn make<E: eddy_solvers::Executor>(
+fn make<E: eddy_solvers::Executor + 'static>(
     scene: &Scene,
     exec: E,
     checkpoint: Option<&eddy_io::Checkpoint>,
-) -> Result<Simulation<E>, SolverError> {
-    match checkpoint {
+) -> Result<Box<dyn Backend>, String> {
+    let sim = match checkpoint {
         Some(c) => Simulation::resume(
             scene.setup.clone(),
             exec,
@@ -82,7 +64,34 @@ fn make<E: eddy_solvers::Executor>(
             c.time,
         ),
         None => Simulation::new(scene.setup.clone(), exec),
+    };
+    sim.map(|s| Box::new(s) as Box<dyn Backend>)
+        .map_err(|e| e.to_string())
+}
+
+fn make_gpu(
+    scene: &Scene,
+    adapter: Option<&str>,
+    checkpoint: Option<&eddy_io::Checkpoint>,
+) -> Result<Box<dyn Backend>, String> {
+    let gpu = match adapter {
+        Some(name) => GpuContext::with_adapter(Some(name)),
+        None => GpuContext::new(),
     }
+    .map_err(|e| e.to_string())?;
+    eprintln!("GPU: {}", gpu.adapter_name());
+    let sim = match checkpoint {
+        Some(c) => GpuBackend::resume(
+            scene.setup.clone(),
+            gpu,
+            c.particles.clone(),
+            c.steps,
+            c.time,
+        ),
+        None => GpuBackend::new(scene.setup.clone(), gpu),
+    };
+    sim.map(|s| Box::new(s) as Box<dyn Backend>)
+        .map_err(|e| e.to_string())
 }
 
 fn frame_name(k: u32) -> String {
@@ -129,14 +138,9 @@ pub fn run(args: &RunArgs) -> ExitCode {
         None
     };
     let built = match args.backend {
-        BackendChoice::Serial => make(&scene, Serial, checkpoint.as_ref()).map(Cpu::Serial),
-        BackendChoice::Rayon => make(&scene, Rayon::global(), checkpoint.as_ref()).map(Cpu::Rayon),
-        BackendChoice::Wgpu => {
-            eprintln!(
-                "error: the wgpu backend is not built yet; use --backend rayon (all CPU cores) or --backend serial"
-            );
-            return ExitCode::from(BAD_INPUT);
-        }
+        BackendChoice::Serial => make(&scene, Serial, checkpoint.as_ref()),
+        BackendChoice::Rayon => make(&scene, Rayon::global(), checkpoint.as_ref()),
+        BackendChoice::Wgpu => make_gpu(&scene, args.adapter.as_deref(), checkpoint.as_ref()),
     };
     let mut sim = match built {
         Ok(s) => s,
@@ -161,7 +165,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
 
 fn simulate(
     scene: &Scene,
-    sim: &mut Cpu,
+    sim: &mut Box<dyn Backend>,
     out: &Path,
     mut written: u32,
 ) -> Result<ExitCode, String> {
@@ -201,23 +205,23 @@ fn simulate(
     );
     bar.set_position(u64::from(written));
     let start = Instant::now();
-    let first_step = sim.backend().steps();
+    let first_step = sim.steps();
     let mut last: Option<StepReport> = None;
     while written < spec.frames {
         let target = f64::from(written + 1) * f64::from(spec.frame_time);
-        while sim.backend().time() < target {
-            let report = sim.backend().step().map_err(|e| e.to_string())?;
+        while sim.time() < target {
+            let report = sim.step().map_err(|e| e.to_string())?;
             last = Some(report);
             let elapsed = start.elapsed().as_secs_f64().max(1e-9);
-            let rate = (sim.backend().steps() - first_step) as f64 / elapsed;
-            let time = sim.backend().time();
-            let particles = sim.backend().read_state().map_or(0, |s| s.len());
+            let rate = (sim.steps() - first_step) as f64 / elapsed;
+            let time = sim.time();
+            let particles = sim.read_state().map_or(0, |s| s.len());
             bar.set_message(format!(
                 "t = {time:.4} s, {rate:.0} steps/s, {particles} particles"
             ));
         }
-        let drops = sim.drops();
-        let backend = sim.backend();
+        let drops = sim.dropped();
+        let backend = &mut *sim;
         let (time, steps) = (backend.time(), backend.steps());
         let masses = backend.particle_masses().to_vec();
         let state = backend.read_state().map_err(|e| e.to_string())?;
@@ -252,7 +256,7 @@ fn simulate(
         }
     }
     bar.finish();
-    let steps = sim.backend().steps() - first_step;
+    let steps = sim.steps() - first_step;
     let wall = start.elapsed();
     let per_step = if steps > 0 {
         wall.as_secs_f64() * 1e3 / steps as f64
@@ -263,7 +267,7 @@ fn simulate(
         "{}: {written} frames, {steps} steps in {:.2} s ({per_step:.2} ms per step, {} backend), output in {}",
         scene.name,
         wall.as_secs_f64(),
-        sim.backend().name(),
+        sim.name(),
         out.display()
     );
     if formats.contains(&Format::Vtk) {

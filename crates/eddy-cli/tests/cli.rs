@@ -103,21 +103,70 @@ fn check_prints_what_would_run() {
 }
 
 #[test]
-fn unknown_names_and_the_missing_gpu_backend_are_clear_errors() {
+fn unknown_names_are_clear_errors() {
     let o = eddy(&["run", "no-such-scene"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("eddy scenes"));
-    let out = temp("wgpu");
+}
+
+#[test]
+fn the_wgpu_backend_writes_the_same_kind_of_frames_or_says_why_not() {
+    let (gpu_out, cpu_out) = (temp("wgpu"), temp("wgpu-cpu"));
+    let run = |backend: &str, out: &Path| {
+        eddy(&[
+            "run",
+            "dam-break",
+            "--backend",
+            backend,
+            "--frames",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let o = run("wgpu", &gpu_out);
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    if eddy_wgpu::context_or_skip("the CLI wgpu run")
+        .unwrap()
+        .is_none()
+    {
+        // No adapter: a clear error that names the CPU way out.
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains("--backend rayon"), "{stderr}");
+        return;
+    }
+    assert!(o.status.success(), "{stderr}");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("wgpu backend"));
+    assert!(run("rayon", &cpu_out).status.success());
+    let (g, c) = (frames(&gpu_out), frames(&cpu_out));
+    assert_eq!(g.len(), 2);
+    assert_eq!(
+        g.iter().map(|p| p.file_name()).collect::<Vec<_>>(),
+        c.iter().map(|p| p.file_name()).collect::<Vec<_>>()
+    );
+    // The same arrays in every frame (values differ by round-off).
+    let arrays = |path: &Path| {
+        let text = std::fs::read_to_string(path).unwrap();
+        text.split("Name=\"")
+            .skip(1)
+            .map(|s| s.split('"').next().unwrap().to_owned())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(arrays(&g[1]), arrays(&c[1]));
+    for file in ["stats.csv", "checkpoint.bin", "dam-break.pvd"] {
+        assert!(gpu_out.join(file).exists(), "{file}");
+    }
+    // Unknown adapter names are bad input, listing what there is.
     let o = eddy(&[
         "run",
         "dam-break",
         "--backend",
         "wgpu",
-        "--out",
-        out.to_str().unwrap(),
+        "--adapter",
+        "no-such-gpu-xyz",
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--backend rayon"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("there are"));
 }
 
 #[test]

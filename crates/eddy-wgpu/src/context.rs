@@ -64,8 +64,8 @@ pub(crate) enum Binding {
     Uniform,
 }
 
-/// A wgpu device and queue, chosen once.
-#[derive(Debug)]
+/// A wgpu device and queue, chosen once. Cloning shares the device.
+#[derive(Debug, Clone)]
 pub struct GpuContext {
     device: wgpu::Device,
     queue: wgpu::Queue,
@@ -80,19 +80,47 @@ impl GpuContext {
     /// # Errors
     /// [`GpuError::NoAdapter`] or [`GpuError::Device`].
     pub fn new() -> Result<Self, GpuError> {
+        Self::with_adapter(std::env::var("WGPU_ADAPTER_NAME").ok().as_deref())
+    }
+
+    /// As [`new`](Self::new), but with the first adapter whose name
+    /// contains `name` (case-insensitive) when one is given, e.g. from a
+    /// command-line flag (`WGPU_BACKEND` still limits which APIs are tried).
+    ///
+    /// # Errors
+    /// [`GpuError::NoAdapter`] (listing the adapters there are) or
+    /// [`GpuError::Device`].
+    pub fn with_adapter(name: Option<&str>) -> Result<Self, GpuError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let options = wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            ..Default::default()
-        };
-        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
-            Ok(name) => {
-                pollster::block_on(wgpu::util::initialize_adapter_from_env(&instance, None))
-                    .map_err(|e| GpuError::NoAdapter(format!("WGPU_ADAPTER_NAME={name}: {e}")))?
+        let adapter = match name {
+            Some(name) => {
+                let wanted = name.to_lowercase();
+                let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+                let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+                let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+                adapters
+                    .into_iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
+                    .ok_or_else(|| {
+                        GpuError::NoAdapter(format!(
+                            "no adapter name contains {name:?}; there are: {}",
+                            if names.is_empty() {
+                                "none".to_owned()
+                            } else {
+                                names.join(", ")
+                            }
+                        ))
+                    })?
             }
-            Err(_) => pollster::block_on(instance.request_adapter(&options))
-                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
+            None => {
+                let options = wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    ..Default::default()
+                };
+                pollster::block_on(instance.request_adapter(&options))
+                    .map_err(|e| GpuError::NoAdapter(e.to_string()))?
+            }
         };
         let descriptor = wgpu::DeviceDescriptor {
             label: Some("eddy"),
