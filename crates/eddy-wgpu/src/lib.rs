@@ -1,25 +1,41 @@
 //! Eddy's GPU backend on wgpu — for any GPU vendor (Vulkan, Metal, DX12,
-//! GL). This first part holds the device context and the data-parallel
-//! primitives every neighbour structure on the GPU is built from: an
-//! exclusive prefix sum and a counting sort by cell that gives exactly the
-//! CPU's stable order. The WGSL lives in the workspace's `shaders/`, one
-//! file per pass, loaded by name ([`shader`]) and validated with naga by
-//! `build.rs`, so a shader error fails `cargo build`.
-//!
-//! The SPH step itself on the GPU (the `Backend` of `eddy-solvers`) is not
-//! written yet.
+//! GL). [`GpuBackend`] implements `eddy_solvers::Backend` with the whole
+//! SPH step in WGSL: the neighbour structure built on the GPU (all five
+//! structures: the particles are sorted and reordered by cell every step),
+//! density, pressure, forces, surface tension, fields, Müller and Harada
+//! walls, the three integrators and the maxima that choose `dt` and catch
+//! divergence. It computes the CPU backends' physics within the
+//! tolerances stated in [`conformance`]. The WGSL lives in the workspace's
+//! `shaders/`, one file per pass, loaded by name ([`shader`]) and composed
+//! with the neighbour module of the setup's structure ([`compose`]);
+//! `build.rs` validates every composition with naga, so a shader error
+//! fails `cargo build`. The GPU prefix sum and counting sort are public too.
 //!
 //! # Example
 //!
-//! ```no_run
-//! use eddy_wgpu::{GpuContext, exclusive_scan};
+//! ```
+//! use eddy_solvers::{Backend, FluidParams, Setup, boundary};
+//! use eddy_wgpu::GpuBackend;
+//! use glam::Vec3;
 //!
-//! let gpu = GpuContext::new()?; // honours WGPU_BACKEND and WGPU_ADAPTER_NAME
+//! let dx = 0.02;
+//! let positions = eddy_spatial::samples::lattice_block([8, 8, 8], dx, Vec3::splat(0.1));
+//! let mut setup = Setup::new(FluidParams::water(dx), positions);
+//! setup.walls.planes = boundary::tank(Vec3::ZERO, Vec3::splat(0.4));
+//!
+//! // GpuContext::new() honours WGPU_BACKEND and WGPU_ADAPTER_NAME; this
+//! // wrapper says SKIPPED instead of failing where there is no adapter.
+//! let Some(gpu) = eddy_wgpu::context_or_skip("the eddy-wgpu example")? else {
+//!     return Ok(());
+//! };
 //! println!("running on {}", gpu.adapter_name());
-//! let (scanned, total) = exclusive_scan(&gpu, &[3, 1, 4, 1, 5])?;
-//! assert_eq!(scanned, [0, 3, 4, 8, 9]);
-//! assert_eq!(total, 14);
-//! # Ok::<(), eddy_wgpu::GpuError>(())
+//! let mut sim = GpuBackend::new(setup, gpu)?;
+//! for _ in 0..10 {
+//!     sim.step()?;
+//! }
+//! let state = sim.read_state()?; // the only read-back of the particles
+//! assert_eq!(state.len(), 512);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 /// `(name, source)` of `shaders/<name>.wgsl`, embedded at compile time.

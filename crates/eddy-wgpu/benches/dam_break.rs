@@ -1,0 +1,61 @@
+//! `cargo bench -p eddy-wgpu`: the dam-break benchmark scene on the wgpu
+//! backend, on the adapter found (named in the output), at 16,000 to
+//! 1,024,000 particles: median ms per step over steps 5–24 from rest, split
+//! into neighbour build and physics, and particle-steps per second.
+//! `--quick`: the two smaller sizes. `--large`: also 16,000,000 particles
+//! (nx = 200), to show a large GPU takes them. On lavapipe the numbers only
+//! show that it runs.
+
+use eddy_solvers::benchmark::{self, SIZES};
+use eddy_solvers::dam_break_benchmark;
+use eddy_wgpu::GpuBackend;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let has = |flag: &str| args.iter().any(|a| a == flag);
+    let gpu = match eddy_wgpu::context_or_skip("the wgpu benchmark") {
+        Ok(Some(gpu)) => gpu,
+        Ok(None) => return,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(1);
+        }
+    };
+    let mut sizes: Vec<usize> = if has("--quick") {
+        SIZES[..2].to_vec()
+    } else {
+        SIZES.to_vec()
+    };
+    if has("--large") {
+        sizes.push(200);
+    }
+    let info = gpu.adapter_info();
+    let adapter = format!(
+        "{} ({:?}, driver {})",
+        info.name, info.backend, info.driver_info
+    );
+    eprintln!(
+        "adapter: {adapter}; it takes at most {} particles",
+        GpuBackend::max_particles(&gpu)
+    );
+    let mut rows = Vec::new();
+    for nx in sizes {
+        let setup = dam_break_benchmark(nx);
+        let n = setup.positions.len();
+        let row = GpuBackend::new(setup, gpu.clone())
+            .map_err(|e| e.to_string())
+            .and_then(|mut sim| benchmark::run(&mut sim, n).map_err(|e| e.to_string()));
+        match row {
+            Ok(row) => {
+                eprintln!("{n} particles: {:.2} ms/step", row.median_step_ms);
+                rows.push(row);
+            }
+            Err(e) => eprintln!("{n} particles: failed: {e}"),
+        }
+    }
+    println!(
+        "dam-break benchmark, wgpu backend on {adapter}\n\n{}\n{}",
+        benchmark::table(&rows),
+        benchmark::pass_breakdown(&rows)
+    );
+}
