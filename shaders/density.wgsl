@@ -42,6 +42,35 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
     }
 }
 
+// 1/κ_i, κ_i = −⅓ Σ_j (m_j/ρ0_j) r_ij·∇W_spiky, floored at ½: the GPU
+// twin of eddy_solvers::physics::inverse_renormalisation.
+@compute @workgroup_size(256)
+fn renormalisation(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    let q = pos[i].xyz;
+    var sum = 0.0;
+    let b = query_begin(q);
+    for (var t = 0u; t < b.rows; t = t + 1u) {
+        let range = query_row(b, t);
+        for (var k = range.x; k < range.y; k = k + 1u) {
+            let j = candidate(k);
+            if (j == NONE || j == i) {
+                continue;
+            }
+            let r = q - pos[j].xyz;
+            let r2 = dot(r, r);
+            if (r2 < params.h2) {
+                let f = fluids[phase[j]];
+                sum = sum + (f.mass / f.rest_density) * r2 * spiky_gradient_factor(r2);
+            }
+        }
+    }
+    inv_kappa[i] = 1.0 / max(-sum / 3.0, 0.5);
+}
+
 // x^γ: by repeated multiplication for whole γ up to 16 (a few ulp, where
 // GPU pow = exp2(γ log2 x) loses digits near x = 1), else pow.
 fn power(x: f32, gamma: f32) -> f32 {

@@ -16,6 +16,11 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
     let single = params.fluid_count == 1u;
     let mu_i = fluids[phase[i]].viscosity;
     let own = p_i / (rho_i * rho_i);
+    let renormalised = params.pressure_form == 2u;
+    var inv_kappa_i = 1.0;
+    if (renormalised) {
+        inv_kappa_i = inv_kappa[i];
+    }
     var pressure = vec3<f32>(0.0);
     var viscous = vec3<f32>(0.0);
     let b = query_begin(q);
@@ -33,7 +38,9 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
             }
             let rho_j = rho[j];
             var coef: f32;
-            if (params.monaghan != 0u) {
+            if (renormalised) {
+                coef = rho_i * (own + prs[j] / (rho_j * rho_j)) * (0.5 * (inv_kappa_i + inv_kappa[j]));
+            } else if (params.pressure_form == 1u) {
                 coef = rho_i * (own + prs[j] / (rho_j * rho_j));
             } else {
                 coef = (p_i + prs[j]) / (2.0 * rho_j);

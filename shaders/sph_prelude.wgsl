@@ -32,7 +32,8 @@ struct Params {
     dt: f32,
     integrator: u32,
     started: u32,
-    monaghan: u32,
+    // 0: Müller (p_i + p_j)/2ρ_j; 1: Monaghan; 2: Monaghan renormalised.
+    pressure_form: u32,
     any_viscosity: u32,
     restitution: f32,
     push_distance: f32,
@@ -97,6 +98,8 @@ struct Field {
 @group(0) @binding(17) var<storage, read_write> keys: array<u32>;
 @group(0) @binding(18) var<storage, read_write> order: array<u32>;
 @group(0) @binding(19) var<storage, read_write> stats: array<atomic<u32>>;
+// Renormalised pressure force only: 1/κ per particle.
+@group(0) @binding(20) var<storage, read_write> inv_kappa: array<f32>;
 
 const NONE: u32 = 0xffffffffu;
 const WORKGROUP: u32 = 256u;

@@ -178,6 +178,7 @@ fn fluid_params(ctx: &Ctx<'_>, f: &RawFluid) -> Result<FluidParams, SceneError> 
             &[
                 ("muller", PressureForce::Muller),
                 ("monaghan", PressureForce::Monaghan),
+                ("monaghan-renormalised", PressureForce::MonaghanRenormalised),
             ],
         )?,
         None => PressureForce::Muller,

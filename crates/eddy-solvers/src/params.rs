@@ -59,9 +59,20 @@ pub enum PressureForce {
     #[default]
     Muller,
     /// Monaghan 1992: `f_i = −ρ_i Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij`.
-    /// Symmetric and consistent: it estimates the whole gradient, so
-    /// hydrostatic pressure comes out right.
+    /// Symmetric and consistent in the continuum: it estimates the whole
+    /// gradient. On ~30 neighbours the spiky gradient sum still
+    /// underestimates it (by 5 % on a perfect lattice with `h = 2 dx`,
+    /// more once particles settle out of it), so a tank at rest settles
+    /// about 12 % above hydrostatic pressure.
     Monaghan,
+    /// Monaghan's form with each particle's gradient renormalised: `κ_i =
+    /// −⅓ Σ_j (m_j/ρ0_j) r_ij·∇W_ij` (1 for an exact gradient; the trace
+    /// of Bonet & Lok's 1999 correction matrix) measures how much the sum
+    /// underestimates a linear field's gradient around particle `i`, and
+    /// pair `ij` is scaled by `(1/κ_i + 1/κ_j)/2` — symmetric, so momentum
+    /// is still conserved. `κ` is floored at ½ so that free-surface
+    /// particles, with half a neighbourhood, are not over-corrected.
+    MonaghanRenormalised,
 }
 
 /// The parameters of one fluid.

@@ -61,6 +61,28 @@ impl Phases<'_> {
     }
 }
 
+/// The smallest gradient renormalisation `κ` used (see
+/// [`PressureForce::MonaghanRenormalised`]).
+pub const MIN_RENORMALISATION: f32 = 0.5;
+
+/// `1 / κ_i` for [`PressureForce::MonaghanRenormalised`]: `κ_i = −⅓ Σ_j
+/// (m_j/ρ0_j) r_ij·∇W_spiky(r_ij)`, floored at [`MIN_RENORMALISATION`].
+#[inline]
+pub fn inverse_renormalisation(
+    s: &impl NeighbourSearch,
+    kernels: &Kernels,
+    phases: Phases<'_>,
+    i: usize,
+) -> f32 {
+    let mut sum = 0.0;
+    s.for_each_neighbour(i, |n| {
+        let fluid = phases.fluid_of(n.index);
+        let volume = phases.mass_of(n.index) / fluid.rest_density;
+        sum += volume * n.r2 * kernels.spiky.gradient_factor(n.r2);
+    });
+    1.0 / (-sum / 3.0).max(MIN_RENORMALISATION)
+}
+
 /// The per-particle arrays a force evaluation reads.
 #[derive(Debug, Clone, Copy)]
 pub struct Fields<'a> {
@@ -70,6 +92,9 @@ pub struct Fields<'a> {
     pub pressures: &'a [f32],
     /// Velocities.
     pub velocities: &'a [Vec3],
+    /// `1 / κ` per particle, for [`PressureForce::MonaghanRenormalised`]
+    /// (empty otherwise).
+    pub inverse_kappa: &'a [f32],
 }
 
 /// `ρ_i = Σ_j m_j W_poly6(r_ij)`, the particle itself included (Müller
@@ -114,13 +139,24 @@ pub fn forces(
     let single = phases.mass.len() == 1;
     let mu_i = phases.fluid_of(i).viscosity;
     let any_viscosity = phases.fluids.iter().any(|f| f.viscosity > 0.0);
-    let monaghan = phases.fluids[0].pressure_force == PressureForce::Monaghan;
+    let form = phases.fluids[0].pressure_force;
+    let monaghan = form != PressureForce::Muller;
+    let renormalised = form == PressureForce::MonaghanRenormalised;
+    let inv_kappa_i = if renormalised {
+        f.inverse_kappa[i]
+    } else {
+        1.0
+    };
     let own = p_i / (rho_i * rho_i);
     s.for_each_neighbour(i, |n| {
         let j = n.index;
         let rho_j = f.densities[j];
         // Both forms are summed as coefficient × ∇W, then scaled by m / ρ_i.
-        let shared = if monaghan {
+        let shared = if renormalised {
+            rho_i
+                * (own + f.pressures[j] / (rho_j * rho_j))
+                * (0.5 * (inv_kappa_i + f.inverse_kappa[j]))
+        } else if monaghan {
             rho_i * (own + f.pressures[j] / (rho_j * rho_j))
         } else {
             (p_i + f.pressures[j]) / (2.0 * rho_j)

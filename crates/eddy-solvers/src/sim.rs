@@ -49,6 +49,8 @@ pub struct Simulation<E: Executor> {
     fluids: Vec<crate::FluidParams>,
     masses: Vec<f32>,
     rest_densities: Vec<f32>,
+    /// `1 / κ` per particle (slot order), when the pressure force is renormalised.
+    inverse_kappa: Vec<f32>,
     sound: f32,
     step: u64,
     time: f64,
@@ -94,6 +96,7 @@ impl<E: Executor> Simulation<E> {
                 .map(|f| f.eos.speed_of_sound())
                 .fold(0.0, f32::max),
             rest_densities: fluids.iter().map(|f| f.rest_density).collect(),
+            inverse_kappa: Vec::new(),
             fluids,
             masses,
             exec,
@@ -249,6 +252,15 @@ impl<E: Executor> Simulation<E> {
                 with_structure!(s, s => {
                     exec.for_each(&mut p.densities, |i, rho| *rho = physics::density(s, k, phases, i));
                 });
+                if fluids[0].pressure_force == crate::PressureForce::MonaghanRenormalised {
+                    // Positions are fixed for the step: computed with the densities.
+                    self.inverse_kappa.resize(p.len(), 1.0);
+                    with_structure!(s, s => {
+                        exec.for_each(&mut self.inverse_kappa, |i, v| {
+                            *v = physics::inverse_renormalisation(s, k, phases, i)
+                        });
+                    });
+                }
             }
             Pass::WallDensity => {
                 if let Some(table) = &self.wall_table {
@@ -273,6 +285,7 @@ impl<E: Executor> Simulation<E> {
                     densities: &p.densities,
                     pressures: &p.pressures,
                     velocities: &p.velocities,
+                    inverse_kappa: &self.inverse_kappa,
                 };
                 let phases = Phases {
                     of: &p.phases,

@@ -1,14 +1,15 @@
-//! A tank at rest settles towards hydrostatic pressure, `∂p/∂y = −ρ0 g`.
+//! A tank at rest settles to hydrostatic pressure, `∂p/∂y = −ρ0 g`.
 //!
 //! Measured, not assumed: a 12 × 16 × 12 tank (h = 2 dx, Tait, Harada
 //! walls, μ = 20 Pa·s to damp the sloshing) settles for 2 s, then the
 //! layer-mean pressure is averaged over 0.5 s (the column keeps ringing in
-//! its lowest acoustic mode). The profile is linear in depth, with a slope
-//! 12.5 % steeper than `ρ0 g` for Monaghan's pressure force (the spiky
-//! gradient on ~30 disordered neighbours underestimates ∇p) and 2.2 times
-//! steeper for Müller's `(p_i + p_j)/2ρ_j` form, which estimates half the
-//! gradient. The issue's goal is 5 %; the bounds below are what the solver
-//! achieves today, so that a regression fails.
+//! its lowest acoustic mode). The profile is linear in depth. Its slope is
+//! within 5 % of `ρ0 g` with the renormalised Monaghan force (measured:
+//! 2.4 % steeper; layer by layer within 10.6 % of `ρ0 g (H − y)`, the
+//! shallowest layers worst); 13.7 % steeper with plain Monaghan (the spiky gradient
+//! on ~30 settled neighbours underestimates ∇p: by 5.3 % on a perfect
+//! lattice, more off it); 2.2 times steeper with Müller's
+//! `(p_i + p_j)/2ρ_j` form, which estimates half the gradient.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -23,10 +24,20 @@ use glam::Vec3;
 const SETTLE: f64 = 2.0;
 const AVERAGE: f64 = 0.5;
 
-/// Settles the tank and returns the least-squares slope of the layer-mean
-/// pressure against height (Pa/m), over layers away from floor, walls and
-/// surface, with the mean density fluctuation `|ρ/ρ0 − 1|` there.
-fn settled_pressure_slope(form: PressureForce) -> (f64, f64) {
+/// What a settled tank shows, over the layers away from floor, walls and
+/// surface.
+struct Settled {
+    /// Least-squares slope of layer-mean pressure against height, Pa/m.
+    slope: f64,
+    /// Mean density fluctuation `|ρ/ρ0 − 1|`.
+    fluctuation: f64,
+    /// Largest `|p − ρ0 g (H − y)| / ρ0 g (H − y)` over the layers, with
+    /// `H` the free surface (the top particles' mean height + dx/2).
+    worst_layer: f64,
+}
+
+/// Settles the tank and measures its pressure profile.
+fn settled_pressure_slope(form: PressureForce) -> Settled {
     let (dx, g) = (0.02f32, 9.81f32);
     let [nx, ny, nz] = [12usize, 16, 12];
     let depth = ny as f32 * dx;
@@ -60,6 +71,7 @@ fn settled_pressure_slope(form: PressureForce) -> (f64, f64) {
     const LAYERS: usize = 12;
     let mut sums = [(0.0f64, 0.0f64, 0.0f64, 0usize); LAYERS];
     let mut step = 0;
+    let (mut top, mut samples) = (0.0f64, 0usize);
     while sim.time() < SETTLE + AVERAGE {
         sim.step().unwrap();
         step += 1;
@@ -67,6 +79,12 @@ fn settled_pressure_slope(form: PressureForce) -> (f64, f64) {
             continue;
         }
         let state = sim.read_state().unwrap();
+        // The surface: the mean height of the highest 10 % of particles.
+        let mut heights: Vec<f32> = state.positions.iter().map(|p| p.y).collect();
+        heights.sort_by(f32::total_cmp);
+        let highest = &heights[heights.len() * 9 / 10..];
+        top += highest.iter().map(|&y| f64::from(y)).sum::<f64>() / highest.len() as f64;
+        samples += 1;
         for k in 0..state.len() {
             let p = state.positions[k];
             if !(p.x > h && p.x < width - h && p.z > h && p.z < length - h) {
@@ -94,24 +112,65 @@ fn settled_pressure_slope(form: PressureForce) -> (f64, f64) {
     let (my, mp) = (ys.iter().sum::<f64>() / n, ps.iter().sum::<f64>() / n);
     let cov: f64 = ys.iter().zip(&ps).map(|(y, p)| (y - my) * (p - mp)).sum();
     let var: f64 = ys.iter().map(|y| (y - my) * (y - my)).sum();
-    (cov / var, fluctuation / n)
+    let surface = top / samples as f64 + 0.5 * f64::from(dx);
+    let rho_g = 1000.0 * f64::from(g);
+    let worst_layer = ys
+        .iter()
+        .zip(&ps)
+        .map(|(y, p)| {
+            let expected = rho_g * (surface - y);
+            (p - expected).abs() / expected
+        })
+        .fold(0.0, f64::max);
+    Settled {
+        slope: cov / var,
+        fluctuation: fluctuation / n,
+        worst_layer,
+    }
 }
 
 #[test]
 fn tank_at_rest_settles_towards_hydrostatic_pressure() {
     let hydrostatic = -1000.0 * 9.81;
-    let (monaghan, fluctuation) = settled_pressure_slope(PressureForce::Monaghan);
+    let Settled {
+        slope: monaghan,
+        fluctuation,
+        ..
+    } = settled_pressure_slope(PressureForce::Monaghan);
     eprintln!(
         "Monaghan: dp/dy = {monaghan:.0} Pa/m ({:.1} % off ρ0 g), mean |ρ/ρ0 − 1| = {fluctuation:.4}",
         100.0 * (monaghan / hydrostatic - 1.0)
     );
+    // What plain Monaghan achieves (a regression bound, not a goal).
     assert!(
-        (monaghan / hydrostatic - 1.0).abs() < 0.3,
+        (monaghan / hydrostatic - 1.0).abs() < 0.2,
         "slope {monaghan} Pa/m"
     );
+
+    let Settled {
+        slope: renormalised,
+        fluctuation,
+        worst_layer,
+    } = settled_pressure_slope(PressureForce::MonaghanRenormalised);
+    let off = renormalised / hydrostatic - 1.0;
+    eprintln!(
+        "renormalised: dp/dy = {renormalised:.0} Pa/m ({:.1} % off ρ0 g), mean |ρ/ρ0 − 1| = {fluctuation:.4}, \
+         worst layer {:.1} % off ρ0 g (H − y)",
+        100.0 * off,
+        100.0 * worst_layer
+    );
+    assert!(
+        off.abs() < 0.05,
+        "slope {renormalised} Pa/m, {:.1} % off",
+        100.0 * off
+    );
+    // Layer by layer the shallowest layers are off most (the SPH free
+    // surface is diffuse, so H is uncertain by a fraction of dx): measured
+    // 10.6 %; a regression bound.
+    assert!(worst_layer < 0.15, "worst layer {worst_layer}");
     assert!(fluctuation < 0.01, "density fluctuation {fluctuation}");
 
-    let (muller, _) = settled_pressure_slope(PressureForce::Muller);
+    let muller = settled_pressure_slope(PressureForce::Muller).slope;
     let ratio = muller / hydrostatic;
     eprintln!("Müller: dp/dy = {muller:.0} Pa/m ({ratio:.2} × ρ0 g)");
     assert!(

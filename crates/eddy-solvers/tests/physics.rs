@@ -5,8 +5,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Pass, Serial,
-    SerialBackend, Setup, SolverError, TimeStep, WallWeightTable, Walls, boundary,
+    Backend, BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Pass,
+    PressureForce, Serial, SerialBackend, Setup, SolverError, TimeStep, WallWeightTable, Walls,
+    boundary,
 };
 use eddy_spatial::{StructureKind, samples};
 use glam::Vec3;
@@ -90,12 +91,17 @@ fn free_blob(integrator: Integrator, kind: StructureKind) -> Setup {
 
 #[test]
 fn mass_is_exact_and_momentum_is_conserved_with_two_fluids() {
-    for integrator in [
-        Integrator::SymplecticEuler,
-        Integrator::ExplicitEuler,
-        Integrator::LeapFrog,
+    for (integrator, form) in [
+        (Integrator::SymplecticEuler, PressureForce::Muller),
+        (Integrator::ExplicitEuler, PressureForce::Monaghan),
+        (Integrator::LeapFrog, PressureForce::MonaghanRenormalised),
+        (
+            Integrator::SymplecticEuler,
+            PressureForce::MonaghanRenormalised,
+        ),
     ] {
-        let setup = free_blob(integrator, StructureKind::Uniform);
+        let mut setup = free_blob(integrator, StructureKind::Uniform);
+        setup.fluid.pressure_force = form;
         let n = setup.positions.len();
         let mut sim = SerialBackend::new(setup, Serial).unwrap();
         let masses = sim.particle_masses().to_vec();
@@ -120,7 +126,7 @@ fn mass_is_exact_and_momentum_is_conserved_with_two_fluids() {
         // f32 round-off: a few ulp of the momentum magnitudes involved.
         assert!(
             drift <= 1e-5 * scale,
-            "{integrator:?}: momentum drifted {drift:e} (scale {scale:e})"
+            "{integrator:?}, {form:?}: momentum drifted {drift:e} (scale {scale:e})"
         );
     }
 }

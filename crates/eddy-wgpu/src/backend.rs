@@ -24,8 +24,8 @@ use crate::scan::ScanKernels;
 use crate::sort::{SortBuffers, SortKernels};
 use crate::{GpuContext, GpuError};
 
-/// Storage buffers the SPH passes bind at once (bindings 1–19 of the prelude).
-const STORAGE_BINDINGS: u32 = 19;
+/// Storage buffers the SPH passes bind at once (bindings 1–20 of the prelude).
+const STORAGE_BINDINGS: u32 = 20;
 
 /// Every compute pipeline of the step, compiled once for the setup's
 /// neighbour structure.
@@ -38,6 +38,7 @@ struct Pipelines {
     gather: [wgpu::ComputePipeline; 5],
     fill_slots: wgpu::ComputePipeline,
     density: wgpu::ComputePipeline,
+    renormalisation: wgpu::ComputePipeline,
     pressure: wgpu::ComputePipeline,
     forces: wgpu::ComputePipeline,
     surface_tension: wgpu::ComputePipeline,
@@ -83,6 +84,7 @@ impl Pipelines {
             ],
             fill_slots: p(&grid, "fill_slots"),
             density: p(&density, "density"),
+            renormalisation: p(&density, "renormalisation"),
             pressure: p(&density, "pressure"),
             forces: p(&forces, "forces"),
             surface_tension: p(&forces, "surface_tension"),
@@ -111,6 +113,7 @@ struct State {
     ids: wgpu::Buffer,
     keys: wgpu::Buffer,
     order: wgpu::Buffer,
+    inv_kappa: wgpu::Buffer,
 }
 
 impl State {
@@ -129,6 +132,7 @@ impl State {
             ids: word("ids"),
             keys: word("keys"),
             order: word("order"),
+            inv_kappa: word("inverse renormalisation"),
         }
     }
 
@@ -363,7 +367,11 @@ impl GpuBackend {
                 Integrator::LeapFrog => 2,
             },
             started: 0,
-            monaghan: u32::from(fluid.pressure_force == PressureForce::Monaghan),
+            pressure_form: match fluid.pressure_force {
+                PressureForce::Muller => 0,
+                PressureForce::Monaghan => 1,
+                PressureForce::MonaghanRenormalised => 2,
+            },
             any_viscosity: u32::from(fluids.iter().any(|f| f.viscosity > 0.0)),
             restitution,
             push_distance,
@@ -441,7 +449,7 @@ impl GpuBackend {
         let mut kinds = vec![Binding::Uniform];
         kinds.extend([write; 8]);
         kinds.extend([read; 4]);
-        kinds.extend([write; 7]);
+        kinds.extend([write; 8]);
         let (group, pipeline_layout) = gpu.layout(&kinds);
         let pipelines = Pipelines::new(&gpu, &pipeline_layout, kind.name());
         let params_buffer = gpu
@@ -629,6 +637,7 @@ impl GpuBackend {
                 &s.keys,
                 &s.order,
                 &self.stats,
+                &s.inv_kappa,
             ],
         )
     }
@@ -896,7 +905,14 @@ impl GpuBackend {
         };
         match pass {
             Pass::Neighbours => self.build()?,
-            Pass::Density => self.run(&[&p.density], n)?,
+            Pass::Density => {
+                if self.params.pressure_form == 2 {
+                    // Positions are fixed for the step: computed with the densities.
+                    self.run(&[&p.density, &p.renormalisation], n)?;
+                } else {
+                    self.run(&[&p.density], n)?;
+                }
+            }
             Pass::WallDensity => self.run(&[&p.wall_density], n)?,
             Pass::Pressure => self.run(&[&p.pressure], n)?,
             Pass::Forces => self.run(&[&p.forces], n)?,

@@ -57,8 +57,8 @@ pub struct Params {
     pub integrator: u32,
     /// Whether leap-frog's half-step velocities exist yet.
     pub started: u32,
-    /// Whether the pressure force is Monaghan's (else Müller's).
-    pub monaghan: u32,
+    /// 0 Müller's pressure force, 1 Monaghan's, 2 Monaghan's renormalised.
+    pub pressure_form: u32,
     /// Whether any fluid is viscous.
     pub any_viscosity: u32,
     /// Müller walls' restitution.
