@@ -16,23 +16,12 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
     if (!single) {
         sum = fluids[phase[i]].mass * w0;
     }
-    let b = query_begin(q);
-    for (var t = 0u; t < b.rows; t = t + 1u) {
-        let range = query_row(b, t);
-        for (var k = range.x; k < range.y; k = k + 1u) {
-            let j = candidate(k);
-            if (j == NONE || j == i) {
-                continue;
-            }
-            let r = q - pos[j].xyz;
-            let r2 = dot(r, r);
-            if (r2 < params.h2) {
-                if (single) {
-                    sum = sum + poly6_r2(r2);
-                } else {
-                    sum = sum + fluids[phase[j]].mass * poly6_r2(r2);
-                }
-            }
+    var w = walk_begin(i, q);
+    while (walk_next(&w)) {
+        if (single) {
+            sum = sum + poly6_r2(w.r2);
+        } else {
+            sum = sum + fluids[phase[w.j]].mass * poly6_r2(w.r2);
         }
     }
     if (single) {
@@ -52,21 +41,10 @@ fn renormalisation(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     }
     let q = pos[i].xyz;
     var sum = 0.0;
-    let b = query_begin(q);
-    for (var t = 0u; t < b.rows; t = t + 1u) {
-        let range = query_row(b, t);
-        for (var k = range.x; k < range.y; k = k + 1u) {
-            let j = candidate(k);
-            if (j == NONE || j == i) {
-                continue;
-            }
-            let r = q - pos[j].xyz;
-            let r2 = dot(r, r);
-            if (r2 < params.h2) {
-                let f = fluids[phase[j]];
-                sum = sum + (f.mass / f.rest_density) * r2 * spiky_gradient_factor(r2);
-            }
-        }
+    var w = walk_begin(i, q);
+    while (walk_next(&w)) {
+        let f = fluids[phase[w.j]];
+        sum = sum + (f.mass / f.rest_density) * w.r2 * spiky_gradient_factor(w.r2);
     }
     inv_kappa[i] = 1.0 / max(-sum / 3.0, 0.5);
 }

@@ -23,41 +23,30 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
     }
     var pressure = vec3<f32>(0.0);
     var viscous = vec3<f32>(0.0);
-    let b = query_begin(q);
-    for (var t = 0u; t < b.rows; t = t + 1u) {
-        let range = query_row(b, t);
-        for (var k = range.x; k < range.y; k = k + 1u) {
-            let j = candidate(k);
-            if (j == NONE || j == i) {
-                continue;
-            }
-            let r = q - pos[j].xyz;
-            let r2 = dot(r, r);
-            if (r2 >= params.h2) {
-                continue;
-            }
-            let rho_j = rho[j];
-            var coef: f32;
-            if (renormalised) {
-                coef = rho_i * (own + prs[j] / (rho_j * rho_j)) * (0.5 * (inv_kappa_i + inv_kappa[j]));
-            } else if (params.pressure_form == 1u) {
-                coef = rho_i * (own + prs[j] / (rho_j * rho_j));
-            } else {
-                coef = (p_i + prs[j]) / (2.0 * rho_j);
-            }
-            var m_j = fluids[0].mass;
+    var w = walk_begin(i, q);
+    while (walk_next(&w)) {
+        let j = w.j;
+        let rho_j = rho[j];
+        var coef: f32;
+        if (renormalised) {
+            coef = rho_i * (own + prs[j] / (rho_j * rho_j)) * (0.5 * (inv_kappa_i + inv_kappa[j]));
+        } else if (params.pressure_form == 1u) {
+            coef = rho_i * (own + prs[j] / (rho_j * rho_j));
+        } else {
+            coef = (p_i + prs[j]) / (2.0 * rho_j);
+        }
+        var m_j = fluids[0].mass;
+        if (!single) {
+            m_j = fluids[phase[j]].mass;
+        }
+        pressure = pressure - w.r * (m_j * coef * spiky_gradient_factor(w.r2));
+        if (params.any_viscosity != 0u) {
+            var mu = mu_i;
             if (!single) {
-                m_j = fluids[phase[j]].mass;
+                mu = 0.5 * (mu_i + fluids[phase[j]].viscosity);
             }
-            pressure = pressure - r * (m_j * coef * spiky_gradient_factor(r2));
-            if (params.any_viscosity != 0u) {
-                var mu = mu_i;
-                if (!single) {
-                    mu = 0.5 * (mu_i + fluids[phase[j]].viscosity);
-                }
-                let lap = viscosity_laplacian(sqrt(r2));
-                viscous = viscous + (vel[j].xyz - v_i) * (m_j * mu * lap / rho_j);
-            }
+            let lap = viscosity_laplacian(sqrt(w.r2));
+            viscous = viscous + (vel[j].xyz - v_i) * (m_j * mu * lap / rho_j);
         }
     }
     acc[i] = vec4<f32>((pressure + viscous) / rho_i + params.gravity, 0.0);
@@ -74,23 +63,11 @@ fn surface_tension(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     let f = fluids[phase[i]];
     var normal = vec3<f32>(0.0);
     var curvature = f.mass * poly6_laplacian(0.0) / rho_i;
-    let b = query_begin(q);
-    for (var t = 0u; t < b.rows; t = t + 1u) {
-        let range = query_row(b, t);
-        for (var k = range.x; k < range.y; k = k + 1u) {
-            let j = candidate(k);
-            if (j == NONE || j == i) {
-                continue;
-            }
-            let r = q - pos[j].xyz;
-            let r2 = dot(r, r);
-            if (r2 >= params.h2) {
-                continue;
-            }
-            let weight = fluids[phase[j]].mass / rho[j];
-            normal = normal + r * (weight * poly6_gradient_factor(r2));
-            curvature = curvature + weight * poly6_laplacian(sqrt(r2));
-        }
+    var w = walk_begin(i, q);
+    while (walk_next(&w)) {
+        let weight = fluids[phase[w.j]].mass / rho[w.j];
+        normal = normal + w.r * (weight * poly6_gradient_factor(w.r2));
+        curvature = curvature + weight * poly6_laplacian(sqrt(w.r2));
     }
     let len = length(normal);
     if (len > f.surface_threshold) {

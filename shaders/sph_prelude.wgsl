@@ -147,6 +147,37 @@ fn query_reach(q: vec3<f32>) -> f32 {
     return params.h + (params.h * 1e-4 + magnitude * 1e-6);
 }
 
+// A query over a dense box of cells (uniform grid, buckets): the box
+// clamped to the array, one row per (y, z).
+struct DenseQuery {
+    lo: vec3<i32>,
+    hi: vec3<i32>,
+    rows: u32,
+}
+
+fn dense_index(c: vec3<i32>) -> u32 {
+    return u32(c.x + params.dims.x * (c.y + params.dims.y * c.z));
+}
+
+fn dense_query(q: vec3<f32>) -> DenseQuery {
+    let reach = query_reach(q);
+    let lo = max(cell_coord(q - vec3<f32>(reach)), vec3<i32>(0));
+    let hi = min(cell_coord(q + vec3<f32>(reach)), params.dims - vec3<i32>(1));
+    var rows = 0u;
+    if (all(lo <= hi)) {
+        rows = u32(hi.y - lo.y + 1) * u32(hi.z - lo.z + 1);
+    }
+    return DenseQuery(lo, hi, rows);
+}
+
+// The first and last cell of row t.
+fn dense_row(b: DenseQuery, t: u32) -> vec2<u32> {
+    let ny = u32(b.hi.y - b.lo.y + 1);
+    let y = b.lo.y + i32(t % ny);
+    let z = b.lo.z + i32(t / ny);
+    return vec2<u32>(dense_index(vec3<i32>(b.lo.x, y, z)), dense_index(vec3<i32>(b.hi.x, y, z)));
+}
+
 // Kernels, as eddy_kernels evaluates them from the same f32 constants.
 fn poly6_r2(r2: f32) -> f32 {
     if (r2 < params.h2) {
@@ -216,4 +247,56 @@ fn is_finite(x: f32) -> bool {
 
 fn is_finite3(v: vec3<f32>) -> bool {
     return is_finite(v.x) && is_finite(v.y) && is_finite(v.z);
+}
+
+// The neighbours of particle i at q, written once for every pass and
+// structure: every j ≠ i closer than h, in the structure's candidate
+// order (the order of the CPU's scan). `Query`, `query_begin`,
+// `query_row` and `candidate` come from the neighbour module composed
+// after this prelude.
+//     var w = walk_begin(i, q);
+//     while (walk_next(&w)) { ... w.j, w.r (= q − x_j), w.r2 ... }
+struct Walk {
+    b: Query,
+    i: u32,
+    q: vec3<f32>,
+    t: u32,
+    k: u32,
+    end: u32,
+    j: u32,
+    r: vec3<f32>,
+    r2: f32,
+}
+
+fn walk_begin(i: u32, q: vec3<f32>) -> Walk {
+    return Walk(query_begin(q), i, q, 0u, 0u, 0u, NONE, vec3<f32>(0.0), 0.0);
+}
+
+fn walk_next(w: ptr<function, Walk>) -> bool {
+    loop {
+        if ((*w).k >= (*w).end) {
+            if ((*w).t >= (*w).b.rows) {
+                return false;
+            }
+            let range = query_row((*w).b, (*w).t);
+            (*w).t = (*w).t + 1u;
+            (*w).k = range.x;
+            (*w).end = range.y;
+            continue;
+        }
+        let j = candidate((*w).k);
+        (*w).k = (*w).k + 1u;
+        if (j == NONE || j == (*w).i) {
+            continue;
+        }
+        let r = (*w).q - pos[j].xyz;
+        let r2 = dot(r, r);
+        if (r2 < params.h2) {
+            (*w).j = j;
+            (*w).r = r;
+            (*w).r2 = r2;
+            return true;
+        }
+    }
+    return false;
 }

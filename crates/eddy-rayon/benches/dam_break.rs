@@ -5,26 +5,11 @@
 
 use eddy_rayon::{Rayon, RayonBackend};
 use eddy_solvers::benchmark::{self, SIZES};
-use eddy_solvers::dam_break_benchmark;
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let sizes = if quick { &SIZES[..2] } else { &SIZES[..] };
-    let mut rows = Vec::new();
-    for &nx in sizes {
-        let setup = dam_break_benchmark(nx);
-        let n = setup.positions.len();
-        let row = RayonBackend::new(setup, Rayon::global())
-            .map_err(|e| e.to_string())
-            .and_then(|mut sim| benchmark::run(&mut sim, n).map_err(|e| e.to_string()));
-        match row {
-            Ok(row) => {
-                eprintln!("{n} particles: {:.2} ms/step", row.median_step_ms);
-                rows.push(row);
-            }
-            Err(e) => eprintln!("{n} particles: failed: {e}"),
-        }
-    }
+    let rows = benchmark::run_sizes(sizes, |setup| RayonBackend::new(setup, Rayon::global()));
     println!(
         "dam-break benchmark, rayon backend, {} threads\n\n{}\n{}",
         rayon::current_num_threads(),

@@ -70,6 +70,31 @@ pub fn run(backend: &mut dyn Backend, particles: usize) -> Result<BenchRow, Solv
     })
 }
 
+/// Runs the benchmark scene at each `nx` of `sizes` on the backend `make`
+/// builds for it, saying on stderr how each went; a size whose backend
+/// cannot be built or fails to step is reported there and left out.
+pub fn run_sizes<B: Backend, E: std::fmt::Display>(
+    sizes: &[usize],
+    mut make: impl FnMut(crate::Setup) -> Result<B, E>,
+) -> Vec<BenchRow> {
+    let mut rows = Vec::new();
+    for &nx in sizes {
+        let setup = crate::dam_break_benchmark(nx);
+        let n = setup.positions.len();
+        let row = make(setup)
+            .map_err(|e| e.to_string())
+            .and_then(|mut sim| run(&mut sim, n).map_err(|e| e.to_string()));
+        match row {
+            Ok(row) => {
+                eprintln!("{n} particles: {:.2} ms/step", row.median_step_ms);
+                rows.push(row);
+            }
+            Err(e) => eprintln!("{n} particles: failed: {e}"),
+        }
+    }
+    rows
+}
+
 /// Each row's time per pass, one line per row.
 pub fn pass_breakdown(rows: &[BenchRow]) -> String {
     rows.iter()

@@ -7,7 +7,6 @@
 //! show that it runs.
 
 use eddy_solvers::benchmark::{self, SIZES};
-use eddy_solvers::dam_break_benchmark;
 use eddy_wgpu::GpuBackend;
 
 fn main() {
@@ -38,21 +37,7 @@ fn main() {
         "adapter: {adapter}; it takes at most {} particles",
         GpuBackend::max_particles(&gpu)
     );
-    let mut rows = Vec::new();
-    for nx in sizes {
-        let setup = dam_break_benchmark(nx);
-        let n = setup.positions.len();
-        let row = GpuBackend::new(setup, gpu.clone())
-            .map_err(|e| e.to_string())
-            .and_then(|mut sim| benchmark::run(&mut sim, n).map_err(|e| e.to_string()));
-        match row {
-            Ok(row) => {
-                eprintln!("{n} particles: {:.2} ms/step", row.median_step_ms);
-                rows.push(row);
-            }
-            Err(e) => eprintln!("{n} particles: failed: {e}"),
-        }
-    }
+    let rows = benchmark::run_sizes(&sizes, |setup| GpuBackend::new(setup, gpu.clone()));
     println!(
         "dam-break benchmark, wgpu backend on {adapter}\n\n{}\n{}",
         benchmark::table(&rows),
