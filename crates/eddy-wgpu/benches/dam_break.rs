@@ -1,7 +1,9 @@
 //! `cargo bench -p eddy-wgpu`: the dam-break benchmark scene on the wgpu
 //! backend, on the adapter found (named in the output), at 16,000 to
 //! 1,024,000 particles: median ms per step over steps 5–24 from rest, split
-//! into neighbour build and physics, and particle-steps per second.
+//! into neighbour build and physics, and particle-steps per second; each
+//! size with a wait after every pass (`wgpu`: real per-pass times) and
+//! batched (`wgpu (batched)`: passes only submitted, the step's true total).
 //! `--quick`: the two smaller sizes. `--large`: also 16,000,000 particles
 //! (nx = 200), to show a large GPU takes them. On lavapipe the numbers only
 //! show that it runs.
@@ -37,7 +39,17 @@ fn main() {
         "adapter: {adapter}; it takes at most {} particles",
         GpuBackend::max_particles(&gpu)
     );
-    let rows = benchmark::run_sizes(&sizes, |setup| GpuBackend::new(setup, gpu.clone()));
+    // Each size twice: with a wait after every pass (real per-pass times),
+    // and batched (passes only submitted; the step's true total).
+    let mut rows = Vec::new();
+    for waits in [true, false] {
+        rows.extend(benchmark::run_sizes(&sizes, |setup| {
+            GpuBackend::new(setup, gpu.clone()).map(|mut sim| {
+                sim.set_pass_waits(waits);
+                sim
+            })
+        }));
+    }
     println!(
         "dam-break benchmark, wgpu backend on {adapter}\n\n{}\n{}",
         benchmark::table(&rows),

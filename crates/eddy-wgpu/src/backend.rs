@@ -228,6 +228,8 @@ pub struct GpuBackend {
     dropped: usize,
     /// The last read-back, until the next step.
     cache: Option<Particles>,
+    /// Whether each pass waits for the GPU (real per-pass timings).
+    pass_waits: bool,
 }
 
 impl GpuBackend {
@@ -495,6 +497,7 @@ impl GpuBackend {
             aabb: None,
             dropped: 0,
             cache: None,
+            pass_waits: true,
         };
         sim.append(&particles)?;
         if steps == 0 {
@@ -649,7 +652,7 @@ impl GpuBackend {
     }
 
     /// Runs `pipelines` one after another over `items` threads each, and
-    /// waits for them.
+    /// (with per-pass waits) waits for them.
     fn run(&self, pipelines: &[&wgpu::ComputePipeline], items: usize) -> Result<(), GpuError> {
         let bind = self.bind_group();
         let mut encoder = self.encoder();
@@ -657,7 +660,21 @@ impl GpuBackend {
             self.gpu.dispatch_items(&mut encoder, p, &bind, items);
         }
         self.gpu.queue().submit([encoder.finish()]);
-        self.gpu.wait()
+        if self.pass_waits {
+            self.gpu.wait()?;
+        }
+        Ok(())
+    }
+
+    /// Whether each pass waits for the GPU (the default). With waits, the
+    /// per-pass [`timings`](Backend::timings) are real; without, passes
+    /// are only submitted and the GPU's time lands in the next pass that
+    /// reads back (the neighbour build and the time-step pass, which both
+    /// wait), so the split into neighbour build and physics stays real and
+    /// the step is faster by a wait per pass. The name becomes
+    /// `wgpu (batched)`.
+    pub fn set_pass_waits(&mut self, on: bool) {
+        self.pass_waits = on;
     }
 
     fn reset_stats(&self, range: std::ops::Range<usize>) {
@@ -806,6 +823,13 @@ impl GpuBackend {
                 a
             }
         };
+        if self.kind == StructureKind::BruteForce {
+            // Every particle is every query's candidate: nothing to sort
+            // (and one cell of all particles would make the per-cell sort
+            // quadratic).
+            self.write_params();
+            return Ok(());
+        }
         let cells = self.fit(&aabb)?;
         self.ensure_cells(cells)?;
         self.params.cells = cells as u32;
@@ -998,7 +1022,11 @@ impl From<GpuError> for SolverError {
 
 impl Backend for GpuBackend {
     fn name(&self) -> &str {
-        "wgpu"
+        if self.pass_waits {
+            "wgpu"
+        } else {
+            "wgpu (batched)"
+        }
     }
 
     fn step(&mut self) -> Result<StepReport, SolverError> {

@@ -212,3 +212,18 @@ fn no_adapter_suggests_the_rayon_backend() {
     let message = GpuError::NoAdapter("none".into()).to_string();
     assert!(message.contains("--backend rayon"), "{message}");
 }
+
+#[test]
+fn batched_passes_give_the_same_bits_as_waiting_after_each() {
+    let Some(gpu) = gpu() else { return };
+    let mut setup = Scene::load("swirl").unwrap().setup;
+    setup.neighbours = StructureKind::Sliced;
+    let mut waiting = GpuBackend::new(setup.clone(), gpu.clone()).unwrap();
+    let mut batched = GpuBackend::new(setup, gpu).unwrap();
+    batched.set_pass_waits(false);
+    assert_eq!(batched.name(), "wgpu (batched)");
+    for _ in 0..20 {
+        assert_eq!(waiting.step().unwrap(), batched.step().unwrap());
+    }
+    assert_eq!(waiting.read_state().unwrap(), batched.read_state().unwrap());
+}

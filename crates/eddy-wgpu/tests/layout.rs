@@ -10,8 +10,15 @@ use eddy_wgpu::layout::{Field, Fluid, Params, Plane};
 
 /// `(member name, offset)` of WGSL struct `name`, and its size.
 fn wgsl_layout(name: &str) -> (Vec<(String, u32)>, u32) {
-    let source = eddy_wgpu::shader("sph_prelude").unwrap();
-    let module = naga::front::wgsl::parse_str(source).unwrap();
+    // The prelude is only compiled composed (its walker uses the
+    // neighbour module's query); any composition holds its structs.
+    let source = eddy_wgpu::compose::compose(
+        |name| eddy_wgpu::shader(name).map(str::to_owned),
+        "uniform",
+        "density",
+    )
+    .unwrap();
+    let module = naga::front::wgsl::parse_str(&source).unwrap();
     for (_, ty) in module.types.iter() {
         if ty.name.as_deref() == Some(name)
             && let naga::TypeInner::Struct { members, span } = &ty.inner
