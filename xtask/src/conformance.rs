@@ -279,6 +279,18 @@ pub fn run_all(args: &Args) -> Result<(), String> {
         eprintln!("  {name} ...");
         scene_rows(name, &scene.setup, steps, gpu.as_ref(), &mut rows)?;
     }
+    // What the built-ins do not cover (integrators, equation of state,
+    // pressure forms, fields, two fluids), on the GPU.
+    if let Some(gpu) = &gpu {
+        for (name, base) in conformance::variants() {
+            eprintln!("  {name} ...");
+            for kind in [StructureKind::Uniform, StructureKind::Buckets] {
+                let mut setup = base.clone();
+                setup.neighbours = kind;
+                gpu_rows(name, &setup, gpu, &mut rows)?;
+            }
+        }
+    }
     if args.json {
         let mut out = String::from("[\n");
         for (k, r) in rows.iter().enumerate() {

@@ -15,7 +15,7 @@
 //!
 //! The tolerances below leave a margin of 3–40× over those measurements.
 
-use eddy_solvers::{Aggregates, Particles};
+use eddy_solvers::{Aggregates, Particles, Setup};
 
 /// One comparison: what, how far apart, and how far is allowed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,4 +126,65 @@ pub fn aggregates(reference: &Aggregates, gpu: &Aggregates, drops: (usize, usize
             tolerance: (count / 100).max(1) as f64,
         },
     ]
+}
+
+/// Setups for what the built-in scenes do not cover: leap-frog and
+/// explicit Euler, the linear equation of state, Monaghan's plain form, a
+/// uniform field, Müller walls with leap-frog, and two fluids (different
+/// density, viscosity and surface tension) at once. Compared like the
+/// built-in scenes, by the tests and by `cargo xtask conformance`.
+pub fn variants() -> Vec<(&'static str, Setup)> {
+    use eddy_solvers::{
+        BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, PressureForce,
+        TimeStep, Walls, boundary,
+    };
+    use glam::Vec3;
+    let dx = 0.02;
+    let block = |n: [usize; 3]| eddy_spatial::samples::lattice_block(n, dx, Vec3::splat(0.05));
+    let tank = |model| Walls {
+        planes: boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.5, 0.3)),
+        model,
+    };
+    let mut out = Vec::new();
+
+    let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
+    s.integrator = Integrator::LeapFrog;
+    s.walls = tank(BoundaryModel::Muller { restitution: 0.5 });
+    s.fields = vec![ForceField::Uniform {
+        acceleration: Vec3::new(2.0, 0.0, -1.0),
+    }];
+    s.fluid.viscosity = 0.1;
+    out.push(("leap-frog, Müller walls, uniform field", s));
+
+    let mut fluid = FluidParams::water(dx);
+    fluid.eos = EquationOfState::Linear { stiffness: 400.0 };
+    fluid.pressure_force = PressureForce::Monaghan;
+    fluid.viscosity = 0.5;
+    let mut s = Setup::new(fluid, block([8, 10, 6]));
+    // Explicit Euler gains energy every step: small steps keep it bounded
+    // over the 100 compared.
+    s.integrator = Integrator::ExplicitEuler;
+    s.walls = tank(BoundaryModel::Harada {
+        push_distance: 0.5 * dx,
+    });
+    s.time_step = TimeStep::Fixed(1e-4);
+    out.push(("explicit Euler, linear EOS, Monaghan", s));
+
+    let mut fluid = FluidParams::water(dx);
+    fluid.surface_tension = 0.05;
+    fluid.viscosity = 0.2;
+    fluid.pressure_force = PressureForce::MonaghanRenormalised;
+    let mut light = fluid;
+    light.rest_density = 600.0;
+    light.viscosity = 0.05;
+    light.surface_tension = 0.02;
+    let mut s = Setup::new(fluid, block([8, 10, 6]));
+    let n = s.positions.len();
+    s.more_fluids = vec![light];
+    s.phases = (0..n).map(|k| u8::from(k % 3 == 0)).collect();
+    s.walls = tank(BoundaryModel::Harada {
+        push_distance: 0.5 * dx,
+    });
+    out.push(("two fluids, surface tension, renormalised", s));
+    out
 }

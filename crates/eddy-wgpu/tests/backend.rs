@@ -227,3 +227,34 @@ fn batched_passes_give_the_same_bits_as_waiting_after_each() {
     }
     assert_eq!(waiting.read_state().unwrap(), batched.read_state().unwrap());
 }
+
+#[test]
+fn every_integrator_equation_of_state_and_fluid_mix_matches_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    for (what, base) in conformance::variants() {
+        for kind in [StructureKind::Uniform, StructureKind::Buckets] {
+            let mut setup = base.clone();
+            setup.neighbours = kind;
+            let what = format!("{what} / {}", kind.name());
+            let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
+            let mut wgpu = GpuBackend::new(setup, gpu.clone()).unwrap();
+            assert_eq!(cpu.passes(), wgpu.passes(), "{what}");
+            cpu.step().unwrap();
+            wgpu.step().unwrap();
+            let reference = cpu.read_state().unwrap().clone();
+            assert_checks(
+                &what,
+                &conformance::one_step(&reference, wgpu.read_state().unwrap()),
+            );
+            for _ in 1..conformance::AGGREGATE_STEPS {
+                cpu.step().unwrap();
+                wgpu.step().unwrap();
+            }
+            let masses = cpu.particle_masses().to_vec();
+            let a = cpu.read_state().unwrap().aggregates(&masses);
+            let b = wgpu.read_state().unwrap().aggregates(&masses);
+            let drops = (cpu.dropped(), wgpu.dropped());
+            assert_checks(&what, &conformance::aggregates(&a, &b, drops));
+        }
+    }
+}
