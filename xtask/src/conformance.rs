@@ -20,7 +20,8 @@ use eddy_wgpu::{GpuBackend, GpuContext, conformance};
 /// Options of `cargo xtask conformance`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Fewer steps (10 instead of 50): the CI size.
+    /// Fewer steps (CPU 10 instead of 50; wgpu aggregates after 20 instead
+    /// of 100): the CI size.
     #[arg(long)]
     quick: bool,
     /// Print the rows as JSON instead of a table.
@@ -108,11 +109,12 @@ fn physics_difference(reference: &Particles, other: &Particles) -> (f64, f64) {
 }
 
 /// The wgpu rows of one scene and structure: one step by id, then the
-/// aggregates after `AGGREGATE_STEPS`.
+/// aggregates after `steps` (`AGGREGATE_STEPS`, or fewer for `--quick`:
+/// the tests run the full 100 in CI already).
 fn gpu_rows(
     name: &str,
     setup: &Setup,
-    gpu: &GpuContext,
+    (gpu, steps): (&GpuContext, usize),
     rows: &mut Vec<Row>,
 ) -> Result<(), String> {
     let subject = format!("serial vs wgpu, {}", setup.neighbours.name());
@@ -134,7 +136,7 @@ fn gpu_rows(
         });
     }
     let start = Instant::now();
-    let more = conformance::AGGREGATE_STEPS - 1;
+    let more = steps.max(1) - 1;
     let reference = run(&mut cpu, more)?;
     let state = run(&mut wgpu, more)?;
     let masses = cpu.particle_masses().to_vec();
@@ -147,7 +149,7 @@ fn gpu_rows(
     for c in checks {
         rows.push(Row {
             scene: name.into(),
-            subject: format!("{subject}, {} steps", conformance::AGGREGATE_STEPS),
+            subject: format!("{subject}, {steps} steps"),
             quantity: c.quantity,
             error: c.error,
             tolerance: c.tolerance,
@@ -161,7 +163,7 @@ fn scene_rows(
     name: &str,
     setup: &Setup,
     steps: usize,
-    gpu: Option<&GpuContext>,
+    gpu: Option<(&GpuContext, usize)>,
     rows: &mut Vec<Row>,
 ) -> Result<(), String> {
     let h = setup.fluid.h;
@@ -268,6 +270,11 @@ fn scene_rows(
 /// Runs the comparison.
 pub fn run_all(args: &Args) -> Result<(), String> {
     let steps = if args.quick { 10 } else { 50 };
+    let gpu_steps = if args.quick {
+        20
+    } else {
+        conformance::AGGREGATE_STEPS
+    };
     let mut rows = Vec::new();
     let gpu = eddy_wgpu::context_or_skip("the wgpu rows of cargo xtask conformance")
         .map_err(|e| e.to_string())?;
@@ -277,7 +284,13 @@ pub fn run_all(args: &Args) -> Result<(), String> {
     for (name, _) in BUILTINS {
         let scene = Scene::load(name).map_err(|e| e.to_string())?;
         eprintln!("  {name} ...");
-        scene_rows(name, &scene.setup, steps, gpu.as_ref(), &mut rows)?;
+        scene_rows(
+            name,
+            &scene.setup,
+            steps,
+            gpu.as_ref().map(|g| (g, gpu_steps)),
+            &mut rows,
+        )?;
     }
     // What the built-ins do not cover (integrators, equation of state,
     // pressure forms, fields, two fluids), on the GPU.
@@ -287,7 +300,7 @@ pub fn run_all(args: &Args) -> Result<(), String> {
             for kind in [StructureKind::Uniform, StructureKind::Buckets] {
                 let mut setup = base.clone();
                 setup.neighbours = kind;
-                gpu_rows(name, &setup, gpu, &mut rows)?;
+                gpu_rows(name, &setup, (gpu, gpu_steps), &mut rows)?;
             }
         }
     }
