@@ -140,3 +140,9 @@ pub fn emit_due(
         *done = due;
     }
 }
+
+/// Layers each of `emitters` has emitted by time `t` (what a resumed run
+/// counts as done: emission depends on time alone).
+pub fn layers_emitted(emitters: &[Emitter], spacing: f32, t: f64) -> Vec<u64> {
+    emitters.iter().map(|e| e.layers_due(spacing, t)).collect()
+}

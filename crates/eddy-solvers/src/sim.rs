@@ -154,13 +154,8 @@ impl<E: Executor> Simulation<E> {
         sim.step = steps;
         sim.time = time;
         sim.started = steps > 0;
-        let dx = sim.setup.fluid.spacing;
-        sim.emitted = sim
-            .setup
-            .emitters
-            .iter()
-            .map(|e| e.layers_due(dx, time))
-            .collect();
+        sim.emitted =
+            crate::emitter::layers_emitted(&sim.setup.emitters, sim.setup.fluid.spacing, time);
         Ok(sim)
     }
 

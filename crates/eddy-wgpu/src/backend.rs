@@ -278,13 +278,11 @@ impl GpuBackend {
         setup.phases.clear();
         let mut sim = Self::with_particles(setup, gpu, particles, steps, time)?;
         sim.started = steps > 0;
-        let dx = sim.setup.fluid.spacing;
-        sim.emitted = sim
-            .setup
-            .emitters
-            .iter()
-            .map(|e| e.layers_due(dx, time))
-            .collect();
+        sim.emitted = eddy_solvers::emitter::layers_emitted(
+            &sim.setup.emitters,
+            sim.setup.fluid.spacing,
+            time,
+        );
         Ok(sim)
     }
 
