@@ -123,7 +123,7 @@ fn gpu_rows(
     let mut wgpu = GpuBackend::new(setup.clone(), gpu.clone()).map_err(|e| e.to_string())?;
     let reference = run(&mut cpu, 1)?;
     let state = run(&mut wgpu, 1)?;
-    let checks = conformance::one_step(&reference, &state);
+    let checks = conformance::one_step(setup, &reference, &state);
     let ms = start.elapsed().as_secs_f64() * 1e3;
     for c in checks {
         rows.push(Row {

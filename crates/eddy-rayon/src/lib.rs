@@ -24,7 +24,7 @@ use std::sync::Arc;
 
 use eddy_solvers::exec::max_pair;
 use eddy_solvers::{Executor, Simulation};
-use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError};
+use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError, VerletLists};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -127,6 +127,20 @@ impl Executor for Rayon {
 
     fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
         self.install(|| s.par_build(positions, h))
+    }
+
+    fn build_lists(
+        &self,
+        lists: &mut VerletLists,
+        s: &AnyStructure,
+        positions: &[Vec3],
+        h: f32,
+        skin: f32,
+    ) {
+        if positions.len() < MIN_PARALLEL {
+            return lists.build(s, positions, h, skin);
+        }
+        self.install(|| lists.par_build(s, positions, h, skin));
     }
 }
 

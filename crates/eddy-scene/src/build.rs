@@ -532,6 +532,16 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     if let Some(every) = sim.sort_every {
         setup.sort_every = every;
     }
+    if let Some(v) = &sim.neighbour_skin {
+        let skin = ctx.non_negative("neighbour_skin", v)?;
+        if skin > 1.0 {
+            return Err(ctx.error(
+                v.span(),
+                format!("neighbour_skin is a fraction of h from 0 to 1, not {skin}"),
+            ));
+        }
+        setup.neighbour_skin = skin;
+    }
     if let Some(v) = &sim.max_density_ratio {
         setup.limits.max_density_ratio = ctx.positive("max_density_ratio", v)?;
     }

@@ -118,6 +118,7 @@ pub struct RawSimulation {
     pub max_dt: Option<Spanned<f32>>,
     pub neighbours: Option<Spanned<String>>,
     pub sort_every: Option<u32>,
+    pub neighbour_skin: Option<Spanned<f32>>,
     pub max_density_ratio: Option<Spanned<f32>>,
     pub max_cfl: Option<Spanned<f32>>,
 }

@@ -5,7 +5,7 @@
 //! schedule: maps write each output from its own index, and the only
 //! reduction is a maximum with ties broken by the lower index.
 
-use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError};
+use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError, VerletLists};
 use glam::Vec3;
 
 /// Schedules per-particle work.
@@ -42,6 +42,17 @@ pub trait Executor: Send + Sync {
     /// # Errors
     /// As [`NeighbourSearch::build`].
     fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
+
+    /// Builds Verlet lists from a structure built with support `h + skin`
+    /// (see [`VerletLists::build`]).
+    fn build_lists(
+        &self,
+        lists: &mut VerletLists,
+        s: &AnyStructure,
+        positions: &[Vec3],
+        h: f32,
+        skin: f32,
+    );
 }
 
 /// Orders `(value, index)` for [`Executor::max`]: larger value wins, NaN
@@ -104,5 +115,16 @@ impl Executor for Serial {
 
     fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
         s.build(positions, h)
+    }
+
+    fn build_lists(
+        &self,
+        lists: &mut VerletLists,
+        s: &AnyStructure,
+        positions: &[Vec3],
+        h: f32,
+        skin: f32,
+    ) {
+        lists.build(s, positions, h, skin);
     }
 }

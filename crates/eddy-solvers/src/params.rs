@@ -33,7 +33,7 @@ impl EquationOfState {
                 gamma,
             } => {
                 let b = rho0 * speed_of_sound * speed_of_sound / gamma;
-                b * ((rho / rho0).powf(gamma) - 1.0)
+                b * (power(rho / rho0, gamma) - 1.0)
             }
         }
     }
@@ -45,6 +45,29 @@ impl EquationOfState {
             EquationOfState::Tait { speed_of_sound, .. } => speed_of_sound,
         }
     }
+}
+
+/// `x^γ`: by binary exponentiation for whole `γ` from 1 to 16 (a few ulp,
+/// and about twenty times faster than `powf`; Tait's γ is 7), else `powf`.
+/// The GPU's `power` in `shaders/density.wgsl` is the same sequence of
+/// multiplications, so both give the same bits.
+#[inline]
+pub fn power(x: f32, gamma: f32) -> f32 {
+    let whole = gamma.round();
+    if whole == gamma && (1.0..=16.0).contains(&gamma) {
+        let (mut result, mut base, mut e) = (1.0f32, x, whole as u32);
+        loop {
+            if e & 1 != 0 {
+                result *= base;
+            }
+            e >>= 1;
+            if e == 0 {
+                return result;
+            }
+            base *= base;
+        }
+    }
+    x.powf(gamma)
 }
 
 /// How pressure becomes force.
@@ -209,5 +232,26 @@ pub(crate) fn non_negative(name: &'static str, value: f32) -> Result<(), SolverE
             value: value.to_string(),
             expected: "a finite number, zero or more",
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::power;
+
+    /// Binary exponentiation against `f64` powers: within a few ulp.
+    #[test]
+    fn power_matches_f64_pow() {
+        for gamma in [1.0f32, 2.0, 3.0, 7.0, 16.0, 7.5, 0.5] {
+            for k in 0..=200 {
+                let x = 0.5 + k as f32 * 0.0075;
+                let truth = f64::from(x).powf(f64::from(gamma));
+                let got = f64::from(power(x, gamma));
+                assert!(
+                    ((got - truth) / truth).abs() < 1e-6,
+                    "{x}^{gamma}: {got} vs {truth}"
+                );
+            }
+        }
     }
 }

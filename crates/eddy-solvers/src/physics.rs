@@ -5,7 +5,7 @@
 //! gives the same bits.
 
 use eddy_kernels::{Poly6, Spiky, Viscosity};
-use eddy_spatial::NeighbourSearch;
+use eddy_spatial::Neighbours;
 use glam::Vec3;
 
 use crate::SolverError;
@@ -69,7 +69,7 @@ pub const MIN_RENORMALISATION: f32 = 0.5;
 /// (m_j/ρ0_j) r_ij·∇W_spiky(r_ij)`, floored at [`MIN_RENORMALISATION`].
 #[inline]
 pub fn inverse_renormalisation(
-    s: &impl NeighbourSearch,
+    s: &impl Neighbours,
     kernels: &Kernels,
     phases: Phases<'_>,
     i: usize,
@@ -100,7 +100,7 @@ pub struct Fields<'a> {
 /// `ρ_i = Σ_j m_j W_poly6(r_ij)`, the particle itself included (Müller
 /// eq. 3; with several fluids each neighbour brings its own mass).
 #[inline]
-pub fn density(s: &impl NeighbourSearch, kernels: &Kernels, phases: Phases<'_>, i: usize) -> f32 {
+pub fn density(s: &impl Neighbours, kernels: &Kernels, phases: Phases<'_>, i: usize) -> f32 {
     let w0 = kernels.poly6.value_r2(0.0);
     if phases.mass.len() == 1 {
         let mut sum = w0;
@@ -126,7 +126,7 @@ pub fn density(s: &impl NeighbourSearch, kernels: &Kernels, phases: Phases<'_>, 
 /// The pressure-force form is fluid 0's.
 #[inline]
 pub fn forces(
-    s: &impl NeighbourSearch,
+    s: &impl Neighbours,
     kernels: &Kernels,
     phases: Phases<'_>,
     gravity: Vec3,
@@ -185,7 +185,7 @@ pub fn forces(
 /// `−σ ∇²c n/|n| / ρ_i` (σ and the threshold of particle `i`'s fluid).
 #[inline]
 pub fn surface_tension(
-    s: &impl NeighbourSearch,
+    s: &impl Neighbours,
     kernels: &Kernels,
     phases: Phases<'_>,
     densities: &[f32],

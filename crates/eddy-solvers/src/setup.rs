@@ -42,9 +42,46 @@ pub struct Setup {
     pub limits: Limits,
     /// Re-sort particles by cell every this many steps (0 = never).
     pub sort_every: u32,
+    /// The skin of the Verlet neighbour lists, as a fraction of `h`: the
+    /// structure finds every pair within `h (1 + skin)` and the lists are
+    /// reused until some particle has moved `skin h / 2`. Zero rebuilds them
+    /// every step. Ignored (zero) for [`StructureKind::Buckets`], whose
+    /// dropped particles depend on the voxel size and so on the support.
+    pub neighbour_skin: f32,
 }
 
+/// The default [`Setup::neighbour_skin`]: lists hold pairs within
+/// `1.1 h`, about 1.3 times the true neighbours, and last about
+/// `0.05 h / (v_max dt)` steps.
+pub const DEFAULT_NEIGHBOUR_SKIN: f32 = 0.1;
+
 impl Setup {
+    /// The list skin in use, as a fraction of `h` (see
+    /// [`neighbour_skin`](Self::neighbour_skin)).
+    pub fn effective_skin(&self) -> f32 {
+        if self.neighbours == StructureKind::Buckets {
+            0.0
+        } else {
+            self.neighbour_skin
+        }
+    }
+
+    /// The acceleration difference, m/s², that a relative density
+    /// difference `delta` makes through the stiffest equation of state:
+    /// `δp ≈ c² ρ0 δ` (Tait and linear alike, `c² = dp/dρ`), and a pressure
+    /// difference acts over the support, `δa ≈ δp / (ρ0 h) = c² δ / h`.
+    /// Sums over neighbours in another order differ by round-off in the
+    /// density, and the equation of state amplifies it: comparisons of
+    /// accelerations between backends or structures must allow this much.
+    pub fn acceleration_round_off(&self, delta: f32) -> f32 {
+        let c = self
+            .fluids()
+            .iter()
+            .map(|f| f.eos.speed_of_sound())
+            .fold(0.0, f32::max);
+        c * c * delta / self.fluid.h
+    }
+
     /// A setup with these particles at rest and everything else default:
     /// gravity −9.81 y, no walls, symplectic Euler, adaptive dt, uniform grid.
     pub fn new(fluid: FluidParams, positions: Vec<Vec3>) -> Self {
@@ -67,6 +104,7 @@ impl Setup {
             neighbours: StructureKind::Uniform,
             limits: Limits::default(),
             sort_every: 10,
+            neighbour_skin: DEFAULT_NEIGHBOUR_SKIN,
         }
     }
 
@@ -145,6 +183,13 @@ impl Setup {
         }
         self.walls.validate()?;
         self.time_step.validate()?;
+        if !(0.0..=1.0).contains(&self.neighbour_skin) {
+            return Err(SolverError::InvalidParameter {
+                name: "neighbour_skin",
+                value: self.neighbour_skin.to_string(),
+                expected: "a fraction of h from 0 (rebuild every step) to 1",
+            });
+        }
         for (name, v) in [
             ("max_density_ratio", self.limits.max_density_ratio),
             ("max_cfl", self.limits.max_cfl),

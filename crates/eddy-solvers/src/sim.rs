@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use eddy_spatial::{AnyStructure, NeighbourSearch};
+use eddy_spatial::{AnyStructure, NeighbourSearch, VerletLists};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -18,23 +18,6 @@ use crate::setup::Setup;
 use crate::state::Particles;
 use crate::timestep::{StepMaxima, assess};
 
-/// Runs `$body` with `$s` bound to the concrete structure inside an
-/// [`AnyStructure`]: one `match` per pass rather than per query, so each
-/// pass is compiled once per structure and the per-neighbour closures are
-/// inlined into the structure's scan (with a `match` per query they are
-/// shared by five scans and called out of line, about 30 % of a step).
-macro_rules! with_structure {
-    ($any:expr, $s:ident => $body:expr) => {
-        match $any {
-            AnyStructure::BruteForce($s) => $body,
-            AnyStructure::Uniform($s) => $body,
-            AnyStructure::Hashed($s) => $body,
-            AnyStructure::Buckets($s) => $body,
-            AnyStructure::Sliced($s) => $body,
-        }
-    };
-}
-
 /// A running simulation.
 #[derive(Debug)]
 pub struct Simulation<E: Executor> {
@@ -42,6 +25,8 @@ pub struct Simulation<E: Executor> {
     setup: Setup,
     particles: Particles,
     structure: AnyStructure,
+    /// Every particle's neighbours within `h (1 + skin)`, from `structure`.
+    lists: VerletLists,
     kernels: Kernels,
     wall_table: Option<WallWeightTable>,
     passes: Vec<Pass>,
@@ -87,7 +72,11 @@ impl<E: Executor> Simulation<E> {
         }
         let mut structure = AnyStructure::new(setup.neighbours);
         // Fails early on bad positions or a grid over budget.
-        exec.build(&mut structure, &particles.positions, fluid.h)?;
+        exec.build(
+            &mut structure,
+            &particles.positions,
+            fluid.h * (1.0 + setup.effective_skin()),
+        )?;
         Ok(Simulation {
             passes: pipeline::plan(&setup),
             kernels: Kernels::new(fluid.h)?,
@@ -103,6 +92,7 @@ impl<E: Executor> Simulation<E> {
             setup,
             particles,
             structure,
+            lists: VerletLists::default(),
             wall_table,
             step: 0,
             time: 0.0,
@@ -159,9 +149,15 @@ impl<E: Executor> Simulation<E> {
         Ok(sim)
     }
 
-    /// The neighbour structure of the last step.
+    /// The neighbour structure of the last list build: built with support
+    /// `h (1 + skin)` (see [`Setup::neighbour_skin`]).
     pub fn structure(&self) -> &AnyStructure {
         &self.structure
+    }
+
+    /// The Verlet lists the step's neighbour passes read.
+    pub fn lists(&self) -> &VerletLists {
+        &self.lists
     }
 
     /// The state, without a read-back.
@@ -183,20 +179,55 @@ impl<E: Executor> Simulation<E> {
         }))
     }
 
+    /// Rebuilds the structure and the Verlet lists unless the lists still
+    /// hold; every `sort_every` steps also reorders the particles by cell
+    /// (a function of the step number alone, so a resumed run sorts on the
+    /// same steps). Lists are ascending by index and filtered by `h` on
+    /// use, so when they are rebuilt does not change any result.
     fn neighbours(&mut self) -> Result<(), SolverError> {
         let h = self.setup.fluid.h;
+        let skin = h * self.setup.effective_skin();
         let every = u64::from(self.setup.sort_every);
-        self.exec
-            .build(&mut self.structure, &self.particles.positions, h)?;
-        if every > 0 && self.step.is_multiple_of(every) {
+        let sort_now = every > 0 && self.step.is_multiple_of(every);
+        if !sort_now && self.lists_hold() {
+            return Ok(());
+        }
+        let x = &self.particles.positions;
+        self.exec.build(&mut self.structure, x, h + skin)?;
+        if sort_now {
             let order = self.structure.cell_order().into_owned();
             if order.iter().enumerate().any(|(k, &o)| k as u32 != o) {
                 self.particles.permute(&order);
                 self.exec
-                    .build(&mut self.structure, &self.particles.positions, h)?;
+                    .build(&mut self.structure, &self.particles.positions, h + skin)?;
             }
         }
+        self.exec.build_lists(
+            &mut self.lists,
+            &self.structure,
+            &self.particles.positions,
+            h,
+            skin,
+        );
         Ok(())
+    }
+
+    /// Whether the lists hold every neighbour of the current positions.
+    fn lists_hold(&self) -> bool {
+        let (lists, x) = (&self.lists, &self.particles.positions);
+        if lists.len() != x.len() || lists.is_empty() {
+            return false;
+        }
+        let tolerated = lists.tolerated_displacement2();
+        if tolerated < 0.0 {
+            return false;
+        }
+        let reference = lists.reference();
+        let (moved, _) = self
+            .exec
+            .max(x.len(), |i| (x[i] - reference[i]).length_squared());
+        // A NaN displacement is not `<=`: rebuilding then reports the position.
+        moved <= tolerated
     }
 
     /// Measures the step's maxima and lets [`assess`](crate::timestep::assess)
@@ -233,27 +264,30 @@ impl<E: Executor> Simulation<E> {
     }
 
     fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
-        let (s, k, exec) = (&self.structure, &self.kernels, &self.exec);
+        if pass == Pass::Neighbours {
+            return self.neighbours();
+        }
+        let (k, exec) = (&self.kernels, &self.exec);
         let p = &mut self.particles;
+        let s = self.lists.query(&p.positions);
+        let s = &s;
         let (fluids, masses) = (&self.fluids, &self.masses);
         match pass {
-            Pass::Neighbours => self.neighbours()?,
+            Pass::Neighbours => {}
             Pass::Density => {
                 let phases = Phases {
                     of: &p.phases,
                     mass: masses,
                     fluids,
                 };
-                with_structure!(s, s => {
-                    exec.for_each(&mut p.densities, |i, rho| *rho = physics::density(s, k, phases, i));
+                exec.for_each(&mut p.densities, |i, rho| {
+                    *rho = physics::density(s, k, phases, i)
                 });
                 if fluids[0].pressure_force == crate::PressureForce::MonaghanRenormalised {
                     // Positions are fixed for the step: computed with the densities.
                     self.inverse_kappa.resize(p.len(), 1.0);
-                    with_structure!(s, s => {
-                        exec.for_each(&mut self.inverse_kappa, |i, v| {
-                            *v = physics::inverse_renormalisation(s, k, phases, i)
-                        });
+                    exec.for_each(&mut self.inverse_kappa, |i, v| {
+                        *v = physics::inverse_renormalisation(s, k, phases, i)
                     });
                 }
             }
@@ -287,8 +321,8 @@ impl<E: Executor> Simulation<E> {
                     mass: masses,
                     fluids,
                 };
-                with_structure!(s, s => {
-                    exec.for_each(&mut p.accelerations, |i, a| *a = physics::forces(s, k, phases, g, f, i));
+                exec.for_each(&mut p.accelerations, |i, a| {
+                    *a = physics::forces(s, k, phases, g, f, i)
                 });
             }
             Pass::SurfaceTension => {
@@ -298,10 +332,8 @@ impl<E: Executor> Simulation<E> {
                     mass: masses,
                     fluids,
                 };
-                with_structure!(s, s => {
-                    exec.for_each(&mut p.accelerations, |i, a| {
-                        *a += physics::surface_tension(s, k, phases, rho, i);
-                    });
+                exec.for_each(&mut p.accelerations, |i, a| {
+                    *a += physics::surface_tension(s, k, phases, rho, i);
                 });
             }
             Pass::ExternalFields => {

@@ -242,11 +242,10 @@ fn every_structure_gives_the_same_physics() {
     // Summation order differs between structures, so densities agree to
     // f32 round-off (1e-5 relative here); the stiff equation of state turns
     // a density difference δρ into a pressure difference c²δρ, and so an
-    // acceleration difference of about c² (δρ/ρ) / h: with c = 40 m/s,
-    // h = 0.04 m and δρ/ρ = 2e-6 that is 0.08 m/s². A lost neighbour would
+    // acceleration difference of about c² (δρ/ρ) / h (`acceleration_round_off`):
+    // with c = 40 m/s, h = 0.04 m and δρ/ρ = 2e-6 that is 0.08 m/s². A lost neighbour would
     // move the density by percents and the acceleration by hundreds.
-    let (c, h) = (40.0f32, 2.0 * dx);
-    let accel_tolerance = c * c * 2e-6 / h;
+    let accel_tolerance = dam_break(8, dx).acceleration_round_off(2e-6);
     let (_, reference) = &results[0];
     for (kind, values) in &results[1..] {
         for (id, ((rho, a), (rho_ref, a_ref))) in values.iter().zip(reference).enumerate() {
@@ -272,6 +271,65 @@ fn dam_break(nx: usize, dx: f32) -> Setup {
         },
     };
     setup
+}
+
+/// The Verlet lists' skin decides only how often the lists are rebuilt:
+/// they are filtered by `h` and ascending, so every skin (and rebuilding
+/// every step) gives the same bits. A neighbour lost by reusing lists too
+/// long would change the densities by percents. (No re-sorting here: the
+/// cell order, and so the slot order sums run in, depends on the cell
+/// size, which grows with the skin.)
+#[test]
+fn the_neighbour_skin_changes_no_bit() {
+    let steps = 60;
+    let mut results = Vec::new();
+    for skin in [0.0, 0.05, 0.1, 0.5] {
+        let mut setup = dam_break(8, 0.02);
+        setup.neighbour_skin = skin;
+        setup.sort_every = 0;
+        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        let mut rebuilds = 0;
+        let mut last = Vec::new();
+        for _ in 0..steps {
+            sim.step().unwrap();
+            if sim.lists().reference() != last.as_slice() {
+                rebuilds += 1;
+                last = sim.lists().reference().to_vec();
+            }
+        }
+        let state = sim.read_state().unwrap().clone();
+        results.push((skin, rebuilds, state));
+    }
+    let (_, rebuilt_every_step, reference) = &results[0];
+    assert_eq!(*rebuilt_every_step, steps);
+    let bits = |v: &[Vec3]| -> Vec<u32> {
+        v.iter()
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect()
+    };
+    for (skin, rebuilds, state) in &results[1..] {
+        assert!(
+            *rebuilds < steps / 2,
+            "skin {skin}: rebuilt {rebuilds} times"
+        );
+        assert_eq!(state.ids, reference.ids, "skin {skin}");
+        assert_eq!(
+            bits(&state.positions),
+            bits(&reference.positions),
+            "skin {skin}"
+        );
+        assert_eq!(
+            bits(&state.velocities),
+            bits(&reference.velocities),
+            "skin {skin}"
+        );
+        let densities = |p: &eddy_solvers::Particles| -> Vec<u32> {
+            p.densities.iter().map(|d| d.to_bits()).collect()
+        };
+        assert_eq!(densities(state), densities(reference), "skin {skin}");
+    }
+    // The largest skin reuses its lists the longest.
+    assert!(results[3].1 <= results[1].1);
 }
 
 fn all_finite(sim: &mut SerialBackend) -> bool {

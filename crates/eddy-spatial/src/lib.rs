@@ -61,6 +61,7 @@ mod search;
 mod sliced;
 mod soa;
 mod uniform;
+mod verlet;
 
 pub use any::AnyStructure;
 pub use brute::BruteForce;
@@ -70,8 +71,9 @@ pub use error::SpatialError;
 pub use geometry::{Aabb, CellGeometry};
 pub use hashed::{HashLayout, HashedGrid, HashedGridConfig};
 pub use search::{
-    Neighbour, NeighbourSearch, QueryStats, StructureKind, UnknownStructure, gather,
+    Neighbour, NeighbourSearch, Neighbours, QueryStats, StructureKind, UnknownStructure, gather,
     squared_distance,
 };
 pub use sliced::{Axis, Slice, SliceLayout, SlicedGrid, SlicedGridConfig};
 pub use uniform::{DEFAULT_MEMORY_BUDGET, DenseLayout, UniformGrid, UniformGridConfig};
+pub use verlet::{ListQuery, VerletLists};

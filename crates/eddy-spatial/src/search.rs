@@ -231,6 +231,26 @@ pub trait NeighbourSearch: Send + Sync {
     }
 }
 
+/// The one question physics code asks: "call `f` for every neighbour of
+/// particle `i`". Every [`NeighbourSearch`] answers it, and so do
+/// [`VerletLists`](crate::VerletLists) through their
+/// [`ListQuery`](crate::ListQuery); code written against this trait runs on
+/// either.
+pub trait Neighbours: Sync {
+    /// Calls `f` for every neighbour of particle `i`.
+    ///
+    /// # Panics
+    /// If `i` is out of range, like slice indexing.
+    fn for_each_neighbour<F: FnMut(Neighbour)>(&self, i: usize, f: F);
+}
+
+impl<S: NeighbourSearch> Neighbours for S {
+    #[inline(always)]
+    fn for_each_neighbour<F: FnMut(Neighbour)>(&self, i: usize, f: F) {
+        NeighbourSearch::for_each_neighbour(self, i, f);
+    }
+}
+
 /// The squared distance every structure tests against `h²`, computed in one
 /// fixed order so that all structures agree bit for bit on borderline pairs.
 #[inline(always)]

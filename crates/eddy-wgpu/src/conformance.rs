@@ -5,8 +5,13 @@
 //! - After **one step** from the same state, every particle's density and
 //!   acceleration, matched by id: the sums run in another order and the
 //!   GPU may fuse multiply-adds, so each differs by a few ulp of its terms.
-//!   Measured on lavapipe over every built-in scene and structure: density
-//!   ≤ 2.3e-7 relative, acceleration ≤ 1.6e-6 of the largest acceleration.
+//!   The equation of state amplifies a density round-off `δ` into an
+//!   acceleration difference of about `c² δ / h`
+//!   ([`Setup::acceleration_round_off`]), which in a calm, stiff scene
+//!   (swirl: `c = 15 m/s`, `h = 0.02 m`, largest acceleration 11 m/s²) is
+//!   1e-4 of the largest acceleration. Measured on lavapipe over every
+//!   built-in scene and structure: density ≤ 2.4e-7 relative, acceleration
+//!   ≤ 1.1e-3 m/s² (swirl; 1.5e-6 of the largest elsewhere).
 //! - After **100 steps** only whole-fluid quantities: SPH amplifies those
 //!   ulp differences particle by particle (chaotically), but not mass,
 //!   momentum, energy or mean density. Measured on lavapipe: mass exact,
@@ -37,9 +42,13 @@ impl Check {
 
 /// Relative density tolerance after one step.
 pub const DENSITY_RELATIVE: f64 = 1e-5;
-/// Acceleration tolerance after one step, as a fraction of the largest
-/// acceleration of the reference state.
+/// Acceleration tolerance after one step: this fraction of the largest
+/// acceleration of the reference state (the terms' own round-off) ...
 pub const ACCELERATION_OF_LARGEST: f64 = 2e-5;
+/// ... plus the acceleration that a relative density difference of this
+/// much makes through the equation of state (see
+/// [`Setup::acceleration_round_off`]); 4× the 2.4e-7 measured.
+pub const DENSITY_ROUND_OFF: f32 = 1e-6;
 /// Momentum tolerance after 100 steps, as a fraction of `M v_rms`.
 pub const MOMENTUM_OF_SCALE: f64 = 1e-2;
 /// Relative kinetic-energy tolerance after 100 steps.
@@ -52,15 +61,13 @@ pub const MASS_RELATIVE: f64 = 1e-12;
 pub const AGGREGATE_STEPS: usize = 100;
 
 /// Per-particle checks after one step (`reference` from the serial
-/// backend). A state with other ids fails every check.
-pub fn one_step(reference: &Particles, gpu: &Particles) -> [Check; 2] {
+/// backend) of `setup`. A state with other ids fails every check.
+pub fn one_step(setup: &Setup, reference: &Particles, gpu: &Particles) -> [Check; 2] {
     let d = reference.difference_by_id(gpu);
-    let (rho, acc) = d.map_or((f64::INFINITY, f64::INFINITY), |d| {
-        (
-            d.density_relative,
-            d.acceleration / d.largest_acceleration.max(1e-30),
-        )
+    let (rho, acc, largest) = d.map_or((f64::INFINITY, f64::INFINITY, 0.0), |d| {
+        (d.density_relative, d.acceleration, d.largest_acceleration)
     });
+    let round_off = f64::from(setup.acceleration_round_off(DENSITY_ROUND_OFF));
     [
         Check {
             quantity: "density, relative",
@@ -68,9 +75,9 @@ pub fn one_step(reference: &Particles, gpu: &Particles) -> [Check; 2] {
             tolerance: DENSITY_RELATIVE,
         },
         Check {
-            quantity: "acceleration, of the largest",
+            quantity: "acceleration, m/s²",
             error: acc,
-            tolerance: ACCELERATION_OF_LARGEST,
+            tolerance: ACCELERATION_OF_LARGEST * largest + round_off,
         },
     ]
 }

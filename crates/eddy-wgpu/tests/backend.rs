@@ -52,7 +52,7 @@ fn one_step_matches_the_serial_backend_particle_by_particle() {
     let Some(_) = gpu() else { return };
     for (what, setup) in setups() {
         let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
-        let mut wgpu = GpuBackend::new(setup, GpuContext::new().unwrap()).unwrap();
+        let mut wgpu = GpuBackend::new(setup.clone(), GpuContext::new().unwrap()).unwrap();
         cpu.step().unwrap();
         wgpu.step().unwrap();
         let (a, b) = (
@@ -60,7 +60,7 @@ fn one_step_matches_the_serial_backend_particle_by_particle() {
             wgpu.read_state().unwrap(),
         );
         assert_eq!(a.len(), b.len(), "{what}");
-        assert_checks(&what, &conformance::one_step(&a, b));
+        assert_checks(&what, &conformance::one_step(&setup, &a, b));
         assert_eq!(cpu.dropped(), wgpu.dropped(), "{what}: drops");
     }
 }
@@ -236,6 +236,7 @@ fn every_integrator_equation_of_state_and_fluid_mix_matches_the_cpu() {
             let mut setup = base.clone();
             setup.neighbours = kind;
             let what = format!("{what} / {}", kind.name());
+            let cpu_setup = setup.clone();
             let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
             let mut wgpu = GpuBackend::new(setup, gpu.clone()).unwrap();
             assert_eq!(cpu.passes(), wgpu.passes(), "{what}");
@@ -244,7 +245,7 @@ fn every_integrator_equation_of_state_and_fluid_mix_matches_the_cpu() {
             let reference = cpu.read_state().unwrap().clone();
             assert_checks(
                 &what,
-                &conformance::one_step(&reference, wgpu.read_state().unwrap()),
+                &conformance::one_step(&cpu_setup, &reference, wgpu.read_state().unwrap()),
             );
             for _ in 1..conformance::AGGREGATE_STEPS {
                 cpu.step().unwrap();
