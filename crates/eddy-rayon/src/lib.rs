@@ -142,6 +142,13 @@ impl Executor for Rayon {
         }
         self.install(|| lists.par_build(s, positions, h, skin));
     }
+
+    fn permute_lists(&self, lists: &mut VerletLists, order: &[u32]) -> Result<(), SpatialError> {
+        if order.len() < MIN_PARALLEL {
+            return lists.permute(order);
+        }
+        self.install(|| lists.par_permute(order))
+    }
 }
 
 /// The rayon backend.

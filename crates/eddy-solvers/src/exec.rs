@@ -53,6 +53,13 @@ pub trait Executor: Send + Sync {
         h: f32,
         skin: f32,
     );
+
+    /// Relabels Verlet lists for particles reordered by `order` (see
+    /// [`VerletLists::permute`]).
+    ///
+    /// # Errors
+    /// As [`VerletLists::permute`].
+    fn permute_lists(&self, lists: &mut VerletLists, order: &[u32]) -> Result<(), SpatialError>;
 }
 
 /// Orders `(value, index)` for [`Executor::max`]: larger value wins, NaN
@@ -126,5 +133,9 @@ impl Executor for Serial {
         skin: f32,
     ) {
         lists.build(s, positions, h, skin);
+    }
+
+    fn permute_lists(&self, lists: &mut VerletLists, order: &[u32]) -> Result<(), SpatialError> {
+        lists.permute(order)
     }
 }

@@ -18,6 +18,11 @@ use crate::setup::Setup;
 use crate::state::Particles;
 use crate::timestep::{StepMaxima, assess};
 
+/// Steps Verlet lists must be expected to last for their skin to pay: a
+/// list within `1.1 h` costs about 1.6 times one within `h` to build and
+/// 1.1 times to read (measured on the dam-break benchmark).
+const MIN_REUSE: f32 = 2.0;
+
 /// A running simulation.
 #[derive(Debug)]
 pub struct Simulation<E: Executor> {
@@ -27,6 +32,8 @@ pub struct Simulation<E: Executor> {
     structure: AnyStructure,
     /// Every particle's neighbours within `h (1 + skin)`, from `structure`.
     lists: VerletLists,
+    /// The step the lists were built at.
+    lists_step: u64,
     kernels: Kernels,
     wall_table: Option<WallWeightTable>,
     passes: Vec<Pass>,
@@ -93,6 +100,7 @@ impl<E: Executor> Simulation<E> {
             particles,
             structure,
             lists: VerletLists::default(),
+            lists_step: 0,
             wall_table,
             step: 0,
             time: 0.0,
@@ -150,7 +158,9 @@ impl<E: Executor> Simulation<E> {
     }
 
     /// The neighbour structure of the last list build: built with support
-    /// `h (1 + skin)` (see [`Setup::neighbour_skin`]).
+    /// `h (1 + skin)` (see [`Setup::neighbour_skin`]) on the particles in the
+    /// order of that build (a sort step that only relabels the lists leaves
+    /// it in the order before the sort).
     pub fn structure(&self) -> &AnyStructure {
         &self.structure
     }
@@ -182,24 +192,46 @@ impl<E: Executor> Simulation<E> {
     /// Rebuilds the structure and the Verlet lists unless the lists still
     /// hold; every `sort_every` steps also reorders the particles by cell
     /// (a function of the step number alone, so a resumed run sorts on the
-    /// same steps). Lists are ascending by index and filtered by `h` on
-    /// use, so when they are rebuilt does not change any result.
+    /// same steps), relabelling the lists if they still hold. Lists are
+    /// ascending by index and filtered by `h` on use, so when they are
+    /// rebuilt does not change any result.
     fn neighbours(&mut self) -> Result<(), SolverError> {
         let h = self.setup.fluid.h;
         let skin = h * self.setup.effective_skin();
         let every = u64::from(self.setup.sort_every);
         let sort_now = every > 0 && self.step.is_multiple_of(every);
-        if !sort_now && self.lists_hold() {
+        let moved = self.displacement2();
+        let hold = moved.is_some_and(|m| m <= self.lists.tolerated_displacement2());
+        if !sort_now && hold {
             return Ok(());
         }
+        // A sort step sorts by the cells of the configured skin, whatever
+        // the lists' last skin was: the order, and so the bits, depend on
+        // the step number alone.
+        let skin = if sort_now {
+            skin
+        } else {
+            self.worthwhile_skin(skin, moved)
+        };
+        self.lists_step = self.step;
         let x = &self.particles.positions;
         self.exec.build(&mut self.structure, x, h + skin)?;
         if sort_now {
             let order = self.structure.cell_order().into_owned();
             if order.iter().enumerate().any(|(k, &o)| k as u32 != o) {
                 self.particles.permute(&order);
+                if hold {
+                    // The same pairs, renumbered: no distance to test. The
+                    // structure stays in the old order until the next
+                    // rebuild (only skin > 0 lists hold, and those
+                    // structures drop nothing).
+                    self.exec.permute_lists(&mut self.lists, &order)?;
+                    return Ok(());
+                }
                 self.exec
                     .build(&mut self.structure, &self.particles.positions, h + skin)?;
+            } else if hold {
+                return Ok(());
             }
         }
         self.exec.build_lists(
@@ -212,22 +244,40 @@ impl<E: Executor> Simulation<E> {
         Ok(())
     }
 
-    /// Whether the lists hold every neighbour of the current positions.
-    fn lists_hold(&self) -> bool {
+    /// The largest squared displacement since the lists were built (NaN
+    /// where a position is not finite: never `<=` a tolerance, so the
+    /// rebuild reports the position), or `None` if the lists are for other
+    /// particles.
+    fn displacement2(&self) -> Option<f32> {
         let (lists, x) = (&self.lists, &self.particles.positions);
         if lists.len() != x.len() || lists.is_empty() {
-            return false;
-        }
-        let tolerated = lists.tolerated_displacement2();
-        if tolerated < 0.0 {
-            return false;
+            return None;
         }
         let reference = lists.reference();
         let (moved, _) = self
             .exec
             .max(x.len(), |i| (x[i] - reference[i]).length_squared());
-        // A NaN displacement is not `<=`: rebuilding then reports the position.
-        moved <= tolerated
+        Some(moved)
+    }
+
+    /// The skin worth building lists with: `skin`, unless at the fastest
+    /// particle's pace since the last build the lists would be rebuilt
+    /// again within [`MIN_REUSE`] steps, when a wider search costs more
+    /// than it saves and the lists are built for `h` alone. (Only the cost
+    /// depends on this choice: the lists are filtered by `h` on use.)
+    fn worthwhile_skin(&self, skin: f32, moved: Option<f32>) -> f32 {
+        let steps = self.step.saturating_sub(self.lists_step).max(1) as f32;
+        match moved {
+            Some(m) if m.is_finite() && m > 0.0 => {
+                let per_step = m.sqrt() / steps;
+                if 0.5 * skin >= MIN_REUSE * per_step {
+                    skin
+                } else {
+                    0.0
+                }
+            }
+            _ => skin,
+        }
     }
 
     /// Measures the step's maxima and lets [`assess`](crate::timestep::assess)

@@ -9,7 +9,7 @@ use eddy_solvers::{
     PressureForce, Serial, SerialBackend, Setup, SolverError, TimeStep, WallWeightTable, Walls,
     boundary,
 };
-use eddy_spatial::{StructureKind, samples};
+use eddy_spatial::{NeighbourSearch, StructureKind, samples};
 use glam::Vec3;
 
 fn block_setup(n: [usize; 3], dx: f32) -> Setup {
@@ -330,6 +330,48 @@ fn the_neighbour_skin_changes_no_bit() {
     }
     // The largest skin reuses its lists the longest.
     assert!(results[3].1 <= results[1].1);
+}
+
+/// Where particles move so fast that lists within `h (1 + skin)` would not
+/// last two steps, they are built for `h` alone (a wider search would not
+/// pay), and the result is still the same bits as rebuilding every step.
+#[test]
+fn fast_particles_drop_the_skin_and_change_no_bit() {
+    let run = |skin: f32| {
+        let mut setup = dam_break(8, 0.02);
+        setup.neighbour_skin = skin;
+        setup.sort_every = 0;
+        setup.time_step = TimeStep::Fixed(5e-4);
+        // 3 m/s sideways: 1.5 mm a step against a skin/2 of 2 mm.
+        for (k, v) in setup.velocities.iter_mut().enumerate() {
+            *v = Vec3::new(if k % 2 == 0 { 3.0 } else { -3.0 }, 0.0, 0.0);
+        }
+        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        let mut supports = Vec::new();
+        for _ in 0..12 {
+            sim.step().unwrap();
+            supports.push(sim.structure().support());
+        }
+        (sim.read_state().unwrap().clone(), supports)
+    };
+    let (reference, _) = run(0.0);
+    let (state, supports) = run(0.1);
+    let h = 0.04f32;
+    assert!(
+        supports.contains(&h),
+        "never dropped the skin: {supports:?}"
+    );
+    assert!(
+        supports.iter().any(|&s| s > h),
+        "never used the skin: {supports:?}"
+    );
+    let bits = |v: &[Vec3]| -> Vec<u32> {
+        v.iter()
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect()
+    };
+    assert_eq!(bits(&state.positions), bits(&reference.positions));
+    assert_eq!(bits(&state.accelerations), bits(&reference.accelerations));
 }
 
 fn all_finite(sim: &mut SerialBackend) -> bool {

@@ -13,11 +13,19 @@
 use glam::Vec3;
 
 use crate::geometry::padding;
-use crate::{Neighbour, NeighbourSearch, Neighbours, squared_distance};
+use crate::{Neighbour, NeighbourSearch, Neighbours, SpatialError, squared_distance};
 
 /// Particles per block: each block is filled by one task, so a parallel
 /// build has a few hundred tasks at 10⁵–10⁶ particles.
 const BLOCK: usize = 1024;
+
+/// Particle `i`'s entries in `blocks`.
+#[inline(always)]
+fn entries_of(blocks: &[Block], i: usize) -> &[u32] {
+    let block = &blocks[i / BLOCK];
+    let k = i % BLOCK;
+    &block.entries[block.start[k] as usize..block.start[k + 1] as usize]
+}
 
 /// The lists of `BLOCK` consecutive particles.
 #[derive(Debug, Clone, Default)]
@@ -30,6 +38,31 @@ struct Block {
 }
 
 impl Block {
+    /// This block's particles' lists after a permutation: slot `k` gets old
+    /// particle `order[k]`'s list, each entry renumbered by `rank`.
+    fn relabel(
+        &mut self,
+        old: &[Block],
+        order: &[u32],
+        rank: &[u32],
+        reference: &[Vec3],
+        first: usize,
+    ) {
+        let last = (first + BLOCK).min(order.len());
+        self.start.clear();
+        self.entries.clear();
+        self.start.push(0);
+        self.magnitude = 0.0;
+        for k in first..last {
+            let from = self.entries.len();
+            let list = entries_of(old, order[k] as usize);
+            self.entries.extend(list.iter().map(|&e| rank[e as usize]));
+            self.entries[from..].sort_unstable();
+            self.start.push(self.entries.len() as u32);
+            self.magnitude = self.magnitude.max(reference[k].abs().max_element());
+        }
+    }
+
     fn fill(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], first: usize) {
         let last = (first + BLOCK).min(positions.len());
         self.start.clear();
@@ -76,6 +109,11 @@ impl Block {
 #[derive(Debug, Clone, Default)]
 pub struct VerletLists {
     blocks: Vec<Block>,
+    /// The blocks of the build before a [`permute`](Self::permute), kept
+    /// for their allocations.
+    spare: Vec<Block>,
+    /// Scratch for `permute`: the new slot of each old index.
+    rank: Vec<u32>,
     reference: Vec<Vec3>,
     h: f32,
     skin: f32,
@@ -102,6 +140,69 @@ impl VerletLists {
             .par_iter_mut()
             .enumerate()
             .for_each(|(b, block)| block.fill(s, positions, b * BLOCK));
+    }
+
+    /// Relabels the lists for particles reordered by `order` (`order[k]` is
+    /// the old index of the particle now in slot `k`, as from
+    /// [`NeighbourSearch::cell_order`]): the same pairs, renumbered and
+    /// sorted again, with the reference positions reordered alike. Exactly
+    /// the lists a build on the reordered reference positions would give,
+    /// at a fraction of the cost: no distance is tested.
+    ///
+    /// # Errors
+    /// [`SpatialError::InvalidPermutation`] if `order` is not a permutation
+    /// of `0..self.len()`; the lists are then unchanged.
+    pub fn permute(&mut self, order: &[u32]) -> Result<(), SpatialError> {
+        let old = self.begin_permute(order)?;
+        for (b, block) in self.blocks.iter_mut().enumerate() {
+            block.relabel(&old, order, &self.rank, &self.reference, b * BLOCK);
+        }
+        self.spare = old;
+        Ok(())
+    }
+
+    /// [`permute`](Self::permute) with the blocks on rayon's thread pool;
+    /// the result is identical.
+    ///
+    /// # Errors
+    /// As [`permute`](Self::permute).
+    #[cfg(feature = "rayon")]
+    pub fn par_permute(&mut self, order: &[u32]) -> Result<(), SpatialError> {
+        use rayon::prelude::*;
+        let old = self.begin_permute(order)?;
+        let (rank, reference) = (&self.rank, &self.reference);
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(b, block)| block.relabel(&old, order, rank, reference, b * BLOCK));
+        self.spare = old;
+        Ok(())
+    }
+
+    /// Checks `order`, fills `rank`, reorders the reference positions and
+    /// swaps in the spare blocks; returns the lists being relabelled.
+    fn begin_permute(&mut self, order: &[u32]) -> Result<Vec<Block>, SpatialError> {
+        let n = self.reference.len();
+        let invalid = |reason: String| SpatialError::InvalidPermutation {
+            particles: n,
+            reason,
+        };
+        if order.len() != n {
+            return Err(invalid(format!("it has {} entries", order.len())));
+        }
+        self.rank.clear();
+        self.rank.resize(n, u32::MAX);
+        for (k, &o) in order.iter().enumerate() {
+            match self.rank.get_mut(o as usize) {
+                Some(r) if *r == u32::MAX => *r = k as u32,
+                Some(_) => return Err(invalid(format!("index {o} appears twice"))),
+                None => return Err(invalid(format!("index {o} is out of range"))),
+            }
+        }
+        self.reference = order.iter().map(|&o| self.reference[o as usize]).collect();
+        let mut fresh = std::mem::take(&mut self.spare);
+        fresh.resize_with(self.blocks.len(), Block::default);
+        Ok(std::mem::replace(&mut self.blocks, fresh))
     }
 
     fn prepare(&mut self, positions: &[Vec3], h: f32, skin: f32) {
@@ -170,9 +271,7 @@ impl VerletLists {
     /// If `i >= self.len()`.
     #[inline(always)]
     pub fn candidates(&self, i: usize) -> &[u32] {
-        let block = &self.blocks[i / BLOCK];
-        let k = i % BLOCK;
-        &block.entries[block.start[k] as usize..block.start[k + 1] as usize]
+        entries_of(&self.blocks, i)
     }
 
     /// Entries in all lists.
@@ -186,6 +285,12 @@ impl VerletLists {
             .iter()
             .map(|b| 4 * (b.start.capacity() + b.entries.capacity()))
             .sum::<usize>()
+            + self
+                .spare
+                .iter()
+                .map(|b| 4 * (b.start.capacity() + b.entries.capacity()))
+                .sum::<usize>()
+            + 4 * self.rank.capacity()
             + 12 * self.reference.capacity()
     }
 

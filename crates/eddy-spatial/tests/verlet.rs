@@ -127,3 +127,48 @@ fn lists_are_the_same_from_every_structure() {
     assert!(reference.entries() > 26 * 64);
     assert!(reference.memory_bytes() >= 4 * reference.entries());
 }
+
+/// Relabelling for a reordering gives exactly the lists a build on the
+/// reordered positions gives; a non-permutation is an error that changes
+/// nothing.
+#[test]
+fn permuted_lists_equal_lists_built_in_the_new_order() {
+    let (h, skin) = (0.04, 0.004);
+    let x = eddy_spatial::samples::dam_break_block(9, h / 2.0);
+    let n = x.len();
+    // A scrambled order: k ↦ (k · 7919) mod n is a permutation for n = 1458
+    // (7919 is prime and does not divide it).
+    let order: Vec<u32> = (0..n).map(|k| ((k * 7919) % n) as u32).collect();
+    let permuted: Vec<Vec3> = order.iter().map(|&o| x[o as usize]).collect();
+    for (kind, mut lists) in lists_from_each(&x, h, skin) {
+        let mut par = lists.clone();
+        lists.permute(&order).unwrap();
+        par.par_permute(&order).unwrap();
+        let (_, fresh) = lists_from_each(&permuted, h, skin).swap_remove(0);
+        assert_eq!(lists.reference(), permuted.as_slice(), "{kind}");
+        for k in 0..n {
+            assert_eq!(lists.candidates(k), fresh.candidates(k), "{kind}: slot {k}");
+            assert_eq!(
+                par.candidates(k),
+                fresh.candidates(k),
+                "{kind}: parallel, slot {k}"
+            );
+        }
+        assert!(lists.holds_for(&permuted));
+        assert!(lists.memory_bytes() >= 4 * lists.entries());
+    }
+    let (_, mut lists) = lists_from_each(&x, h, skin).swap_remove(0);
+    let before = lists.clone();
+    let mut twice = order.clone();
+    twice[1] = twice[0];
+    for bad in [&order[1..], &twice[..]] {
+        let err = lists.permute(bad).unwrap_err();
+        assert!(err.to_string().contains("not a permutation"), "{err}");
+        for k in 0..n {
+            assert_eq!(lists.candidates(k), before.candidates(k));
+        }
+    }
+    let mut out_of_range = order.clone();
+    out_of_range[3] = n as u32;
+    assert!(lists.permute(&out_of_range).is_err());
+}
