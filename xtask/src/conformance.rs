@@ -94,20 +94,6 @@ fn sets(s: &AnyStructure) -> Vec<Vec<usize>> {
         .collect()
 }
 
-/// `(max relative density difference, max acceleration difference)` by id after one step.
-fn physics_difference(reference: &Particles, other: &Particles) -> (f64, f64) {
-    let (ra, oa) = (reference.slots_by_id(), other.slots_by_id());
-    let mut worst = (0.0f64, 0.0f64);
-    for (&r, &o) in ra.iter().zip(&oa) {
-        let rho = f64::from(
-            (reference.densities[r] - other.densities[o]).abs() / reference.densities[r].max(1e-6),
-        );
-        let acc = f64::from((reference.accelerations[r] - other.accelerations[o]).length());
-        worst = (worst.0.max(rho), worst.1.max(acc));
-    }
-    worst
-}
-
 /// The wgpu rows of one scene and structure: one step by id, then the
 /// aggregates after `steps` (`AGGREGATE_STEPS`, or fewer for `--quick`:
 /// the tests run the full 100 in CI already).
@@ -167,11 +153,6 @@ fn scene_rows(
     rows: &mut Vec<Row>,
 ) -> Result<(), String> {
     let h = setup.fluid.h;
-    let sound = setup
-        .fluids()
-        .iter()
-        .map(|f| f.eos.speed_of_sound())
-        .fold(0.0, f32::max);
     // One-step physics by the uniform grid: the reference for the others.
     let mut uniform = setup.clone();
     uniform.neighbours = StructureKind::Uniform;
@@ -242,7 +223,11 @@ fn scene_rows(
                 &mut SerialBackend::new(s, Serial).map_err(|e| e.to_string())?,
                 1,
             )?;
-            let (rho, acc) = physics_difference(&reference, &one);
+            let (rho, acc) = reference
+                .difference_by_id(&one)
+                .map_or((f64::INFINITY, f64::INFINITY), |d| {
+                    (d.density_relative, d.acceleration)
+                });
             let ms = start.elapsed().as_secs_f64() * 1e3;
             rows.push(Row {
                 scene: name.into(),
@@ -253,7 +238,7 @@ fn scene_rows(
                 ms,
             });
             // A density difference δρ/ρ becomes c²(δρ/ρ)/h of acceleration.
-            let tolerance = f64::from(sound * sound * 2e-6 / h);
+            let tolerance = f64::from(setup.acceleration_round_off(2e-6));
             rows.push(Row {
                 scene: name.into(),
                 subject: format!("{subject} vs uniform"),

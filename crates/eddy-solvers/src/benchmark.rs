@@ -23,6 +23,10 @@ pub struct BenchRow {
     pub particles: usize,
     /// Median wall time of one step, ms.
     pub median_step_ms: f64,
+    /// Mean wall time of one step, ms: with Verlet lists one step in
+    /// several rebuilds them and the median is a step that does not, so
+    /// throughput is quoted from the mean.
+    pub mean_step_ms: f64,
     /// Mean time in the neighbour pass per step, ms.
     pub neighbours_ms: f64,
     /// Mean time in all other passes per step, ms.
@@ -32,9 +36,10 @@ pub struct BenchRow {
 }
 
 impl BenchRow {
-    /// Fluid particle-steps per second at the median step time.
+    /// Fluid particle-steps per second at the mean step time (the timed
+    /// steps' total).
     pub fn particle_steps_per_second(&self) -> f64 {
-        self.particles as f64 / (self.median_step_ms * 1e-3)
+        self.particles as f64 / (self.mean_step_ms * 1e-3)
     }
 }
 
@@ -53,6 +58,7 @@ pub fn run(backend: &mut dyn Backend, particles: usize) -> Result<BenchRow, Solv
             backend.step().map(|_| start.elapsed().as_secs_f64() * 1e3)
         })
         .collect::<Result<_, _>>()?;
+    let mean = steps.iter().sum::<f64>() / steps.len() as f64;
     steps.sort_by(f64::total_cmp);
     let timings = backend.timings();
     let per_step = |d: std::time::Duration| d.as_secs_f64() * 1e3 / TIMED_STEPS as f64;
@@ -60,6 +66,7 @@ pub fn run(backend: &mut dyn Backend, particles: usize) -> Result<BenchRow, Solv
         backend: backend.name().to_owned(),
         particles,
         median_step_ms: steps[steps.len() / 2],
+        mean_step_ms: mean,
         neighbours_ms: per_step(timings.neighbours()),
         physics_ms: per_step(timings.physics()),
         passes: timings
@@ -86,7 +93,10 @@ pub fn run_sizes<B: Backend, E: std::fmt::Display>(
             .and_then(|mut sim| run(&mut sim, n).map_err(|e| e.to_string()));
         match row {
             Ok(row) => {
-                eprintln!("{n} particles: {:.2} ms/step", row.median_step_ms);
+                eprintln!(
+                    "{n} particles: {:.2} ms/step (median), {:.2} (mean)",
+                    row.median_step_ms, row.mean_step_ms
+                );
                 rows.push(row);
             }
             Err(e) => eprintln!("{n} particles: failed: {e}"),
@@ -117,14 +127,15 @@ pub fn pass_breakdown(rows: &[BenchRow]) -> String {
 /// The rows as a Markdown table.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut out = String::from(
-        "| backend | particles | ms/step (median) | neighbours ms | physics ms | particle-steps/s |\n|---|---:|---:|---:|---:|---:|\n",
+        "| backend | particles | ms/step (median) | ms/step (mean) | neighbours ms | physics ms | particle-steps/s (mean) |\n|---|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         out.push_str(&format!(
-            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} M |\n",
+            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} M |\n",
             r.backend,
             r.particles,
             r.median_step_ms,
+            r.mean_step_ms,
             r.neighbours_ms,
             r.physics_ms,
             r.particle_steps_per_second() / 1e6

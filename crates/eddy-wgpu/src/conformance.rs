@@ -10,13 +10,14 @@
 //!   ([`Setup::acceleration_round_off`]), which in a calm, stiff scene
 //!   (swirl: `c = 15 m/s`, `h = 0.02 m`, largest acceleration 11 m/s²) is
 //!   1e-4 of the largest acceleration. Measured on lavapipe over every
-//!   built-in scene and structure: density ≤ 2.4e-7 relative, acceleration
-//!   ≤ 1.1e-3 m/s² (swirl; 1.5e-6 of the largest elsewhere).
+//!   built-in scene and structure: density ≤ 3.1e-7 relative, acceleration
+//!   at most 1/20 of the tolerance below (worst: tank-at-rest, 5.4e-3 m/s²
+//!   against 0.11).
 //! - After **100 steps** only whole-fluid quantities: SPH amplifies those
 //!   ulp differences particle by particle (chaotically), but not mass,
 //!   momentum, energy or mean density. Measured on lavapipe: mass exact,
-//!   momentum ≤ 2.7e-3 of `M v_rms`, kinetic energy ≤ 3.2e-3 relative,
-//!   mean density ≤ 5.4e-6 relative, no drops.
+//!   momentum ≤ 1.9e-3 of `M v_rms`, kinetic energy ≤ 3.5e-3 relative,
+//!   mean density ≤ 1.2e-5 relative, no drops.
 //!
 //! The tolerances below leave a margin of 3–40× over those measurements.
 
