@@ -273,6 +273,13 @@ fn dam_break(nx: usize, dx: f32) -> Setup {
     setup
 }
 
+/// Every bit of a vector array, for exact comparisons.
+fn bits(v: &[Vec3]) -> Vec<u32> {
+    v.iter()
+        .flat_map(|p| p.to_array().map(f32::to_bits))
+        .collect()
+}
+
 /// The Verlet lists' skin decides only how often the lists are rebuilt:
 /// they are filtered by `h` and ascending, so every skin (and rebuilding
 /// every step) gives the same bits. A neighbour lost by reusing lists too
@@ -302,11 +309,6 @@ fn the_neighbour_skin_changes_no_bit() {
     }
     let (_, rebuilt_every_step, reference) = &results[0];
     assert_eq!(*rebuilt_every_step, steps);
-    let bits = |v: &[Vec3]| -> Vec<u32> {
-        v.iter()
-            .flat_map(|p| p.to_array().map(f32::to_bits))
-            .collect()
-    };
     for (skin, rebuilds, state) in &results[1..] {
         assert!(
             *rebuilds < steps / 2,
@@ -365,11 +367,6 @@ fn fast_particles_drop_the_skin_and_change_no_bit() {
         supports.iter().any(|&s| s > h),
         "never used the skin: {supports:?}"
     );
-    let bits = |v: &[Vec3]| -> Vec<u32> {
-        v.iter()
-            .flat_map(|p| p.to_array().map(f32::to_bits))
-            .collect()
-    };
     assert_eq!(bits(&state.positions), bits(&reference.positions));
     assert_eq!(bits(&state.accelerations), bits(&reference.accelerations));
 }
