@@ -323,6 +323,7 @@ impl<E: Executor> Simulation<E> {
         let s = &s;
         let (fluids, masses) = (&self.fluids, &self.masses);
         match pass {
+            // Run above: it rebuilds what `s` borrows.
             Pass::Neighbours => {}
             Pass::Density => {
                 let phases = Phases {

@@ -38,8 +38,42 @@ struct Block {
 }
 
 impl Block {
-    /// This block's particles' lists after a permutation: slot `k` gets old
-    /// particle `order[k]`'s list, each entry renumbered by `rank`.
+    /// Refills the lists of particles `first..` (one block): `list(k, out)`
+    /// appends particle `k`'s entries, which are then sorted; `reference`
+    /// gives the positions the magnitude is taken from.
+    fn refill(
+        &mut self,
+        first: usize,
+        reference: &[Vec3],
+        mut list: impl FnMut(usize, &mut Vec<u32>),
+    ) {
+        let last = (first + BLOCK).min(reference.len());
+        self.start.clear();
+        self.entries.clear();
+        self.start.push(0);
+        self.magnitude = 0.0;
+        for (k, x) in reference.iter().enumerate().take(last).skip(first) {
+            let from = self.entries.len();
+            list(k, &mut self.entries);
+            // Most structures visit cells in index order already, and a
+            // relabelling for a sort keeps most of the order: then this is
+            // one pass.
+            self.entries[from..].sort_unstable();
+            self.start.push(self.entries.len() as u32);
+            self.magnitude = self.magnitude.max(x.abs().max_element());
+        }
+    }
+
+    /// This block's lists from a structure built for `h + skin`.
+    fn fill(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], first: usize) {
+        self.refill(first, positions, |i, out| {
+            s.for_each_neighbour(i, |n| out.push(n.index as u32));
+        });
+    }
+
+    /// This block's lists after a permutation: slot `k` gets old particle
+    /// `order[k]`'s list, each entry renumbered by `rank` (`reference` is
+    /// already reordered).
     fn relabel(
         &mut self,
         old: &[Block],
@@ -48,36 +82,10 @@ impl Block {
         reference: &[Vec3],
         first: usize,
     ) {
-        let last = (first + BLOCK).min(order.len());
-        self.start.clear();
-        self.entries.clear();
-        self.start.push(0);
-        self.magnitude = 0.0;
-        for k in first..last {
-            let from = self.entries.len();
+        self.refill(first, reference, |k, out| {
             let list = entries_of(old, order[k] as usize);
-            self.entries.extend(list.iter().map(|&e| rank[e as usize]));
-            self.entries[from..].sort_unstable();
-            self.start.push(self.entries.len() as u32);
-            self.magnitude = self.magnitude.max(reference[k].abs().max_element());
-        }
-    }
-
-    fn fill(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], first: usize) {
-        let last = (first + BLOCK).min(positions.len());
-        self.start.clear();
-        self.entries.clear();
-        self.start.push(0);
-        self.magnitude = 0.0;
-        for (i, x) in positions.iter().enumerate().take(last).skip(first) {
-            let from = self.entries.len();
-            s.for_each_neighbour(i, |n| self.entries.push(n.index as u32));
-            // Most structures visit cells in index order already; this is
-            // then one pass.
-            self.entries[from..].sort_unstable();
-            self.start.push(self.entries.len() as u32);
-            self.magnitude = self.magnitude.max(x.abs().max_element());
-        }
+            out.extend(list.iter().map(|&e| rank[e as usize]));
+        });
     }
 }
 
