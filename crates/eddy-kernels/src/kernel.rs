@@ -2,7 +2,7 @@ use std::marker::PhantomData;
 
 use glam::{Vec2, Vec3};
 
-use crate::KernelError;
+use crate::{KernelError, Real};
 
 /// The number of spatial dimensions a kernel is normalised for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -40,44 +40,46 @@ pub trait Profile: Copy + Send + Sync + 'static {
     fn sigma(dim: Dimension) -> f64;
 
     /// `f(q)` for `0 ≤ q < 1`.
-    fn f(q: f32) -> f32;
+    fn f<R: Real>(q: R) -> R;
 
     /// `f(q)` from `q²`, for kernels that avoid a square root
     /// (poly6 is evaluated this way in density sums).
-    #[inline]
-    fn f_q2(q2: f32) -> f32 {
+    #[inline(always)]
+    fn f_q2<R: Real>(q2: R) -> R {
         Self::f(q2.sqrt())
     }
 
     /// `df/dq` for `0 ≤ q < 1`.
-    fn df(q: f32) -> f32;
+    fn df<R: Real>(q: R) -> R;
 
     /// `d²f/dq²` for `0 ≤ q < 1`.
-    fn d2f(q: f32) -> f32;
+    fn d2f<R: Real>(q: R) -> R;
 
     /// `(df/dq) / q`, which the gradient needs. Zero at `q = 0` by
     /// convention (the gradient vanishes there); profiles with a closed form
     /// that avoids the division override it.
-    #[inline]
-    fn df_over_q(q: f32) -> f32 {
-        if q > 0.0 { Self::df(q) / q } else { 0.0 }
+    #[inline(always)]
+    fn df_over_q<R: Real>(q: R) -> R {
+        let zero = R::splat(0.0);
+        R::select(q.gt(zero), Self::df(q) / q, zero)
     }
 
     /// The radial Laplacian shape `f'' + (d − 1) f'/q`. Profiles whose terms
     /// cancel analytically override it with the closed form.
-    #[inline]
-    fn laplacian(q: f32, dim: Dimension) -> f32 {
+    #[inline(always)]
+    fn laplacian<R: Real>(q: R, dim: Dimension) -> R {
         let lateral = (dim.count() - 1) as f32;
-        let over_q = if q > 0.0 {
-            Self::df_over_q(q)
-        } else if Self::df(0.0) == 0.0 {
+        let slope = Self::df(0.0f32);
+        let at_centre = if slope == 0.0 {
             // L'Hôpital: f'(q)/q → f''(0) as q → 0.
-            Self::d2f(0.0)
+            Self::d2f(0.0f32)
         } else {
             // f'(0) ≠ 0: the Laplacian really is singular at the centre.
-            Self::df(0.0) * f32::INFINITY
+            slope * f32::INFINITY
         };
-        Self::d2f(q) + lateral * over_q
+        let zero = R::splat(0.0);
+        let over_q = R::select(q.gt(zero), Self::df_over_q(q), R::splat(at_centre));
+        Self::d2f(q) + R::splat(lateral) * over_q
     }
 }
 
@@ -222,10 +224,17 @@ impl<P: Profile> SmoothingKernel<P> {
     #[inline]
     pub fn value_r2(&self, r2: f32) -> f32 {
         if r2 < self.h2 {
-            self.value_scale * P::f_q2(r2 * self.inv_h2)
+            self.value_r2_inside(r2)
         } else {
             0.0
         }
+    }
+
+    /// [`value_r2`](Self::value_r2) for `r² < h²`, lane by lane: outside
+    /// the support the result is meaningless and the caller masks it.
+    #[inline(always)]
+    pub fn value_r2_inside<R: Real>(&self, r2: R) -> R {
+        R::splat(self.value_scale) * P::f_q2(r2 * R::splat(self.inv_h2))
     }
 
     /// `dW/dr` at distance `r ≥ 0`.
@@ -256,19 +265,33 @@ impl<P: Profile> SmoothingKernel<P> {
     #[inline]
     pub fn gradient_factor(&self, r2: f32) -> f32 {
         if r2 < self.h2 && r2 > 0.0 {
-            self.curvature_scale * P::df_over_q((r2 * self.inv_h2).sqrt())
+            self.gradient_factor_inside(r2)
         } else {
             0.0
         }
+    }
+
+    /// [`gradient_factor`](Self::gradient_factor) for `0 < r² < h²`, lane
+    /// by lane: elsewhere the result is meaningless and the caller masks it.
+    #[inline(always)]
+    pub fn gradient_factor_inside<R: Real>(&self, r2: R) -> R {
+        R::splat(self.curvature_scale) * P::df_over_q((r2 * R::splat(self.inv_h2)).sqrt())
     }
 
     /// `∇²W` at distance `r ≥ 0`.
     #[inline]
     pub fn laplacian(&self, r: f32) -> f32 {
         if r < self.h {
-            self.curvature_scale * P::laplacian(r * self.inv_h, self.dim)
+            self.laplacian_inside(r)
         } else {
             0.0
         }
+    }
+
+    /// [`laplacian`](Self::laplacian) for `r < h`, lane by lane: outside
+    /// the support the result is meaningless and the caller masks it.
+    #[inline(always)]
+    pub fn laplacian_inside<R: Real>(&self, r: R) -> R {
+        R::splat(self.curvature_scale) * P::laplacian(r * R::splat(self.inv_h), self.dim)
     }
 }

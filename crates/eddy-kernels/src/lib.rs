@@ -54,6 +54,7 @@
 mod error;
 mod kernel;
 mod profiles;
+mod real;
 
 pub use error::KernelError;
 pub use kernel::{Dimension, Profile, SmoothingKernel};
@@ -61,3 +62,6 @@ pub use profiles::{
     CubicSpline, CubicSplineProfile, Poly6, Poly6Profile, Spiky, SpikyProfile, Viscosity,
     ViscosityProfile, WendlandC2, WendlandC2Profile,
 };
+pub use real::Real;
+/// The four-lane SIMD vector [`Real`] is implemented for.
+pub use wide::f32x4;

@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use crate::{Dimension, Profile, SmoothingKernel};
+use crate::{Dimension, Profile, Real, SmoothingKernel};
 
 /// Müller 2003 poly6 profile, `(1 − q²)³`: smooth, cheap from `r²`; used
 /// for density and the colour field.
@@ -24,31 +24,32 @@ impl Profile for Poly6Profile {
     }
 
     #[inline]
-    fn f(q: f32) -> f32 {
+    fn f<R: Real>(q: R) -> R {
         Self::f_q2(q * q)
     }
 
     #[inline]
-    fn f_q2(q2: f32) -> f32 {
-        let a = 1.0 - q2;
+    fn f_q2<R: Real>(q2: R) -> R {
+        let a = R::splat(1.0) - q2;
         a * a * a
     }
 
     #[inline]
-    fn df(q: f32) -> f32 {
+    fn df<R: Real>(q: R) -> R {
         q * Self::df_over_q(q)
     }
 
     #[inline]
-    fn d2f(q: f32) -> f32 {
+    fn d2f<R: Real>(q: R) -> R {
         let q2 = q * q;
-        -6.0 * (1.0 - q2) * (1.0 - 5.0 * q2)
+        let one = R::splat(1.0);
+        R::splat(-6.0) * (one - q2) * (one - R::splat(5.0) * q2)
     }
 
     #[inline]
-    fn df_over_q(q: f32) -> f32 {
-        let a = 1.0 - q * q;
-        -6.0 * a * a
+    fn df_over_q<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q * q;
+        R::splat(-6.0) * a * a
     }
 }
 
@@ -72,20 +73,20 @@ impl Profile for SpikyProfile {
     }
 
     #[inline]
-    fn f(q: f32) -> f32 {
-        let a = 1.0 - q;
+    fn f<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q;
         a * a * a
     }
 
     #[inline]
-    fn df(q: f32) -> f32 {
-        let a = 1.0 - q;
-        -3.0 * a * a
+    fn df<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q;
+        R::splat(-3.0) * a * a
     }
 
     #[inline]
-    fn d2f(q: f32) -> f32 {
-        6.0 * (1.0 - q)
+    fn d2f<R: Real>(q: R) -> R {
+        R::splat(6.0) * (R::splat(1.0) - q)
     }
 }
 
@@ -110,28 +111,29 @@ impl Profile for ViscosityProfile {
     }
 
     #[inline]
-    fn f(q: f32) -> f32 {
+    fn f<R: Real>(q: R) -> R {
         let q2 = q * q;
-        -0.5 * q2 * q + q2 + 0.5 / q - 1.0
+        let half = R::splat(0.5);
+        -half * q2 * q + q2 + half / q - R::splat(1.0)
     }
 
     #[inline]
-    fn df(q: f32) -> f32 {
-        -1.5 * q * q + 2.0 * q - 0.5 / (q * q)
+    fn df<R: Real>(q: R) -> R {
+        R::splat(-1.5) * q * q + R::splat(2.0) * q - R::splat(0.5) / (q * q)
     }
 
     #[inline]
-    fn d2f(q: f32) -> f32 {
-        -3.0 * q + 2.0 + 1.0 / (q * q * q)
+    fn d2f<R: Real>(q: R) -> R {
+        R::splat(-3.0) * q + R::splat(2.0) + R::splat(1.0) / (q * q * q)
     }
 
     #[inline]
-    fn laplacian(q: f32, dim: Dimension) -> f32 {
+    fn laplacian<R: Real>(q: R, dim: Dimension) -> R {
         match dim {
             // The 1/q³ terms of f'' and 2f'/q cancel exactly; the closed form
             // avoids the cancellation (and the infinity at q = 0).
-            Dimension::Three => 6.0 * (1.0 - q),
-            Dimension::Two => -4.5 * q + 4.0 + 0.5 / (q * q * q),
+            Dimension::Three => R::splat(6.0) * (R::splat(1.0) - q),
+            Dimension::Two => R::splat(-4.5) * q + R::splat(4.0) + R::splat(0.5) / (q * q * q),
         }
     }
 }
@@ -156,42 +158,42 @@ impl Profile for CubicSplineProfile {
     }
 
     #[inline]
-    fn f(q: f32) -> f32 {
-        if q <= 0.5 {
-            6.0 * (q * q * q - q * q) + 1.0
-        } else {
-            let a = 1.0 - q;
-            2.0 * a * a * a
-        }
+    fn f<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q;
+        R::select(
+            q.le(R::splat(0.5)),
+            R::splat(6.0) * (q * q * q - q * q) + R::splat(1.0),
+            R::splat(2.0) * a * a * a,
+        )
     }
 
     #[inline]
-    fn df(q: f32) -> f32 {
-        if q <= 0.5 {
-            q * Self::df_over_q(q)
-        } else {
-            let a = 1.0 - q;
-            -6.0 * a * a
-        }
+    fn df<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q;
+        R::select(
+            q.le(R::splat(0.5)),
+            q * Self::df_over_q(q),
+            R::splat(-6.0) * a * a,
+        )
     }
 
     #[inline]
-    fn d2f(q: f32) -> f32 {
-        if q <= 0.5 {
-            36.0 * q - 12.0
-        } else {
-            12.0 * (1.0 - q)
-        }
+    fn d2f<R: Real>(q: R) -> R {
+        R::select(
+            q.le(R::splat(0.5)),
+            R::splat(36.0) * q - R::splat(12.0),
+            R::splat(12.0) * (R::splat(1.0) - q),
+        )
     }
 
     #[inline]
-    fn df_over_q(q: f32) -> f32 {
-        if q <= 0.5 {
-            18.0 * q - 12.0
-        } else {
-            let a = 1.0 - q;
-            -6.0 * a * a / q
-        }
+    fn df_over_q<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q;
+        R::select(
+            q.le(R::splat(0.5)),
+            R::splat(18.0) * q - R::splat(12.0),
+            R::splat(-6.0) * a * a / q,
+        )
     }
 }
 
@@ -214,26 +216,26 @@ impl Profile for WendlandC2Profile {
     }
 
     #[inline]
-    fn f(q: f32) -> f32 {
-        let a = 1.0 - q;
+    fn f<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q;
         let a2 = a * a;
-        a2 * a2 * (1.0 + 4.0 * q)
+        a2 * a2 * (R::splat(1.0) + R::splat(4.0) * q)
     }
 
     #[inline]
-    fn df(q: f32) -> f32 {
+    fn df<R: Real>(q: R) -> R {
         q * Self::df_over_q(q)
     }
 
     #[inline]
-    fn d2f(q: f32) -> f32 {
-        let a = 1.0 - q;
-        20.0 * a * a * (4.0 * q - 1.0)
+    fn d2f<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q;
+        R::splat(20.0) * a * a * (R::splat(4.0) * q - R::splat(1.0))
     }
 
     #[inline]
-    fn df_over_q(q: f32) -> f32 {
-        let a = 1.0 - q;
-        -20.0 * a * a * a
+    fn df_over_q<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q;
+        R::splat(-20.0) * a * a * a
     }
 }

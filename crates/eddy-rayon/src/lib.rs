@@ -77,6 +77,22 @@ impl Executor for Rayon {
         self.install(|| out.par_iter_mut().enumerate().for_each(|(i, o)| f(i, o)));
     }
 
+    fn for_each_chunk<T: Send, F: Fn(usize, &mut [T]) + Sync + Send>(
+        &self,
+        out: &mut [T],
+        len: usize,
+        f: F,
+    ) {
+        if out.len() < MIN_PARALLEL {
+            return eddy_solvers::Serial.for_each_chunk(out, len, f);
+        }
+        self.install(|| {
+            out.par_chunks_mut(len)
+                .enumerate()
+                .for_each(|(c, chunk)| f(c, chunk));
+        });
+    }
+
     fn for_each2<A: Send, B: Send, F: Fn(usize, &mut A, &mut B) + Sync + Send>(
         &self,
         a: &mut [A],
@@ -141,13 +157,6 @@ impl Executor for Rayon {
             return lists.build(s, positions, h, skin);
         }
         self.install(|| lists.par_build(s, positions, h, skin));
-    }
-
-    fn permute_lists(&self, lists: &mut VerletLists, order: &[u32]) -> Result<(), SpatialError> {
-        if order.len() < MIN_PARALLEL {
-            return lists.permute(order);
-        }
-        self.install(|| lists.par_permute(order))
     }
 }
 

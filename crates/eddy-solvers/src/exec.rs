@@ -16,6 +16,18 @@ pub trait Executor: Send + Sync {
     /// `f(i, &mut out[i])` for every `i`.
     fn for_each<T: Send, F: Fn(usize, &mut T) + Sync + Send>(&self, out: &mut [T], f: F);
 
+    /// `f(c, chunk)` for every chunk `out[c·len..(c + 1)·len]` (the last
+    /// one shorter where `len` does not divide `out.len()`).
+    ///
+    /// # Panics
+    /// If `len` is zero.
+    fn for_each_chunk<T: Send, F: Fn(usize, &mut [T]) + Sync + Send>(
+        &self,
+        out: &mut [T],
+        len: usize,
+        f: F,
+    );
+
     /// `f(i, &mut a[i], &mut b[i])` for every `i` (the slices have equal length).
     fn for_each2<A: Send, B: Send, F: Fn(usize, &mut A, &mut B) + Sync + Send>(
         &self,
@@ -53,13 +65,6 @@ pub trait Executor: Send + Sync {
         h: f32,
         skin: f32,
     );
-
-    /// Relabels Verlet lists for particles reordered by `order` (see
-    /// [`VerletLists::permute`]).
-    ///
-    /// # Errors
-    /// As [`VerletLists::permute`].
-    fn permute_lists(&self, lists: &mut VerletLists, order: &[u32]) -> Result<(), SpatialError>;
 }
 
 /// Orders `(value, index)` for [`Executor::max`]: larger value wins, NaN
@@ -88,6 +93,17 @@ impl Executor for Serial {
     fn for_each<T: Send, F: Fn(usize, &mut T) + Sync + Send>(&self, out: &mut [T], f: F) {
         for (i, o) in out.iter_mut().enumerate() {
             f(i, o);
+        }
+    }
+
+    fn for_each_chunk<T: Send, F: Fn(usize, &mut [T]) + Sync + Send>(
+        &self,
+        out: &mut [T],
+        len: usize,
+        f: F,
+    ) {
+        for (c, chunk) in out.chunks_mut(len).enumerate() {
+            f(c, chunk);
         }
     }
 
@@ -133,9 +149,5 @@ impl Executor for Serial {
         skin: f32,
     ) {
         lists.build(s, positions, h, skin);
-    }
-
-    fn permute_lists(&self, lists: &mut VerletLists, order: &[u32]) -> Result<(), SpatialError> {
-        lists.permute(order)
     }
 }

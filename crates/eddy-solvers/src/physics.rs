@@ -4,8 +4,8 @@
 //! neighbours of one particle and writes nothing else, so any schedule
 //! gives the same bits.
 
-use eddy_kernels::{Poly6, Spiky, Viscosity};
-use eddy_spatial::Neighbours;
+use eddy_kernels::{Poly6, Real, Spiky, Viscosity, f32x4};
+use eddy_spatial::{CLUSTER, ListQuery, Neighbours};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -61,6 +61,102 @@ impl Phases<'_> {
     }
 }
 
+/// The particles one evaluation is for, one per lane of [`Group::R`]: a
+/// single particle (`R = f32`, any [`Neighbours`]) or a cluster of
+/// [`CLUSTER`] (`R = f32x4`, through [`ListQuery`]). The physics below is
+/// written once against this trait, so both give the same bits per
+/// particle: a lane sums its own neighbours in ascending order and adds an
+/// exact zero for every candidate that is not one.
+pub trait Group {
+    /// One value per particle of the group.
+    type R: Real;
+
+    /// `f(i)` for each particle `i` of the group, one per lane.
+    fn load(&self, f: impl Fn(usize) -> f32) -> Self::R;
+
+    /// Calls `f(j, r, r², inside)` for each candidate `j`, ascending: `r`
+    /// the offsets from `j` (`[x, y, z]`), `inside` set in the lanes `j` is
+    /// a neighbour of.
+    fn for_each<F: FnMut(usize, [Self::R; 3], Self::R, Mask<Self::R>)>(&self, f: F);
+}
+
+/// The comparison result of a [`Real`].
+pub type Mask<R> = <R as Real>::Mask;
+
+/// Particle `i` alone, through any [`Neighbours`].
+#[derive(Debug, Clone, Copy)]
+pub struct One<'a, S> {
+    /// The neighbour source.
+    pub s: &'a S,
+    /// The particle.
+    pub i: usize,
+}
+
+impl<S: Neighbours> Group for One<'_, S> {
+    type R = f32;
+
+    #[inline(always)]
+    fn load(&self, f: impl Fn(usize) -> f32) -> f32 {
+        f(self.i)
+    }
+
+    #[inline(always)]
+    fn for_each<F: FnMut(usize, [f32; 3], f32, bool)>(&self, mut f: F) {
+        self.s
+            .for_each_neighbour(self.i, |n| f(n.index, n.r.to_array(), n.r2, true));
+    }
+}
+
+/// Cluster `c` of Verlet lists: particles `c·CLUSTER..`, one per lane
+/// (lanes past the last particle repeat it).
+#[derive(Debug, Clone, Copy)]
+pub struct Cluster<'a> {
+    /// The lists and positions.
+    pub q: &'a ListQuery<'a>,
+    /// The cluster.
+    pub c: usize,
+}
+
+impl Group for Cluster<'_> {
+    type R = f32x4;
+
+    #[inline(always)]
+    fn load(&self, f: impl Fn(usize) -> f32) -> f32x4 {
+        let (first, last) = (self.c * CLUSTER, self.q.positions().len() - 1);
+        f32x4::from(std::array::from_fn::<f32, CLUSTER, _>(|k| {
+            f((first + k).min(last))
+        }))
+    }
+
+    #[inline(always)]
+    fn for_each<F: FnMut(usize, [f32x4; 3], f32x4, f32x4)>(&self, f: F) {
+        self.q.for_each_candidate_lanes(self.c, f);
+    }
+}
+
+/// `value` where `inside`, exact zero elsewhere.
+#[inline(always)]
+fn keep<R: Real>(inside: Mask<R>, value: R) -> R {
+    R::select(inside, value, R::splat(0.0))
+}
+
+/// The lanes of a [`Cluster`] result into its particles' slots (`out` is
+/// the cluster's chunk, shorter for the last cluster).
+#[inline(always)]
+pub fn store(out: &mut [f32], v: f32x4) {
+    let v = v.to_array();
+    out.copy_from_slice(&v[..out.len()]);
+}
+
+/// [`store`] for vectors: lane `k` of `v` is `out[k]`.
+#[inline(always)]
+pub fn store3(out: &mut [Vec3], v: [f32x4; 3]) {
+    let [x, y, z] = v.map(|c| c.to_array());
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = Vec3::new(x[k], y[k], z[k]);
+    }
+}
+
 /// The smallest gradient renormalisation `κ` used (see
 /// [`PressureForce::MonaghanRenormalised`]).
 pub const MIN_RENORMALISATION: f32 = 0.5;
@@ -74,13 +170,31 @@ pub fn inverse_renormalisation(
     phases: Phases<'_>,
     i: usize,
 ) -> f32 {
-    let mut sum = 0.0;
-    s.for_each_neighbour(i, |n| {
-        let fluid = phases.fluid_of(n.index);
-        let volume = phases.mass_of(n.index) / fluid.rest_density;
-        sum += volume * n.r2 * kernels.spiky.gradient_factor(n.r2);
+    inverse_renormalisation_of(&One { s, i }, kernels, phases)
+}
+
+/// [`inverse_renormalisation`] for every particle of a [`Group`].
+#[inline(always)]
+pub fn inverse_renormalisation_of<G: Group>(g: &G, kernels: &Kernels, phases: Phases<'_>) -> G::R {
+    let mut sum = G::R::splat(0.0);
+    g.for_each(|j, _, r2, inside| {
+        let fluid = phases.fluid_of(j);
+        let volume = G::R::splat(phases.mass_of(j) / fluid.rest_density);
+        let gradient = keep(
+            inside & r2.gt(G::R::splat(0.0)),
+            kernels.spiky.gradient_factor_inside(r2),
+        );
+        sum += keep(inside, volume * r2 * gradient);
     });
-    1.0 / (-sum / 3.0).max(MIN_RENORMALISATION)
+    G::R::splat(1.0) / max(-sum / G::R::splat(3.0), MIN_RENORMALISATION)
+}
+
+/// `max(x, floor)` as `f32::max` computes it for a non-NaN floor.
+#[inline(always)]
+fn max<R: Real>(x: R, floor: f32) -> R {
+    let floor = R::splat(floor);
+    // f32::max returns the floor for NaN `x`, and so does this.
+    R::select(x.gt(floor), x, floor)
 }
 
 /// The per-particle arrays a force evaluation reads.
@@ -101,15 +215,25 @@ pub struct Fields<'a> {
 /// eq. 3; with several fluids each neighbour brings its own mass).
 #[inline]
 pub fn density(s: &impl Neighbours, kernels: &Kernels, phases: Phases<'_>, i: usize) -> f32 {
-    let w0 = kernels.poly6.value_r2(0.0);
+    density_of(&One { s, i }, kernels, phases)
+}
+
+/// [`density`] for every particle of a [`Group`].
+#[inline(always)]
+pub fn density_of<G: Group>(g: &G, kernels: &Kernels, phases: Phases<'_>) -> G::R {
+    let w0 = G::R::splat(kernels.poly6.value_r2(0.0));
+    let poly6 = &kernels.poly6;
     if phases.mass.len() == 1 {
         let mut sum = w0;
-        s.for_each_neighbour(i, |n| sum += kernels.poly6.value_r2(n.r2));
-        return phases.mass[0] * sum;
+        g.for_each(|_, _, r2, inside| sum += keep(inside, poly6.value_r2_inside(r2)));
+        return G::R::splat(phases.mass[0]) * sum;
     }
-    let mut rho = phases.mass_of(i) * w0;
-    s.for_each_neighbour(i, |n| {
-        rho += phases.mass_of(n.index) * kernels.poly6.value_r2(n.r2)
+    let mut rho = g.load(|i| phases.mass_of(i)) * w0;
+    g.for_each(|j, _, r2, inside| {
+        rho += keep(
+            inside,
+            G::R::splat(phases.mass_of(j)) * poly6.value_r2_inside(r2),
+        );
     });
     rho
 }
@@ -133,51 +257,80 @@ pub fn forces(
     f: Fields<'_>,
     i: usize,
 ) -> Vec3 {
-    let (rho_i, p_i, v_i) = (f.densities[i], f.pressures[i], f.velocities[i]);
-    let mut pressure = Vec3::ZERO;
-    let mut viscous = Vec3::ZERO;
+    Vec3::from_array(forces_of(&One { s, i }, kernels, phases, gravity, f))
+}
+
+/// [`forces`] for every particle of a [`Group`], as `[x, y, z]`.
+#[inline(always)]
+pub fn forces_of<G: Group>(
+    g: &G,
+    kernels: &Kernels,
+    phases: Phases<'_>,
+    gravity: Vec3,
+    f: Fields<'_>,
+) -> [G::R; 3] {
+    let splat = G::R::splat;
+    let rho_i = g.load(|i| f.densities[i]);
+    let p_i = g.load(|i| f.pressures[i]);
+    let v_i = [0, 1, 2].map(|k| g.load(|i| f.velocities[i][k]));
+    let zero = splat(0.0);
+    let mut pressure = [zero; 3];
+    let mut viscous = [zero; 3];
     let single = phases.mass.len() == 1;
-    let mu_i = phases.fluid_of(i).viscosity;
+    let mu_i = g.load(|i| phases.fluid_of(i).viscosity);
     let any_viscosity = phases.fluids.iter().any(|f| f.viscosity > 0.0);
     let form = phases.fluids[0].pressure_force;
     let monaghan = form != PressureForce::Muller;
     let renormalised = form == PressureForce::MonaghanRenormalised;
     let inv_kappa_i = if renormalised {
-        f.inverse_kappa[i]
+        g.load(|i| f.inverse_kappa[i])
     } else {
-        1.0
+        splat(1.0)
     };
     let own = p_i / (rho_i * rho_i);
-    s.for_each_neighbour(i, |n| {
-        let j = n.index;
+    g.for_each(|j, r, r2, inside| {
         let rho_j = f.densities[j];
+        let p_j = f.pressures[j];
         // Both forms are summed as coefficient × ∇W, then scaled by m / ρ_i.
         let shared = if renormalised {
             rho_i
-                * (own + f.pressures[j] / (rho_j * rho_j))
-                * (0.5 * (inv_kappa_i + f.inverse_kappa[j]))
+                * (own + splat(p_j / (rho_j * rho_j)))
+                * (splat(0.5) * (inv_kappa_i + splat(f.inverse_kappa[j])))
         } else if monaghan {
-            rho_i * (own + f.pressures[j] / (rho_j * rho_j))
+            rho_i * (own + splat(p_j / (rho_j * rho_j)))
         } else {
-            (p_i + f.pressures[j]) / (2.0 * rho_j)
+            (p_i + splat(p_j)) / splat(2.0 * rho_j)
         };
         let m_j = if single {
             phases.mass[0]
         } else {
             phases.mass_of(j)
         };
-        pressure -= n.r * (m_j * shared * kernels.spiky.gradient_factor(n.r2));
+        let gradient = keep(
+            inside & r2.gt(zero),
+            kernels.spiky.gradient_factor_inside(r2),
+        );
+        // Masked here, not after `r ×`: an exact zero in every outside lane.
+        let coefficient = keep(inside, splat(m_j) * shared * gradient);
+        for k in 0..3 {
+            pressure[k] -= r[k] * coefficient;
+        }
         if any_viscosity {
             let mu = if single {
                 mu_i
             } else {
-                0.5 * (mu_i + phases.fluid_of(j).viscosity)
+                splat(0.5) * (mu_i + splat(phases.fluid_of(j).viscosity))
             };
-            let lap = kernels.viscosity.laplacian(n.r2.sqrt());
-            viscous += (f.velocities[j] - v_i) * (m_j * mu * lap / rho_j);
+            let lap = kernels.viscosity.laplacian_inside(r2.sqrt());
+            let coefficient = keep(inside, splat(m_j) * mu * lap / splat(rho_j));
+            let v_j = f.velocities[j];
+            for k in 0..3 {
+                viscous[k] += (splat(v_j[k]) - v_i[k]) * coefficient;
+            }
         }
     });
-    (pressure + viscous) / rho_i + gravity
+    let g_ = gravity.to_array();
+    [0, 1, 2].map(|k| (pressure[k] + viscous[k]) / rho_i + splat(g_[k]))
 }
 
 /// Colour-field surface tension (Müller §4.4): `c = Σ_j m/ρ_j W_poly6`,
@@ -191,19 +344,43 @@ pub fn surface_tension(
     densities: &[f32],
     i: usize,
 ) -> Vec3 {
-    let rho_i = densities[i];
-    let fluid = phases.fluid_of(i);
-    let mut normal = Vec3::ZERO;
-    let mut curvature = phases.mass_of(i) * kernels.poly6.laplacian(0.0) / rho_i;
-    s.for_each_neighbour(i, |n| {
-        let weight = phases.mass_of(n.index) / densities[n.index];
-        normal += n.r * (weight * kernels.poly6.gradient_factor(n.r2));
-        curvature += weight * kernels.poly6.laplacian(n.r2.sqrt());
+    Vec3::from_array(surface_tension_of(
+        &One { s, i },
+        kernels,
+        phases,
+        densities,
+    ))
+}
+
+/// [`surface_tension`] for every particle of a [`Group`], as `[x, y, z]`.
+#[inline(always)]
+pub fn surface_tension_of<G: Group>(
+    g: &G,
+    kernels: &Kernels,
+    phases: Phases<'_>,
+    densities: &[f32],
+) -> [G::R; 3] {
+    let splat = G::R::splat;
+    let zero = splat(0.0);
+    let rho_i = g.load(|i| densities[i]);
+    let mut normal = [zero; 3];
+    let mut curvature = g.load(|i| phases.mass_of(i)) * splat(kernels.poly6.laplacian(0.0)) / rho_i;
+    g.for_each(|j, r, r2, inside| {
+        let weight = splat(phases.mass_of(j) / densities[j]);
+        let gradient = keep(
+            inside & r2.gt(zero),
+            weight * kernels.poly6.gradient_factor_inside(r2),
+        );
+        for k in 0..3 {
+            normal[k] += r[k] * gradient;
+        }
+        curvature += keep(inside, weight * kernels.poly6.laplacian_inside(r2.sqrt()));
     });
-    let length = normal.length();
-    if length > fluid.surface_threshold {
-        normal * (-fluid.surface_tension * curvature / (length * rho_i))
-    } else {
-        Vec3::ZERO
-    }
+    // `Vec3::length`: the dot product in x, y, z order, then the root.
+    let length = (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]).sqrt();
+    let threshold = g.load(|i| phases.fluid_of(i).surface_threshold);
+    let sigma = g.load(|i| phases.fluid_of(i).surface_tension);
+    let scale = -sigma * curvature / (length * rho_i);
+    let above = length.gt(threshold);
+    normal.map(|n| keep(above, n * scale))
 }

@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use eddy_spatial::{AnyStructure, NeighbourSearch, VerletLists};
+use eddy_spatial::{AnyStructure, CLUSTER, NeighbourSearch, VerletLists};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -12,7 +12,7 @@ use crate::boundary::{self, BoundaryModel, WallWeightTable};
 use crate::error::{Divergence, DivergenceReason};
 use crate::exec::Executor;
 use crate::fields::field_acceleration;
-use crate::physics::{self, Fields, Kernels, Phases};
+use crate::physics::{self, Cluster, Fields, Kernels, Phases, store, store3};
 use crate::pipeline::{self, Pass};
 use crate::setup::Setup;
 use crate::state::Particles;
@@ -192,7 +192,7 @@ impl<E: Executor> Simulation<E> {
     /// Rebuilds the structure and the Verlet lists unless the lists still
     /// hold; every `sort_every` steps also reorders the particles by cell
     /// (a function of the step number alone, so a resumed run sorts on the
-    /// same steps), relabelling the lists if they still hold. Lists are
+    /// same steps), and then rebuilds the lists. Lists are
     /// ascending by index and filtered by `h` on use, so when they are
     /// rebuilt does not change any result.
     fn neighbours(&mut self) -> Result<(), SolverError> {
@@ -219,15 +219,9 @@ impl<E: Executor> Simulation<E> {
         if sort_now {
             let order = self.structure.cell_order().into_owned();
             if order.iter().enumerate().any(|(k, &o)| k as u32 != o) {
+                // Reordered particles make new clusters: the lists are
+                // built again even where they would still hold.
                 self.particles.permute(&order);
-                if hold {
-                    // The same pairs, renumbered: no distance to test. The
-                    // structure stays in the old order until the next
-                    // rebuild (only skin > 0 lists hold, and those
-                    // structures drop nothing).
-                    self.exec.permute_lists(&mut self.lists, &order)?;
-                    return Ok(());
-                }
                 self.exec
                     .build(&mut self.structure, &self.particles.positions, h + skin)?;
             } else if hold {
@@ -331,14 +325,15 @@ impl<E: Executor> Simulation<E> {
                     mass: masses,
                     fluids,
                 };
-                exec.for_each(&mut p.densities, |i, rho| {
-                    *rho = physics::density(s, k, phases, i)
+                exec.for_each_chunk(&mut p.densities, CLUSTER, |c, out| {
+                    store(out, physics::density_of(&Cluster { q: s, c }, k, phases))
                 });
                 if fluids[0].pressure_force == crate::PressureForce::MonaghanRenormalised {
                     // Positions are fixed for the step: computed with the densities.
                     self.inverse_kappa.resize(p.len(), 1.0);
-                    exec.for_each(&mut self.inverse_kappa, |i, v| {
-                        *v = physics::inverse_renormalisation(s, k, phases, i)
+                    exec.for_each_chunk(&mut self.inverse_kappa, CLUSTER, |c, out| {
+                        let g = Cluster { q: s, c };
+                        store(out, physics::inverse_renormalisation_of(&g, k, phases))
                     });
                 }
             }
@@ -372,8 +367,11 @@ impl<E: Executor> Simulation<E> {
                     mass: masses,
                     fluids,
                 };
-                exec.for_each(&mut p.accelerations, |i, a| {
-                    *a = physics::forces(s, k, phases, g, f, i)
+                exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
+                    store3(
+                        out,
+                        physics::forces_of(&Cluster { q: s, c }, k, phases, g, f),
+                    )
                 });
             }
             Pass::SurfaceTension => {
@@ -383,8 +381,13 @@ impl<E: Executor> Simulation<E> {
                     mass: masses,
                     fluids,
                 };
-                exec.for_each(&mut p.accelerations, |i, a| {
-                    *a += physics::surface_tension(s, k, phases, rho, i);
+                exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
+                    let g = Cluster { q: s, c };
+                    let [x, y, z] =
+                        physics::surface_tension_of(&g, k, phases, rho).map(|v| v.to_array());
+                    for (l, a) in out.iter_mut().enumerate() {
+                        *a += Vec3::new(x[l], y[l], z[l]);
+                    }
                 });
             }
             Pass::ExternalFields => {

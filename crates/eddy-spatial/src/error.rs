@@ -49,15 +49,6 @@ pub enum SpatialError {
         /// The budget in MiB.
         budget_mib: f64,
     },
-    /// A reordering given to [`VerletLists::permute`](crate::VerletLists::permute)
-    /// is not a permutation of the particles.
-    #[error("not a permutation of the {particles} particles: {reason}")]
-    InvalidPermutation {
-        /// Particles the lists are for.
-        particles: usize,
-        /// What is wrong with it.
-        reason: String,
-    },
     /// A configuration value was out of range.
     #[error("invalid {structure} configuration: {reason}")]
     InvalidConfig {

@@ -1,6 +1,15 @@
-//! Verlet neighbour lists: each particle's neighbours within `h + skin`,
-//! found once with any [`NeighbourSearch`] and reused while no particle
-//! has moved more than `skin / 2`.
+//! Verlet neighbour lists: the neighbours within `h + skin` of each
+//! *cluster* of [`CLUSTER`] consecutive particles, found once with any
+//! [`NeighbourSearch`] and reused while no particle has moved more than
+//! `skin / 2`.
+//!
+//! A cluster's list is the union of its members' neighbours, ascending.
+//! Particles sorted by cell sit near their slot neighbours, so a cluster
+//! of four lists about 70 candidates where one particle has about 30; in
+//! exchange a gather can compute for the four members at once, one SIMD
+//! lane each, every lane reading the same candidate
+//! ([`ListQuery::for_each_candidate_lanes`]): no gather by index, and each
+//! lane still sums its own neighbours in ascending order.
 //!
 //! A query through the lists ([`ListQuery`]) tests each listed candidate
 //! against `h` with the current positions, so it finds exactly the
@@ -11,26 +20,60 @@
 //! early, late or after a restart gives the same bits.
 
 use glam::Vec3;
+use wide::f32x4;
 
 use crate::geometry::padding;
-use crate::{Neighbour, NeighbourSearch, Neighbours, SpatialError, squared_distance};
+use crate::{Neighbour, NeighbourSearch, Neighbours, squared_distance};
+
+/// Consecutive particles that share one list: the lanes of
+/// [`ListQuery::for_each_candidate_lanes`].
+pub const CLUSTER: usize = 4;
 
 /// Particles per block: each block is filled by one task, so a parallel
 /// build has a few hundred tasks at 10⁵–10⁶ particles.
 const BLOCK: usize = 1024;
 
-/// Particle `i`'s entries in `blocks`.
+/// Clusters per block.
+const BLOCK_CLUSTERS: usize = BLOCK / CLUSTER;
+
+/// Cluster `c`'s entries in `blocks`.
 #[inline(always)]
-fn entries_of(blocks: &[Block], i: usize) -> &[u32] {
-    let block = &blocks[i / BLOCK];
-    let k = i % BLOCK;
+fn entries_of(blocks: &[Block], c: usize) -> &[u32] {
+    let block = &blocks[c / BLOCK_CLUSTERS];
+    let k = c % BLOCK_CLUSTERS;
     &block.entries[block.start[k] as usize..block.start[k + 1] as usize]
 }
 
-/// The lists of `BLOCK` consecutive particles.
+/// `x ∪ y` of two ascending lists without repeats, ascending, into `out`.
+/// Branch-free: which side advances is data-dependent and unpredictable.
+fn merge_into(x: &[u32], y: &[u32], out: &mut Vec<u32>) {
+    out.clear();
+    out.resize(x.len() + y.len(), 0);
+    let (mut i, mut j, mut k) = (0, 0, 0);
+    while i < x.len() && j < y.len() {
+        let (u, v) = (x[i], y[j]);
+        out[k] = u.min(v);
+        k += 1;
+        i += usize::from(u <= v);
+        j += usize::from(v <= u);
+    }
+    let rest = if i < x.len() { &x[i..] } else { &y[j..] };
+    out[k..k + rest.len()].copy_from_slice(rest);
+    out.truncate(k + rest.len());
+}
+
+/// Per-task buffers of a block fill.
+#[derive(Default)]
+struct Scratch {
+    members: [Vec<u32>; CLUSTER],
+    pairs: [Vec<u32>; 2],
+    union: Vec<u32>,
+}
+
+/// The lists of the `BLOCK_CLUSTERS` clusters of `BLOCK` consecutive particles.
 #[derive(Debug, Clone, Default)]
 struct Block {
-    /// `start[k]..start[k + 1]` are particle `k`'s entries (block-local).
+    /// `start[k]..start[k + 1]` are cluster `k`'s entries (block-local).
     start: Vec<u32>,
     entries: Vec<u32>,
     /// Largest coordinate magnitude in the block at the build.
@@ -38,54 +81,38 @@ struct Block {
 }
 
 impl Block {
-    /// Refills the lists of particles `first..` (one block): `list(k, out)`
-    /// appends particle `k`'s entries, which are then sorted; `reference`
-    /// gives the positions the magnitude is taken from.
-    fn refill(
-        &mut self,
-        first: usize,
-        reference: &[Vec3],
-        mut list: impl FnMut(usize, &mut Vec<u32>),
-    ) {
-        let last = (first + BLOCK).min(reference.len());
+    /// This block's lists from a structure built for `h + skin`.
+    fn fill(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], first: usize) {
+        let last = (first + BLOCK).min(positions.len());
+        let mut scratch = Scratch::default();
         self.start.clear();
         self.entries.clear();
         self.start.push(0);
         self.magnitude = 0.0;
-        for (k, x) in reference.iter().enumerate().take(last).skip(first) {
-            let from = self.entries.len();
-            list(k, &mut self.entries);
-            // Most structures visit cells in index order already, and a
-            // relabelling for a sort keeps most of the order: then this is
-            // one pass.
-            self.entries[from..].sort_unstable();
+        for c in (first..last).step_by(CLUSTER) {
+            let Scratch {
+                members,
+                pairs,
+                union,
+            } = &mut scratch;
+            for (k, list) in members.iter_mut().enumerate() {
+                list.clear();
+                let i = c + k;
+                if i < last {
+                    s.for_each_neighbour(i, |n| list.push(n.index as u32));
+                    // Most structures visit cells in index order already:
+                    // then this is one pass.
+                    list.sort_unstable();
+                    self.magnitude = self.magnitude.max(positions[i].abs().max_element());
+                }
+            }
+            let [a, b] = pairs;
+            merge_into(&members[0], &members[1], a);
+            merge_into(&members[2], &members[3], b);
+            merge_into(a, b, union);
+            self.entries.extend_from_slice(union);
             self.start.push(self.entries.len() as u32);
-            self.magnitude = self.magnitude.max(x.abs().max_element());
         }
-    }
-
-    /// This block's lists from a structure built for `h + skin`.
-    fn fill(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], first: usize) {
-        self.refill(first, positions, |i, out| {
-            s.for_each_neighbour(i, |n| out.push(n.index as u32));
-        });
-    }
-
-    /// This block's lists after a permutation: slot `k` gets old particle
-    /// `order[k]`'s list, each entry renumbered by `rank` (`reference` is
-    /// already reordered).
-    fn relabel(
-        &mut self,
-        old: &[Block],
-        order: &[u32],
-        rank: &[u32],
-        reference: &[Vec3],
-        first: usize,
-    ) {
-        self.refill(first, reference, |k, out| {
-            let list = entries_of(old, order[k] as usize);
-            out.extend(list.iter().map(|&e| rank[e as usize]));
-        });
     }
 }
 
@@ -117,11 +144,6 @@ impl Block {
 #[derive(Debug, Clone, Default)]
 pub struct VerletLists {
     blocks: Vec<Block>,
-    /// The blocks of the build before a [`permute`](Self::permute), kept
-    /// for their allocations.
-    spare: Vec<Block>,
-    /// Scratch for `permute`: the new slot of each old index.
-    rank: Vec<u32>,
     reference: Vec<Vec3>,
     h: f32,
     skin: f32,
@@ -148,69 +170,6 @@ impl VerletLists {
             .par_iter_mut()
             .enumerate()
             .for_each(|(b, block)| block.fill(s, positions, b * BLOCK));
-    }
-
-    /// Relabels the lists for particles reordered by `order` (`order[k]` is
-    /// the old index of the particle now in slot `k`, as from
-    /// [`NeighbourSearch::cell_order`]): the same pairs, renumbered and
-    /// sorted again, with the reference positions reordered alike. Exactly
-    /// the lists a build on the reordered reference positions would give,
-    /// at a fraction of the cost: no distance is tested.
-    ///
-    /// # Errors
-    /// [`SpatialError::InvalidPermutation`] if `order` is not a permutation
-    /// of `0..self.len()`; the lists are then unchanged.
-    pub fn permute(&mut self, order: &[u32]) -> Result<(), SpatialError> {
-        let old = self.begin_permute(order)?;
-        for (b, block) in self.blocks.iter_mut().enumerate() {
-            block.relabel(&old, order, &self.rank, &self.reference, b * BLOCK);
-        }
-        self.spare = old;
-        Ok(())
-    }
-
-    /// [`permute`](Self::permute) with the blocks on rayon's thread pool;
-    /// the result is identical.
-    ///
-    /// # Errors
-    /// As [`permute`](Self::permute).
-    #[cfg(feature = "rayon")]
-    pub fn par_permute(&mut self, order: &[u32]) -> Result<(), SpatialError> {
-        use rayon::prelude::*;
-        let old = self.begin_permute(order)?;
-        let (rank, reference) = (&self.rank, &self.reference);
-        self.blocks
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(b, block)| block.relabel(&old, order, rank, reference, b * BLOCK));
-        self.spare = old;
-        Ok(())
-    }
-
-    /// Checks `order`, fills `rank`, reorders the reference positions and
-    /// swaps in the spare blocks; returns the lists being relabelled.
-    fn begin_permute(&mut self, order: &[u32]) -> Result<Vec<Block>, SpatialError> {
-        let n = self.reference.len();
-        let invalid = |reason: String| SpatialError::InvalidPermutation {
-            particles: n,
-            reason,
-        };
-        if order.len() != n {
-            return Err(invalid(format!("it has {} entries", order.len())));
-        }
-        self.rank.clear();
-        self.rank.resize(n, u32::MAX);
-        for (k, &o) in order.iter().enumerate() {
-            match self.rank.get_mut(o as usize) {
-                Some(r) if *r == u32::MAX => *r = k as u32,
-                Some(_) => return Err(invalid(format!("index {o} appears twice"))),
-                None => return Err(invalid(format!("index {o} is out of range"))),
-            }
-        }
-        self.reference = order.iter().map(|&o| self.reference[o as usize]).collect();
-        let mut fresh = std::mem::take(&mut self.spare);
-        fresh.resize_with(self.blocks.len(), Block::default);
-        Ok(std::mem::replace(&mut self.blocks, fresh))
     }
 
     fn prepare(&mut self, positions: &[Vec3], h: f32, skin: f32) {
@@ -273,13 +232,20 @@ impl VerletLists {
                 .all(|(x, r)| (*x - *r).length_squared() <= self.tolerated_displacement2())
     }
 
-    /// The listed candidates of particle `i`, ascending.
+    /// Number of clusters: `len() / CLUSTER`, rounded up.
+    pub fn clusters(&self) -> usize {
+        self.reference.len().div_ceil(CLUSTER)
+    }
+
+    /// The listed candidates of cluster `c` (particles `c·CLUSTER..`): every
+    /// particle within `h + skin` of a member at the build, ascending; a
+    /// member is listed where it is within reach of another member.
     ///
     /// # Panics
-    /// If `i >= self.len()`.
+    /// If `c >= self.clusters()`.
     #[inline(always)]
-    pub fn candidates(&self, i: usize) -> &[u32] {
-        entries_of(&self.blocks, i)
+    pub fn cluster(&self, c: usize) -> &[u32] {
+        entries_of(&self.blocks, c)
     }
 
     /// Entries in all lists.
@@ -293,12 +259,6 @@ impl VerletLists {
             .iter()
             .map(|b| 4 * (b.start.capacity() + b.entries.capacity()))
             .sum::<usize>()
-            + self
-                .spare
-                .iter()
-                .map(|b| 4 * (b.start.capacity() + b.entries.capacity()))
-                .sum::<usize>()
-            + 4 * self.rank.capacity()
             + 12 * self.reference.capacity()
     }
 
@@ -322,17 +282,79 @@ pub struct ListQuery<'a> {
     h2: f32,
 }
 
+impl ListQuery<'_> {
+    /// The positions queried against.
+    pub fn positions(&self) -> &[Vec3] {
+        self.positions
+    }
+
+    /// The lists queried through.
+    pub fn lists(&self) -> &VerletLists {
+        self.lists
+    }
+
+    /// For each listed candidate `j` of cluster `c`, ascending, calls
+    /// `f(j, r, r², inside)` with, in lane `k`, member `c·CLUSTER + k`'s
+    /// offset `r = x_member − x_j` (`[x, y, z]`), its
+    /// [`squared_distance`], and a mask that is set where `j` is that
+    /// member's neighbour (`r² < h²`, `j` not the member itself). Each
+    /// lane is computed exactly as [`for_each_neighbour`](Neighbours::for_each_neighbour)
+    /// computes it for the member, so a sum that adds zero where the mask
+    /// is clear gives the member's bits. Lanes past the last particle
+    /// repeat the last particle; ignore their results.
+    #[inline(always)]
+    pub fn for_each_candidate_lanes<F>(&self, c: usize, mut f: F)
+    where
+        F: FnMut(usize, [f32x4; 3], f32x4, f32x4),
+    {
+        let x = self.positions;
+        let first = c * CLUSTER;
+        let last = x.len() - 1;
+        let member = |k: usize| x[(first + k).min(last)];
+        let lanes =
+            |axis: usize| f32x4::from(std::array::from_fn::<f32, CLUSTER, _>(|k| member(k)[axis]));
+        let (qx, qy, qz) = (lanes(0), lanes(1), lanes(2));
+        let h2 = f32x4::splat(self.h2);
+        for &j in self.lists.cluster(c) {
+            let j = j as usize;
+            let xj = x[j];
+            let rx = qx - f32x4::splat(xj.x);
+            let ry = qy - f32x4::splat(xj.y);
+            let rz = qz - f32x4::splat(xj.z);
+            // The same sum, in the same order, as `squared_distance`.
+            let r2 = rx * rx + ry * ry + rz * rz;
+            let mut inside = wide::CmpLt::cmp_lt(r2, h2);
+            let own = j.wrapping_sub(first);
+            if own < CLUSTER {
+                inside &= NOT_LANE[own];
+            }
+            f(j, [rx, ry, rz], r2, inside);
+        }
+    }
+}
+
+/// Masks with every lane set but one.
+const NOT_LANE: [f32x4; CLUSTER] = {
+    let set = f32::from_bits(u32::MAX);
+    [
+        f32x4::new([0.0, set, set, set]),
+        f32x4::new([set, 0.0, set, set]),
+        f32x4::new([set, set, 0.0, set]),
+        f32x4::new([set, set, set, 0.0]),
+    ]
+};
+
 impl Neighbours for ListQuery<'_> {
     /// The neighbours of `i` within `h`, ascending by index.
     #[inline(always)]
     fn for_each_neighbour<F: FnMut(Neighbour)>(&self, i: usize, mut f: F) {
         let x = self.positions;
         let q = x[i];
-        for &j in self.lists.candidates(i) {
+        for &j in self.lists.cluster(i / CLUSTER) {
             let j = j as usize;
             let r = q - x[j];
             let r2 = squared_distance(r);
-            if r2 < self.h2 {
+            if r2 < self.h2 && j != i {
                 f(Neighbour { index: j, r, r2 });
             }
         }

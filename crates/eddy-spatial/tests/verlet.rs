@@ -7,7 +7,9 @@
 mod common;
 
 use common::naive_sets;
-use eddy_spatial::{AnyStructure, NeighbourSearch, Neighbours, StructureKind, VerletLists};
+use eddy_spatial::{
+    AnyStructure, CLUSTER, NeighbourSearch, Neighbours, StructureKind, VerletLists,
+};
 use glam::Vec3;
 use proptest::prelude::*;
 
@@ -27,12 +29,8 @@ fn lists_from_each(points: &[Vec3], h: f32, skin: f32) -> Vec<(StructureKind, Ve
             lists.build(&s, points, h, skin);
             let mut par = VerletLists::default();
             par.par_build(&s, points, h, skin);
-            for i in 0..points.len() {
-                assert_eq!(
-                    lists.candidates(i),
-                    par.candidates(i),
-                    "{kind}: parallel build"
-                );
+            for c in 0..lists.clusters() {
+                assert_eq!(lists.cluster(c), par.cluster(c), "{kind}: parallel build");
             }
             (kind, lists)
         })
@@ -113,62 +111,64 @@ fn lists_are_the_same_from_every_structure() {
     let all = lists_from_each(&x, h, skin);
     let (_, reference) = &all[0];
     let within = (h + skin) * (h + skin);
-    for i in 0..x.len() {
-        // Everything within h + skin of i, by a plain loop, ascending.
+    assert_eq!(reference.clusters(), x.len().div_ceil(CLUSTER));
+    for c in 0..reference.clusters() {
+        // Everything within h + skin of a member, by a plain loop, ascending.
+        let members = c * CLUSTER..((c + 1) * CLUSTER).min(x.len());
         let truth: Vec<u32> = (0..x.len())
-            .filter(|&j| j != i && eddy_spatial::squared_distance(x[i] - x[j]) < within)
+            .filter(|&j| {
+                members
+                    .clone()
+                    .any(|i| j != i && eddy_spatial::squared_distance(x[i] - x[j]) < within)
+            })
             .map(|j| j as u32)
             .collect();
-        assert_eq!(reference.candidates(i), truth);
+        assert_eq!(reference.cluster(c), truth);
         for (kind, lists) in &all[1..] {
-            assert_eq!(lists.candidates(i), truth, "{kind}");
+            assert_eq!(lists.cluster(c), truth, "{kind}");
         }
     }
-    assert!(reference.entries() > 26 * 64);
+    assert!(reference.entries() > 26 * 64 / CLUSTER);
     assert!(reference.memory_bytes() >= 4 * reference.entries());
 }
 
-/// Relabelling for a reordering gives exactly the lists a build on the
-/// reordered positions gives; a non-permutation is an error that changes
-/// nothing.
-#[test]
-fn permuted_lists_equal_lists_built_in_the_new_order() {
-    let (h, skin) = (0.04, 0.004);
-    let x = eddy_spatial::samples::dam_break_block(9, h / 2.0);
-    let n = x.len();
-    // A scrambled order: k ↦ (k · 7919) mod n is a permutation for n = 1458
-    // (7919 is prime and does not divide it).
-    let order: Vec<u32> = (0..n).map(|k| ((k * 7919) % n) as u32).collect();
-    let permuted: Vec<Vec3> = order.iter().map(|&o| x[o as usize]).collect();
-    for (kind, mut lists) in lists_from_each(&x, h, skin) {
-        let mut par = lists.clone();
-        lists.permute(&order).unwrap();
-        par.par_permute(&order).unwrap();
-        let (_, fresh) = lists_from_each(&permuted, h, skin).swap_remove(0);
-        assert_eq!(lists.reference(), permuted.as_slice(), "{kind}");
-        for k in 0..n {
-            assert_eq!(lists.candidates(k), fresh.candidates(k), "{kind}: slot {k}");
-            assert_eq!(
-                par.candidates(k),
-                fresh.candidates(k),
-                "{kind}: parallel, slot {k}"
-            );
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Each lane of a cluster pass sees exactly what a query for that
+    /// member sees, bit for bit: the same neighbours in the same order,
+    /// the same offsets and squared distances.
+    #[test]
+    fn cluster_lanes_match_the_member_queries(
+        points in prop::collection::vec(vec3(0.0..1.0), 1..150),
+        h in 0.1f32..0.5,
+        skin_fraction in 0.0f32..0.5,
+    ) {
+        let skin = skin_fraction * h;
+        let (_, lists) = lists_from_each(&points, h, skin).swap_remove(0);
+        let q = lists.query(&points);
+        for c in 0..lists.clusters() {
+            let mut lanes: Vec<Vec<(usize, [u32; 4])>> = vec![Vec::new(); CLUSTER];
+            q.for_each_candidate_lanes(c, |j, r, r2, inside| {
+                let inside = inside.to_array();
+                let (rx, ry, rz, r2) = (r[0].to_array(), r[1].to_array(), r[2].to_array(), r2.to_array());
+                for k in 0..CLUSTER {
+                    if inside[k].to_bits() != 0 {
+                        lanes[k].push((j, [rx[k], ry[k], rz[k], r2[k]].map(f32::to_bits)));
+                    }
+                }
+            });
+            for (k, lane) in lanes.iter().enumerate() {
+                let i = c * CLUSTER + k;
+                if i >= points.len() {
+                    break;
+                }
+                let mut member = Vec::new();
+                q.for_each_neighbour(i, |n| {
+                    member.push((n.index, [n.r.x, n.r.y, n.r.z, n.r2].map(f32::to_bits)));
+                });
+                prop_assert_eq!(lane, &member, "cluster {} lane {}", c, k);
+            }
         }
-        assert!(lists.holds_for(&permuted));
-        assert!(lists.memory_bytes() >= 4 * lists.entries());
     }
-    let (_, mut lists) = lists_from_each(&x, h, skin).swap_remove(0);
-    let before = lists.clone();
-    let mut twice = order.clone();
-    twice[1] = twice[0];
-    for bad in [&order[1..], &twice[..]] {
-        let err = lists.permute(bad).unwrap_err();
-        assert!(err.to_string().contains("not a permutation"), "{err}");
-        for k in 0..n {
-            assert_eq!(lists.candidates(k), before.candidates(k));
-        }
-    }
-    let mut out_of_range = order.clone();
-    out_of_range[3] = n as u32;
-    assert!(lists.permute(&out_of_range).is_err());
 }
