@@ -339,3 +339,49 @@ fn bad_support_is_an_error() {
         assert!(err.to_string().contains("rescale"));
     }
 }
+
+/// Every lane of a four-lane evaluation has the bits of the `f32`
+/// evaluation, for every profile and every method with a lane form.
+fn lanes_match_scalar<P: Profile>(h: f32, fractions: [f32; 4]) {
+    use eddy_kernels::f32x4;
+    let k = SmoothingKernel::<P>::new(h).unwrap();
+    let r2 = fractions.map(|f| f * h * h);
+    let r = r2.map(f32::sqrt);
+    let value = k.value_r2_inside(f32x4::from(r2)).to_array();
+    let gradient = k.gradient_factor_inside(f32x4::from(r2)).to_array();
+    let laplacian = k.laplacian_inside(f32x4::from(r)).to_array();
+    for l in 0..4 {
+        if r2[l] < h * h {
+            assert_eq!(
+                value[l].to_bits(),
+                k.value_r2(r2[l]).to_bits(),
+                "{}",
+                P::NAME
+            );
+            assert_eq!(
+                laplacian[l].to_bits(),
+                k.laplacian(r[l]).to_bits(),
+                "{}",
+                P::NAME
+            );
+            if r2[l] > 0.0 {
+                let scalar = k.gradient_factor(r2[l]);
+                assert_eq!(gradient[l].to_bits(), scalar.to_bits(), "{}", P::NAME);
+            }
+        }
+    }
+}
+
+proptest! {
+    #[test]
+    fn four_lanes_give_the_scalar_bits(
+        h in 0.01f32..2.0,
+        fractions in prop::array::uniform4(0.0f32..1.0),
+    ) {
+        lanes_match_scalar::<eddy_kernels::Poly6Profile>(h, fractions);
+        lanes_match_scalar::<eddy_kernels::SpikyProfile>(h, fractions);
+        lanes_match_scalar::<eddy_kernels::ViscosityProfile>(h, fractions);
+        lanes_match_scalar::<eddy_kernels::CubicSplineProfile>(h, fractions);
+        lanes_match_scalar::<eddy_kernels::WendlandC2Profile>(h, fractions);
+    }
+}

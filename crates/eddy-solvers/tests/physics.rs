@@ -507,3 +507,123 @@ fn emitters_pour_at_their_rate_on_a_time_schedule() {
     ids.sort_unstable();
     assert_eq!(ids, (0..state.len() as u32).collect::<Vec<_>>());
 }
+
+/// The gathers run four particles at a time, one SIMD lane each, over
+/// their cluster's shared candidate list; each lane must give exactly the
+/// bits of the one-particle evaluation over that particle's own
+/// neighbours, for every pressure form, with two fluids, viscosity and
+/// surface tension.
+#[test]
+fn cluster_lanes_give_each_particle_its_own_bits() {
+    use eddy_solvers::physics::{self, Cluster, Fields, Kernels, One, Phases};
+    use eddy_spatial::{UniformGrid, VerletLists};
+
+    let dx = 0.02;
+    // A jittered block (deterministic), 1,001 particles: the last cluster
+    // is partly padding.
+    let mut x = samples::lattice_block([11, 13, 7], dx, Vec3::splat(0.1));
+    for (k, p) in x.iter_mut().enumerate() {
+        let s = (k as f32 * 0.618_034).fract() - 0.5;
+        *p += Vec3::new(s, -0.7 * s, 0.3 * s) * (0.4 * dx);
+    }
+    x.truncate(1001);
+    let n = x.len();
+    let v: Vec<Vec3> = (0..n)
+        .map(|k| Vec3::new((k % 7) as f32, (k % 5) as f32 - 2.0, (k % 3) as f32) * 0.1)
+        .collect();
+    let of: Vec<u8> = (0..n).map(|k| u8::from(k % 3 == 0)).collect();
+    let mut water = FluidParams::water(dx);
+    water.viscosity = 0.2;
+    water.surface_tension = 0.07;
+    water.surface_threshold = 1.0;
+    let mut oil = water;
+    oil.rest_density = 800.0;
+    oil.viscosity = 0.5;
+    let h = water.h;
+    let kernels = Kernels::new(h).unwrap();
+    let skin = 0.1 * h;
+    let mut grid = UniformGrid::default();
+    grid.build(&x, h + skin).unwrap();
+    let mut lists = VerletLists::default();
+    lists.build(&grid, &x, h, skin);
+    let q = lists.query(&x);
+    for form in [
+        PressureForce::Muller,
+        PressureForce::Monaghan,
+        PressureForce::MonaghanRenormalised,
+    ] {
+        water.pressure_force = form;
+        let fluids = [water, oil];
+        let masses = [water.particle_mass(), oil.particle_mass()];
+        let phases = Phases {
+            of: &of,
+            mass: &masses,
+            fluids: &fluids,
+        };
+        let one = |i| One { s: &q, i };
+        let rho: Vec<f32> = (0..n)
+            .map(|i| physics::density(&q, &kernels, phases, i))
+            .collect();
+        let p: Vec<f32> = rho
+            .iter()
+            .zip(&of)
+            .map(|(&r, &o)| fluids[usize::from(o)].pressure(r))
+            .collect();
+        let kappa: Vec<f32> = (0..n)
+            .map(|i| physics::inverse_renormalisation_of(&one(i), &kernels, phases))
+            .collect();
+        let f = Fields {
+            densities: &rho,
+            pressures: &p,
+            velocities: &v,
+            inverse_kappa: &kappa,
+        };
+        let g = Vec3::new(0.0, -9.81, 0.0);
+        for c in 0..lists.clusters() {
+            let cluster = Cluster { q: &q, c };
+            let lanes_rho = physics::density_of(&cluster, &kernels, phases).to_array();
+            let lanes_kappa =
+                physics::inverse_renormalisation_of(&cluster, &kernels, phases).to_array();
+            let lanes_a =
+                physics::forces_of(&cluster, &kernels, phases, g, f).map(|l| l.to_array());
+            let lanes_st =
+                physics::surface_tension_of(&cluster, &kernels, phases, &rho).map(|l| l.to_array());
+            for k in 0..4 {
+                let i = c * 4 + k;
+                if i >= n {
+                    break;
+                }
+                let lane = |l: [[f32; 4]; 3]| Vec3::new(l[0][k], l[1][k], l[2][k]);
+                assert_eq!(
+                    lanes_rho[k].to_bits(),
+                    rho[i].to_bits(),
+                    "{form:?}: density of {i}"
+                );
+                assert_eq!(
+                    lanes_kappa[k].to_bits(),
+                    kappa[i].to_bits(),
+                    "{form:?}: κ of {i}"
+                );
+                let a = physics::forces(&q, &kernels, phases, g, f, i);
+                assert_eq!(
+                    bits(&[lane(lanes_a)]),
+                    bits(&[a]),
+                    "{form:?}: forces on {i}"
+                );
+                let st = physics::surface_tension(&q, &kernels, phases, &rho, i);
+                assert_eq!(
+                    bits(&[lane(lanes_st)]),
+                    bits(&[st]),
+                    "{form:?}: tension on {i}"
+                );
+            }
+        }
+        // The comparison means something: forces and tension are not zero.
+        assert!(
+            (0..n).any(|i| physics::surface_tension(&q, &kernels, phases, &rho, i) != Vec3::ZERO)
+        );
+        assert!(
+            (0..n).any(|i| (physics::forces(&q, &kernels, phases, g, f, i) - g).length() > 1.0)
+        );
+    }
+}
