@@ -269,20 +269,71 @@ pub fn forces_of<G: Group>(
     gravity: Vec3,
     f: Fields<'_>,
 ) -> [G::R; 3] {
+    // One loop per combination of the choices below, so none is tested
+    // per pair and the loop keeps its accumulators in registers.
+    const MULLER: u8 = 0;
+    const MONAGHAN: u8 = 1;
+    const RENORMALISED: u8 = 2;
+    fn by_viscosity<G: Group, const FORM: u8>(a: ForceArgs<'_, '_, G>, viscous: bool) -> [G::R; 3] {
+        match (viscous, a.phases.mass.len() == 1) {
+            (false, true) => forces_with::<G, FORM, false, true>(a),
+            (false, false) => forces_with::<G, FORM, false, false>(a),
+            (true, true) => forces_with::<G, FORM, true, true>(a),
+            (true, false) => forces_with::<G, FORM, true, false>(a),
+        }
+    }
+    let a = ForceArgs {
+        g,
+        kernels,
+        phases,
+        gravity,
+        f,
+    };
+    let viscous = phases.fluids.iter().any(|f| f.viscosity > 0.0);
+    match phases.fluids[0].pressure_force {
+        PressureForce::Muller => by_viscosity::<G, MULLER>(a, viscous),
+        PressureForce::Monaghan => by_viscosity::<G, MONAGHAN>(a, viscous),
+        PressureForce::MonaghanRenormalised => by_viscosity::<G, RENORMALISED>(a, viscous),
+    }
+}
+
+/// The inputs of [`forces_of`].
+struct ForceArgs<'g, 'a, G> {
+    g: &'g G,
+    kernels: &'a Kernels,
+    phases: Phases<'a>,
+    gravity: Vec3,
+    f: Fields<'a>,
+}
+
+/// [`forces_of`] for one pressure form (0 Müller, 1 Monaghan, 2
+/// renormalised), with or without viscosity, for one fluid or several.
+#[inline(always)]
+fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool>(
+    a: ForceArgs<'_, '_, G>,
+) -> [G::R; 3] {
+    let ForceArgs {
+        g,
+        kernels,
+        phases,
+        gravity,
+        f,
+    } = a;
     let splat = G::R::splat;
     let rho_i = g.load(|i| f.densities[i]);
     let p_i = g.load(|i| f.pressures[i]);
-    let v_i = [0, 1, 2].map(|k| g.load(|i| f.velocities[i][k]));
     let zero = splat(0.0);
     let mut pressure = [zero; 3];
     let mut viscous = [zero; 3];
-    let single = phases.mass.len() == 1;
-    let mu_i = g.load(|i| phases.fluid_of(i).viscosity);
-    let any_viscosity = phases.fluids.iter().any(|f| f.viscosity > 0.0);
-    let form = phases.fluids[0].pressure_force;
-    let monaghan = form != PressureForce::Muller;
-    let renormalised = form == PressureForce::MonaghanRenormalised;
-    let inv_kappa_i = if renormalised {
+    let (v_i, mu_i) = if VISCOUS {
+        (
+            [0, 1, 2].map(|k| g.load(|i| f.velocities[i][k])),
+            g.load(|i| phases.fluid_of(i).viscosity),
+        )
+    } else {
+        ([zero; 3], zero)
+    };
+    let inv_kappa_i = if FORM == 2 {
         g.load(|i| f.inverse_kappa[i])
     } else {
         splat(1.0)
@@ -292,16 +343,16 @@ pub fn forces_of<G: Group>(
         let rho_j = f.densities[j];
         let p_j = f.pressures[j];
         // Both forms are summed as coefficient × ∇W, then scaled by m / ρ_i.
-        let shared = if renormalised {
-            rho_i
-                * (own + splat(p_j / (rho_j * rho_j)))
-                * (splat(0.5) * (inv_kappa_i + splat(f.inverse_kappa[j])))
-        } else if monaghan {
-            rho_i * (own + splat(p_j / (rho_j * rho_j)))
-        } else {
-            (p_i + splat(p_j)) / splat(2.0 * rho_j)
+        let shared = match FORM {
+            2 => {
+                rho_i
+                    * (own + splat(p_j / (rho_j * rho_j)))
+                    * (splat(0.5) * (inv_kappa_i + splat(f.inverse_kappa[j])))
+            }
+            1 => rho_i * (own + splat(p_j / (rho_j * rho_j))),
+            _ => (p_i + splat(p_j)) / splat(2.0 * rho_j),
         };
-        let m_j = if single {
+        let m_j = if SINGLE {
             phases.mass[0]
         } else {
             phases.mass_of(j)
@@ -315,8 +366,8 @@ pub fn forces_of<G: Group>(
         for k in 0..3 {
             pressure[k] -= r[k] * coefficient;
         }
-        if any_viscosity {
-            let mu = if single {
+        if VISCOUS {
+            let mu = if SINGLE {
                 mu_i
             } else {
                 splat(0.5) * (mu_i + splat(phases.fluid_of(j).viscosity))
