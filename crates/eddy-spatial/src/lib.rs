@@ -19,10 +19,12 @@
 //! cell order. With the `rayon` feature each has a parallel build whose
 //! result is identical to the serial one.
 //!
-//! [`VerletLists`] cache any structure's answers: each particle's
-//! candidates within `h + skin`, reused while no particle has moved more
-//! than `skin / 2`, queried through [`ListQuery`] with exactly the
-//! structures' answers. [`Neighbours`] is the query alone, which both have.
+//! [`VerletLists`] cache any structure's answers: the candidates within
+//! `h + skin` of each cluster of [`CLUSTER`] consecutive particles, reused
+//! while no particle has moved more than `skin / 2`, queried through
+//! [`ListQuery`] with exactly the structures' answers, one particle at a
+//! time or a cluster at a time in SIMD lanes. [`Neighbours`] is the query
+//! alone, which both have.
 //!
 //! This crate knows nothing of SPH: it depends on `glam` and `thiserror`
 //! (and `rayon` if asked).

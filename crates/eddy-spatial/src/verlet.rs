@@ -116,7 +116,9 @@ impl Block {
     }
 }
 
-/// Verlet lists over a set of particles (see the [module](self) docs).
+/// Verlet lists over a set of particles: one list per cluster of
+/// [`CLUSTER`] consecutive particles, the union of its members' neighbours
+/// within `h + skin`, ascending.
 ///
 /// ```
 /// use eddy_spatial::{Neighbours, NeighbourSearch, UniformGrid, VerletLists, samples};
