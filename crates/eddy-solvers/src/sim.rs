@@ -157,10 +157,9 @@ impl<E: Executor> Simulation<E> {
         Ok(sim)
     }
 
-    /// The neighbour structure of the last list build: built with support
-    /// `h (1 + skin)` (see [`Setup::neighbour_skin`]) on the particles in the
-    /// order of that build (a sort step that only relabels the lists leaves
-    /// it in the order before the sort).
+    /// The neighbour structure of the last list build or sort step: built
+    /// with support `h (1 + skin)` (see [`Setup::neighbour_skin`]) on the
+    /// particles as they were then, in their current slot order.
     pub fn structure(&self) -> &AnyStructure {
         &self.structure
     }
