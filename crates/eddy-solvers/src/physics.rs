@@ -5,7 +5,7 @@
 //! gives the same bits.
 
 use eddy_kernels::{Poly6, Real, Spiky, Viscosity, f32x4};
-use eddy_spatial::{CLUSTER, ListQuery, Neighbours};
+use eddy_spatial::{ListQuery, Neighbours};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -63,7 +63,7 @@ impl Phases<'_> {
 
 /// The particles one evaluation is for, one per lane of [`Group::R`]: a
 /// single particle (`R = f32`, any [`Neighbours`]) or a cluster of
-/// [`CLUSTER`] (`R = f32x4`, through [`ListQuery`]). The physics below is
+/// [`CLUSTER`](eddy_spatial::CLUSTER) (`R = f32x4`, through [`ListQuery`]). The physics below is
 /// written once against this trait, so both give the same bits per
 /// particle: a lane sums its own neighbours in ascending order and adds an
 /// exact zero for every candidate that is not one.
@@ -122,10 +122,7 @@ impl Group for Cluster<'_> {
 
     #[inline(always)]
     fn load(&self, f: impl Fn(usize) -> f32) -> f32x4 {
-        let (first, last) = (self.c * CLUSTER, self.q.positions().len() - 1);
-        f32x4::from(std::array::from_fn::<f32, CLUSTER, _>(|k| {
-            f((first + k).min(last))
-        }))
+        f32x4::from(self.q.slots(self.c).map(f))
     }
 
     #[inline(always)]
@@ -180,8 +177,9 @@ pub fn inverse_renormalisation_of<G: Group>(g: &G, kernels: &Kernels, phases: Ph
     g.for_each(|j, _, r2, inside| {
         let fluid = phases.fluid_of(j);
         let volume = G::R::splat(phases.mass_of(j) / fluid.rest_density);
+        // (The sum below masks by `inside`.)
         let gradient = keep(
-            inside & r2.gt(G::R::splat(0.0)),
+            r2.gt(G::R::splat(0.0)),
             kernels.spiky.gradient_factor_inside(r2),
         );
         sum += keep(inside, volume * r2 * gradient);
@@ -357,10 +355,7 @@ fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool
         } else {
             phases.mass_of(j)
         };
-        let gradient = keep(
-            inside & r2.gt(zero),
-            kernels.spiky.gradient_factor_inside(r2),
-        );
+        let gradient = keep(r2.gt(zero), kernels.spiky.gradient_factor_inside(r2));
         // Masked here, not after `r ×`: an exact zero in every outside lane.
         let coefficient = keep(inside, splat(m_j) * shared * gradient);
         for k in 0..3 {

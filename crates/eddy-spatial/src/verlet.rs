@@ -295,6 +295,17 @@ impl ListQuery<'_> {
         self.lists
     }
 
+    /// The slot of each lane of cluster `c`: `c·CLUSTER + k`, lanes past
+    /// the last particle repeating it.
+    ///
+    /// # Panics
+    /// If there are no particles.
+    #[inline(always)]
+    pub fn slots(&self, c: usize) -> [usize; CLUSTER] {
+        let last = self.positions.len() - 1;
+        std::array::from_fn(|k| (c * CLUSTER + k).min(last))
+    }
+
     /// For each listed candidate `j` of cluster `c`, ascending, calls
     /// `f(j, r, r², inside)` with, in lane `k`, member `c·CLUSTER + k`'s
     /// offset `r = x_member − x_j` (`[x, y, z]`), its
@@ -311,10 +322,8 @@ impl ListQuery<'_> {
     {
         let x = self.positions;
         let first = c * CLUSTER;
-        let last = x.len() - 1;
-        let member = |k: usize| x[(first + k).min(last)];
-        let lanes =
-            |axis: usize| f32x4::from(std::array::from_fn::<f32, CLUSTER, _>(|k| member(k)[axis]));
+        let slots = self.slots(c);
+        let lanes = |axis: usize| f32x4::from(slots.map(|i| x[i][axis]));
         let (qx, qy, qz) = (lanes(0), lanes(1), lanes(2));
         let h2 = f32x4::splat(self.h2);
         for &j in self.lists.cluster(c) {
