@@ -99,6 +99,10 @@ impl NeighbourSearch for AnyStructure {
         dispatch!(self, s => s.for_each_neighbour_of_point(p, f))
     }
 
+    fn neighbours_of_any(&self, members: &[usize], out: &mut Vec<u32>) {
+        dispatch!(self, s => s.neighbours_of_any(members, out))
+    }
+
     fn neighbour_stats(&self, i: usize) -> QueryStats {
         dispatch!(self, s => s.neighbour_stats(i))
     }

@@ -9,9 +9,10 @@ use std::fmt;
 use glam::{IVec3, Vec3};
 
 use crate::counting_sort::counting_sort;
-use crate::geometry::{Aabb, CellGeometry, mib, validate};
+use crate::geometry::{Aabb, CellGeometry, floor_i32, mib, padding, validate};
 use crate::soa::Points;
 use crate::{Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind};
+use wide::{CmpGe, f32x4};
 
 /// How a grid maps cell coordinates to a contiguous range of cell indices.
 ///
@@ -212,6 +213,113 @@ impl<L: CellLayout> CellGrid<L> {
     }
 }
 
+/// Members one scan of [`CellGrid::neighbours_of_any`] tests at once.
+const ANY_LANES: usize = crate::soa::ANY_LANES;
+
+impl<L: CellLayout> CellGrid<L> {
+    /// Appends the slots of the neighbours of any of `members` (at most
+    /// [`ANY_LANES`] particles): one walk over the cells around all of
+    /// them, in ascending slot order (returns `true`), or where the members
+    /// are too far apart for their boxes to overlap much, one walk per
+    /// member (returns `false`: neither ascending nor unique).
+    fn slots_near_any(&self, members: &[usize], out: &mut Vec<u32>) -> bool {
+        let Some(&first) = members.first() else {
+            return true;
+        };
+        let geometry = self.layout.geometry();
+        // Lanes past the members repeat the first: the same hits again.
+        let slots: [usize; ANY_LANES] =
+            std::array::from_fn(|k| self.rank[*members.get(k).unwrap_or(&first)] as usize);
+        let points = slots.map(|k| self.sorted.get(k));
+        let cells = |(lo, hi): (IVec3, IVec3)| {
+            let side = (hi - lo + IVec3::ONE).as_i64vec3();
+            side.x.saturating_mul(side.y).saturating_mul(side.z)
+        };
+        let (mut lo, mut hi) = geometry.query_box(points[0], self.h);
+        let mut apart = cells((lo, hi));
+        let mut magnitude = geometry.origin.abs().max_element();
+        for &q in &points[1..] {
+            let (l, h) = geometry.query_box(q, self.h);
+            (lo, hi) = (lo.min(l), hi.max(h));
+            apart = apart.saturating_add(cells((l, h)));
+        }
+        if members.len() > 1 && cells((lo, hi)) > 2 * apart {
+            for &i in members {
+                self.slots_near_any(&[i], out);
+            }
+            return false;
+        }
+        for q in &points {
+            magnitude = magnitude.max(q.abs().max_element());
+        }
+        // Each row of cells (one y, z) is read only over the x extent of
+        // the members' spheres that reach it: the corners of the box are
+        // far from every member. In cell units, with the query padding
+        // and a hair more for the arithmetic here.
+        let u = |axis: usize| points.map(|q| (q[axis] - geometry.origin[axis]) * geometry.inv_cell);
+        let (ux, uy, uz) = (u(0), u(1), u(2));
+        // `ux ± w` below rounds by an ulp of the coordinate: 8 more.
+        let largest = [ux, uy, uz]
+            .iter()
+            .flatten()
+            .fold(0.0f32, |m, c| m.max(c.abs()));
+        let reach = (self.h + padding(self.h, magnitude)) * geometry.inv_cell * (1.0 + 1e-5)
+            + largest * 1e-6;
+        let (ux, uy, uz) = (f32x4::from(ux), f32x4::from(uy), f32x4::from(uz));
+        let zero = f32x4::splat(0.0);
+        // Squared distance from each member to the cell interval [c, c + 1].
+        let gap2 = |uc: f32x4, c: i32| {
+            let c = f32x4::splat(c as f32);
+            let d = (c - uc).max(uc - c - f32x4::splat(1.0)).max(zero);
+            d * d
+        };
+        let reach2 = f32x4::splat(reach * reach);
+        for z in lo.z..=hi.z {
+            let dz2 = gap2(uz, z);
+            for y in lo.y..=hi.y {
+                let rest = reach2 - dz2 - gap2(uy, y);
+                let w = rest.max(zero).sqrt();
+                let reached = rest.cmp_ge(zero);
+                let far = f32x4::splat(f32::INFINITY);
+                let from = reached.blend(ux - w, far).to_array();
+                let to = reached.blend(ux + w, -far).to_array();
+                let from = from.into_iter().fold(f32::INFINITY, f32::min);
+                let to = to.into_iter().fold(f32::NEG_INFINITY, f32::max);
+                if from > to {
+                    continue;
+                }
+                let x0 = floor_i32(from).max(lo.x);
+                let x1 = floor_i32(to).min(hi.x);
+                self.layout.for_each_run(
+                    IVec3::new(x0, y, z),
+                    IVec3::new(x1, y, z),
+                    |first, last| {
+                        let start = self.cell_start[first as usize] as usize;
+                        let end = self.cell_start[last as usize + 1] as usize;
+                        self.sorted
+                            .scan_any(&points, self.h2, start, end, &slots, out);
+                    },
+                );
+            }
+        }
+        true
+    }
+}
+
+/// Sorts a nearly sorted list in time linear in its length plus the
+/// distance its elements move.
+fn insertion_sort(v: &mut [u32]) {
+    for i in 1..v.len() {
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && v[j - 1] > x {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
+}
+
 impl<L: CellLayout> Default for CellGrid<L> {
     /// A grid with the default configuration (always valid).
     fn default() -> Self {
@@ -296,6 +404,26 @@ impl<L: CellLayout> NeighbourSearch for CellGrid<L> {
     #[inline]
     fn for_each_neighbour_of_point<F: FnMut(Neighbour)>(&self, p: Vec3, f: F) {
         self.visit::<false, F>(p, usize::MAX, f);
+    }
+
+    fn neighbours_of_any(&self, members: &[usize], out: &mut Vec<u32>) {
+        out.clear();
+        let mut ascending = members.len() <= ANY_LANES;
+        for group in members.chunks(ANY_LANES) {
+            ascending &= self.slots_near_any(group, out);
+        }
+        for k in out.iter_mut() {
+            *k = self.order[*k as usize];
+        }
+        if ascending {
+            // Slots ascend, and between sort steps the particles' indices
+            // mostly do too: few elements move.
+            insertion_sort(out);
+        } else {
+            out.sort_unstable();
+        }
+        // (A hashed layout can fold two rows of a wide box onto one.)
+        out.dedup();
     }
 
     fn neighbour_stats(&self, i: usize) -> QueryStats {

@@ -188,6 +188,27 @@ pub trait NeighbourSearch: Send + Sync {
     /// Calls `f` for every particle within `h` of the point `p`.
     fn for_each_neighbour_of_point<F: FnMut(Neighbour)>(&self, p: Vec3, f: F);
 
+    /// The union of the neighbours of the particles `members`: every
+    /// particle that is a neighbour of at least one member (a member
+    /// included, where it is another member's neighbour), once each,
+    /// ascending, into `out` (cleared first). This is what a
+    /// [`VerletLists`](crate::VerletLists) cluster lists.
+    ///
+    /// The default queries each member and sorts; the cell grids scan the
+    /// cells around all the members once, testing each candidate against
+    /// every member, with the same distance test as the member queries.
+    ///
+    /// # Panics
+    /// If a member is out of range, like slice indexing.
+    fn neighbours_of_any(&self, members: &[usize], out: &mut Vec<u32>) {
+        out.clear();
+        for &i in members {
+            self.for_each_neighbour(i, |n| out.push(n.index as u32));
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+
     /// The neighbours of particle `i` counted rather than visited: how many
     /// candidates were examined, how many were neighbours, how many came
     /// from aliasing.

@@ -131,6 +131,58 @@ impl Points {
     }
 }
 
+/// Query points [`Points::scan_any`] tests each candidate against.
+pub(crate) const ANY_LANES: usize = 4;
+
+impl Points {
+    /// Appends to `out`, ascending, every `k` in `start..end` that is
+    /// within `h2` of at least one of `qs` other than the query at slot
+    /// `skips[m]` itself: each distance computed as in [`scan`](Self::scan).
+    #[inline(always)]
+    pub fn scan_any(
+        &self,
+        qs: &[Vec3; ANY_LANES],
+        h2: f32,
+        start: usize,
+        end: usize,
+        skips: &[usize; ANY_LANES],
+        out: &mut Vec<u32>,
+    ) {
+        let q = qs.map(|q| [q.x, q.y, q.z].map(f32x8::splat));
+        let h2v = f32x8::splat(h2);
+        let mut n = out.len();
+        // Room for a whole step past `end`; trimmed below.
+        out.resize(n + (end - start) + LANES, 0);
+        let mut base = start;
+        while base < end {
+            let xs = f32x8::from(*lane(&self.x, base));
+            let ys = f32x8::from(*lane(&self.y, base));
+            let zs = f32x8::from(*lane(&self.z, base));
+            let mut mask = 0u32;
+            for (m, [qx, qy, qz]) in q.iter().enumerate() {
+                let (dx, dy, dz) = (*qx - xs, *qy - ys, *qz - zs);
+                let mut hit = (dx * dx + dy * dy + dz * dz).cmp_lt(h2v).move_mask() as u32;
+                let own = skips[m].wrapping_sub(base);
+                if own < LANES {
+                    hit &= !(1u32 << own);
+                }
+                mask |= hit;
+            }
+            let len = end - base;
+            if len < LANES {
+                mask &= (1u32 << len) - 1;
+            }
+            // Branch-free: whether a candidate is kept is unpredictable.
+            for c in 0..LANES {
+                out[n] = (base + c) as u32;
+                n += ((mask >> c) & 1) as usize;
+            }
+            base += LANES;
+        }
+        out.truncate(n);
+    }
+}
+
 /// `LANES` consecutive values from `k`; in bounds thanks to the padding.
 #[inline(always)]
 fn lane(v: &[f32], k: usize) -> &[f32; LANES] {

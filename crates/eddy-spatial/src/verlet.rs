@@ -44,32 +44,6 @@ fn entries_of(blocks: &[Block], c: usize) -> &[u32] {
     &block.entries[block.start[k] as usize..block.start[k + 1] as usize]
 }
 
-/// `x ∪ y` of two ascending lists without repeats, ascending, into `out`.
-/// Branch-free: which side advances is data-dependent and unpredictable.
-fn merge_into(x: &[u32], y: &[u32], out: &mut Vec<u32>) {
-    out.clear();
-    out.resize(x.len() + y.len(), 0);
-    let (mut i, mut j, mut k) = (0, 0, 0);
-    while i < x.len() && j < y.len() {
-        let (u, v) = (x[i], y[j]);
-        out[k] = u.min(v);
-        k += 1;
-        i += usize::from(u <= v);
-        j += usize::from(v <= u);
-    }
-    let rest = if i < x.len() { &x[i..] } else { &y[j..] };
-    out[k..k + rest.len()].copy_from_slice(rest);
-    out.truncate(k + rest.len());
-}
-
-/// Per-task buffers of a block fill.
-#[derive(Default)]
-struct Scratch {
-    members: [Vec<u32>; CLUSTER],
-    pairs: [Vec<u32>; 2],
-    union: Vec<u32>,
-}
-
 /// The lists of the `BLOCK_CLUSTERS` clusters of `BLOCK` consecutive particles.
 #[derive(Debug, Clone, Default)]
 struct Block {
@@ -84,33 +58,18 @@ impl Block {
     /// This block's lists from a structure built for `h + skin`.
     fn fill(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], first: usize) {
         let last = (first + BLOCK).min(positions.len());
-        let mut scratch = Scratch::default();
+        let mut union = Vec::new();
         self.start.clear();
         self.entries.clear();
         self.start.push(0);
-        self.magnitude = 0.0;
+        self.magnitude = positions[first..last]
+            .iter()
+            .fold(0.0, |m, p| m.max(p.abs().max_element()));
         for c in (first..last).step_by(CLUSTER) {
-            let Scratch {
-                members,
-                pairs,
-                union,
-            } = &mut scratch;
-            for (k, list) in members.iter_mut().enumerate() {
-                list.clear();
-                let i = c + k;
-                if i < last {
-                    s.for_each_neighbour(i, |n| list.push(n.index as u32));
-                    // Most structures visit cells in index order already:
-                    // then this is one pass.
-                    list.sort_unstable();
-                    self.magnitude = self.magnitude.max(positions[i].abs().max_element());
-                }
-            }
-            let [a, b] = pairs;
-            merge_into(&members[0], &members[1], a);
-            merge_into(&members[2], &members[3], b);
-            merge_into(a, b, union);
-            self.entries.extend_from_slice(union);
+            let members: [usize; CLUSTER] = std::array::from_fn(|k| c + k);
+            let members = &members[..CLUSTER.min(last - c)];
+            s.neighbours_of_any(members, &mut union);
+            self.entries.extend_from_slice(&union);
             self.start.push(self.entries.len() as u32);
         }
     }

@@ -96,6 +96,9 @@ pub fn check_structure(s: &AnyStructure, points: &[Vec3], h: f32, truth: &[Vec<u
         }
         expected_pairs += expected.len() as u64;
     }
+    check_unions(s, points.len(), |i| {
+        truth[i].iter().copied().filter(|j| !dropped.contains(j))
+    });
     let survey = s.survey();
     assert_eq!(survey.neighbours, expected_pairs);
     assert_eq!(survey.queries, points.len() as u64);
@@ -114,5 +117,36 @@ pub fn check_structure(s: &AnyStructure, points: &[Vec3], h: f32, truth: &[Vec<u
             .filter(|j| !dropped.contains(j))
             .collect();
         assert_eq!(got, expected, "{kind}: neighbours of point {p}");
+    }
+}
+
+/// Checks [`NeighbourSearch::neighbours_of_any`] against the union of the
+/// members' neighbour sets (`truth(i)`), for runs of 1 to 6 consecutive
+/// particles starting everywhere, and for members scattered over the set.
+pub fn check_unions<I: Iterator<Item = usize>>(
+    s: &impl NeighbourSearch,
+    n: usize,
+    truth: impl Fn(usize) -> I,
+) {
+    let mut groups: Vec<Vec<usize>> = (1..=6)
+        .flat_map(|len| (0..n).map(move |first| (first..(first + len).min(n)).collect()))
+        .collect();
+    groups.push((0..n).step_by(n / 3 + 1).collect());
+    let mut got = Vec::new();
+    for members in groups {
+        let mut expected: Vec<u32> = members
+            .iter()
+            .flat_map(|&i| truth(i))
+            .map(|j| j as u32)
+            .collect();
+        expected.sort_unstable();
+        expected.dedup();
+        s.neighbours_of_any(&members, &mut got);
+        assert_eq!(
+            got,
+            expected,
+            "{:?}: neighbours of any of {members:?}",
+            s.kind()
+        );
     }
 }
