@@ -1,13 +1,14 @@
 //! `cargo bench -p eddy-spatial`: build time and one full neighbour pass
 //! (every neighbour of every particle visited) for each structure, on the
 //! dam-break block of the benchmark scene (spacing h/2, h = 0.04 m) at
-//! 16,000, 265,302 and 1,024,000 particles. Divan prints medians.
+//! 16,000, 265,302 and 1,024,000 particles, and the Verlet-list build from
+//! each. Divan prints medians.
 
 use std::sync::OnceLock;
 
 use divan::Bencher;
 use eddy_spatial::{
-    BruteForce, Buckets, HashedGrid, NeighbourSearch, SlicedGrid, UniformGrid, samples,
+    BruteForce, Buckets, HashedGrid, NeighbourSearch, SlicedGrid, UniformGrid, VerletLists, samples,
 };
 use glam::Vec3;
 use rayon::prelude::*;
@@ -76,6 +77,23 @@ fn neighbour_pass<S: NeighbourSearch + Default>(bencher: Bencher<'_, '_>, nx: us
         .bench_local(|| full_pass(&s, &mut out));
 }
 
+/// Verlet lists within `h` with a skin of `h / 10` (the solver's default),
+/// built in parallel from the structure, on the block sorted by the
+/// structure's cell order as the solver keeps its particles.
+fn list_par_build<S: NeighbourSearch + Default>(bencher: Bencher<'_, '_>, nx: usize) {
+    let skin = H / 10.0;
+    let s = built::<S>(nx);
+    let points = eddy_spatial::gather(&s.cell_order(), positions(nx));
+    let mut s = S::default();
+    if let Err(e) = s.build(&points, H + skin) {
+        eprintln!("build failed: {e}");
+    }
+    let mut lists = VerletLists::default();
+    bencher
+        .counter(divan::counter::ItemsCount::new(points.len()))
+        .bench_local(|| lists.par_build(&s, &points, H, skin));
+}
+
 /// One module per structure, so the report reads `uniform::build` etc.
 macro_rules! structure_benches {
     ($name:ident, $structure:ty) => {
@@ -95,6 +113,11 @@ macro_rules! structure_benches {
             #[divan::bench(args = NX, sample_count = 20)]
             fn neighbour_pass(bencher: Bencher<'_, '_>, nx: usize) {
                 super::neighbour_pass::<$structure>(bencher, nx);
+            }
+
+            #[divan::bench(args = NX, sample_count = 10)]
+            fn list_par_build(bencher: Bencher<'_, '_>, nx: usize) {
+                super::list_par_build::<$structure>(bencher, nx);
             }
         }
     };
