@@ -74,12 +74,17 @@ impl Setup {
     /// density, and the equation of state amplifies it: comparisons of
     /// accelerations between backends or structures must allow this much.
     pub fn acceleration_round_off(&self, delta: f32) -> f32 {
-        let c = self
-            .fluids()
+        let c = self.max_speed_of_sound();
+        c * c * delta / self.fluid.h
+    }
+
+    /// The largest speed of sound at rest density over every fluid: what
+    /// the CFL condition and the stiffness checks use.
+    pub fn max_speed_of_sound(&self) -> f32 {
+        self.fluids()
             .iter()
             .map(|f| f.eos.speed_of_sound())
-            .fold(0.0, f32::max);
-        c * c * delta / self.fluid.h
+            .fold(0.0, f32::max)
     }
 
     /// A setup with these particles at rest and everything else default:

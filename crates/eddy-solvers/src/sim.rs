@@ -87,10 +87,7 @@ impl<E: Executor> Simulation<E> {
         Ok(Simulation {
             passes: pipeline::plan(&setup),
             kernels: Kernels::new(fluid.h)?,
-            sound: fluids
-                .iter()
-                .map(|f| f.eos.speed_of_sound())
-                .fold(0.0, f32::max),
+            sound: setup.max_speed_of_sound(),
             rest_densities: fluids.iter().map(|f| f.rest_density).collect(),
             inverse_kappa: Vec::new(),
             fluids,

@@ -312,10 +312,7 @@ impl GpuBackend {
         let fluids = setup.fluids();
         let masses: Vec<f32> = fluids.iter().map(|f| f.particle_mass()).collect();
         let kind = setup.neighbours;
-        let sound = fluids
-            .iter()
-            .map(|f| f.eos.speed_of_sound())
-            .fold(0.0, f32::max);
+        let sound = setup.max_speed_of_sound();
         let kernels = eddy_solvers::physics::Kernels::new(fluid.h)?;
         let (poly6, spiky, viscosity) = (
             kernels.poly6.scales(),

@@ -236,16 +236,15 @@ fn every_integrator_equation_of_state_and_fluid_mix_matches_the_cpu() {
             let mut setup = base.clone();
             setup.neighbours = kind;
             let what = format!("{what} / {}", kind.name());
-            let cpu_setup = setup.clone();
             let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
-            let mut wgpu = GpuBackend::new(setup, gpu.clone()).unwrap();
+            let mut wgpu = GpuBackend::new(setup.clone(), gpu.clone()).unwrap();
             assert_eq!(cpu.passes(), wgpu.passes(), "{what}");
             cpu.step().unwrap();
             wgpu.step().unwrap();
             let reference = cpu.read_state().unwrap().clone();
             assert_checks(
                 &what,
-                &conformance::one_step(&cpu_setup, &reference, wgpu.read_state().unwrap()),
+                &conformance::one_step(&setup, &reference, wgpu.read_state().unwrap()),
             );
             for _ in 1..conformance::AGGREGATE_STEPS {
                 cpu.step().unwrap();
