@@ -219,12 +219,11 @@ const ANY_LANES: usize = crate::soa::ANY_LANES;
 impl<L: CellLayout> CellGrid<L> {
     /// Appends the slots of the neighbours of any of `members` (at most
     /// [`ANY_LANES`] particles): one walk over the cells around all of
-    /// them, in ascending slot order (returns `true`), or where the members
-    /// are too far apart for their boxes to overlap much, one walk per
-    /// member (returns `false`: neither ascending nor unique).
-    fn slots_near_any(&self, members: &[usize], out: &mut Vec<u32>) -> bool {
+    /// them, or where the members are too far apart for their boxes to
+    /// overlap much, one walk per member (then a slot can repeat).
+    fn slots_near_any(&self, members: &[usize], out: &mut Vec<u32>) {
         let Some(&first) = members.first() else {
-            return true;
+            return;
         };
         let geometry = self.layout.geometry();
         // Lanes past the members repeat the first: the same hits again.
@@ -247,7 +246,7 @@ impl<L: CellLayout> CellGrid<L> {
             for &i in members {
                 self.slots_near_any(&[i], out);
             }
-            return false;
+            return;
         }
         for q in &points {
             magnitude = magnitude.max(q.abs().max_element());
@@ -302,21 +301,6 @@ impl<L: CellLayout> CellGrid<L> {
                 );
             }
         }
-        true
-    }
-}
-
-/// Sorts a nearly sorted list in time linear in its length plus the
-/// distance its elements move.
-fn insertion_sort(v: &mut [u32]) {
-    for i in 1..v.len() {
-        let x = v[i];
-        let mut j = i;
-        while j > 0 && v[j - 1] > x {
-            v[j] = v[j - 1];
-            j -= 1;
-        }
-        v[j] = x;
     }
 }
 
@@ -408,21 +392,20 @@ impl<L: CellLayout> NeighbourSearch for CellGrid<L> {
 
     fn neighbours_of_any(&self, members: &[usize], out: &mut Vec<u32>) {
         out.clear();
-        let mut ascending = members.len() <= ANY_LANES;
         for group in members.chunks(ANY_LANES) {
-            ascending &= self.slots_near_any(group, out);
+            self.slots_near_any(group, out);
         }
         for k in out.iter_mut() {
             *k = self.order[*k as usize];
         }
-        if ascending {
-            // Slots ascend, and between sort steps the particles' indices
-            // mostly do too: few elements move.
-            insertion_sort(out);
-        } else {
+        // Right after a sort step the particles are in slot order, and
+        // the scan visits slots ascending along the rows of a dense grid:
+        // then there is nothing to sort.
+        if !out.is_sorted() {
             out.sort_unstable();
         }
-        // (A hashed layout can fold two rows of a wide box onto one.)
+        // Members walked one by one, or a hashed layout folding two rows
+        // of a wide box onto one, can list a particle twice.
         out.dedup();
     }
 
