@@ -235,21 +235,19 @@ impl<L: CellLayout> CellGrid<L> {
             side.x.saturating_mul(side.y).saturating_mul(side.z)
         };
         let (mut lo, mut hi) = geometry.query_box(points[0], self.h);
-        let mut apart = cells((lo, hi));
+        let mut apart = 0i64;
         let mut magnitude = geometry.origin.abs().max_element();
-        for &q in &points[1..] {
+        for &q in &points[..members.len()] {
             let (l, h) = geometry.query_box(q, self.h);
             (lo, hi) = (lo.min(l), hi.max(h));
             apart = apart.saturating_add(cells((l, h)));
+            magnitude = magnitude.max(q.abs().max_element());
         }
         if members.len() > 1 && cells((lo, hi)) > 2 * apart {
             for &i in members {
                 self.slots_near_any(&[i], out);
             }
             return;
-        }
-        for q in &points {
-            magnitude = magnitude.max(q.abs().max_element());
         }
         // Each row of cells (one y, z) is read only over the x extent of
         // the members' spheres that reach it: the corners of the box are
