@@ -14,9 +14,11 @@
 //! rebuilds in place reusing its allocations, answers queries from many
 //! threads at once, reports its memory and (through counted queries)
 //! candidates examined, true neighbours, aliased candidates and dropped
-//! particles, and gives the permutation that sorts particles by cell
-//! ([`NeighbourSearch::cell_order`]) so callers can keep their arrays in
-//! cell order. With the `rayon` feature each has a parallel build whose
+//! particles, answers for several particles at once (the union of their
+//! neighbours, [`NeighbourSearch::neighbours_of_any`]: the grids walk the
+//! cells around them once), and gives the permutation that sorts particles
+//! by cell ([`NeighbourSearch::cell_order`]) so callers can keep their
+//! arrays in cell order. With the `rayon` feature each has a parallel build whose
 //! result is identical to the serial one.
 //!
 //! [`VerletLists`] cache any structure's answers: the candidates within
@@ -26,8 +28,8 @@
 //! time or a cluster at a time in SIMD lanes. [`Neighbours`] is the query
 //! alone, which both have.
 //!
-//! This crate knows nothing of SPH: it depends on `glam` and `thiserror`
-//! (and `rayon` if asked).
+//! This crate knows nothing of SPH: it depends on `glam`, `wide` (SIMD
+//! lanes) and `thiserror` (and `rayon` if asked).
 //!
 //! # Example
 //!
