@@ -63,5 +63,5 @@ pub use profiles::{
     ViscosityProfile, WendlandC2, WendlandC2Profile,
 };
 pub use real::Real;
-/// The four-lane SIMD vector [`Real`] is implemented for.
-pub use wide::f32x4;
+/// The SIMD vectors [`Real`] is implemented for (4, 8 and 16 lanes).
+pub use wide::{f32x4, f32x8, f32x16};

@@ -3,10 +3,10 @@
 
 use std::ops::{Add, AddAssign, BitAnd, Div, Mul, Neg, Sub, SubAssign};
 
-use wide::{CmpGt, CmpLe, CmpLt, f32x4};
+use wide::{f32x4, f32x8, f32x16};
 
 /// A number, or a vector of numbers computed lane by lane: `f32`, or
-/// [`wide::f32x4`] (four lanes). Every operation rounds each lane exactly as
+/// [`wide::f32x4`], [`wide::f32x8`], [`wide::f32x16`] (4, 8, 16 lanes). Every operation rounds each lane exactly as
 /// the `f32` operation does (IEEE `+ − × ÷ √`), so a formula written once
 /// against `Real` gives the same bits in every lane as it gives for `f32`.
 /// Comparisons give a [`Mask`](Real::Mask); [`select`](Real::select)
@@ -85,37 +85,46 @@ impl Real for f32 {
     }
 }
 
-impl Real for f32x4 {
-    const LANES: usize = 4;
-    type Mask = f32x4;
+/// [`Real`] for a `wide` vector type of `$lanes` lanes.
+macro_rules! real_vector {
+    ($t:ident, $lanes:literal) => {
+        impl Real for $t {
+            const LANES: usize = $lanes;
+            type Mask = $t;
 
-    #[inline(always)]
-    fn splat(x: f32) -> Self {
-        f32x4::splat(x)
-    }
+            #[inline(always)]
+            fn splat(x: f32) -> Self {
+                $t::splat(x)
+            }
 
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f32x4::sqrt(self)
-    }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                $t::sqrt(self)
+            }
 
-    #[inline(always)]
-    fn lt(self, other: Self) -> f32x4 {
-        self.cmp_lt(other)
-    }
+            #[inline(always)]
+            fn lt(self, other: Self) -> $t {
+                self.simd_lt(other)
+            }
 
-    #[inline(always)]
-    fn le(self, other: Self) -> f32x4 {
-        self.cmp_le(other)
-    }
+            #[inline(always)]
+            fn le(self, other: Self) -> $t {
+                self.simd_le(other)
+            }
 
-    #[inline(always)]
-    fn gt(self, other: Self) -> f32x4 {
-        self.cmp_gt(other)
-    }
+            #[inline(always)]
+            fn gt(self, other: Self) -> $t {
+                self.simd_gt(other)
+            }
 
-    #[inline(always)]
-    fn select(mask: f32x4, then: Self, otherwise: Self) -> Self {
-        mask.blend(then, otherwise)
-    }
+            #[inline(always)]
+            fn select(mask: $t, then: Self, otherwise: Self) -> Self {
+                mask.select(then, otherwise)
+            }
+        }
+    };
 }
+
+real_vector!(f32x4, 4);
+real_vector!(f32x8, 8);
+real_vector!(f32x16, 16);

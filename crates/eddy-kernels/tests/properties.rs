@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 
 use approx::assert_relative_eq;
 use eddy_kernels::{
-    CubicSpline, Dimension, KernelError, Poly6, Profile, SmoothingKernel, Spiky, Viscosity,
+    CubicSpline, Dimension, KernelError, Poly6, Profile, Real, SmoothingKernel, Spiky, Viscosity,
     WendlandC2,
 };
 use glam::{Vec2, Vec3};
@@ -340,17 +340,19 @@ fn bad_support_is_an_error() {
     }
 }
 
-/// Every lane of a four-lane evaluation has the bits of the `f32`
-/// evaluation, for every profile and every method with a lane form.
-fn lanes_match_scalar<P: Profile>(h: f32, fractions: [f32; 4]) {
-    use eddy_kernels::f32x4;
+/// Every lane of a SIMD evaluation (`V`, `N` lanes) has the bits of the
+/// `f32` evaluation, for every profile and every method with a lane form.
+fn lanes_match_scalar<P: Profile, V: Real + From<[f32; N]> + Into<[f32; N]>, const N: usize>(
+    h: f32,
+    fractions: [f32; N],
+) {
     let k = SmoothingKernel::<P>::new(h).unwrap();
     let r2 = fractions.map(|f| f * h * h);
     let r = r2.map(f32::sqrt);
-    let value = k.value_r2_inside(f32x4::from(r2)).to_array();
-    let gradient = k.gradient_factor_inside(f32x4::from(r2)).to_array();
-    let laplacian = k.laplacian_inside(f32x4::from(r)).to_array();
-    for l in 0..4 {
+    let value: [f32; N] = k.value_r2_inside(V::from(r2)).into();
+    let gradient: [f32; N] = k.gradient_factor_inside(V::from(r2)).into();
+    let laplacian: [f32; N] = k.laplacian_inside(V::from(r)).into();
+    for l in 0..N {
         if r2[l] < h * h {
             assert_eq!(
                 value[l].to_bits(),
@@ -372,16 +374,27 @@ fn lanes_match_scalar<P: Profile>(h: f32, fractions: [f32; 4]) {
     }
 }
 
+/// [`lanes_match_scalar`] for every profile, at 4, 8 and 16 lanes.
+fn all_widths_match_scalar(h: f32, fractions: [f32; 16]) {
+    use eddy_kernels::{f32x4, f32x8, f32x16};
+    fn each<V: Real + From<[f32; N]> + Into<[f32; N]>, const N: usize>(h: f32, f: [f32; N]) {
+        lanes_match_scalar::<eddy_kernels::Poly6Profile, V, N>(h, f);
+        lanes_match_scalar::<eddy_kernels::SpikyProfile, V, N>(h, f);
+        lanes_match_scalar::<eddy_kernels::ViscosityProfile, V, N>(h, f);
+        lanes_match_scalar::<eddy_kernels::CubicSplineProfile, V, N>(h, f);
+        lanes_match_scalar::<eddy_kernels::WendlandC2Profile, V, N>(h, f);
+    }
+    each::<f32x4, 4>(h, std::array::from_fn(|l| fractions[l]));
+    each::<f32x8, 8>(h, std::array::from_fn(|l| fractions[l + 4]));
+    each::<f32x16, 16>(h, fractions);
+}
+
 proptest! {
     #[test]
-    fn four_lanes_give_the_scalar_bits(
+    fn lanes_give_the_scalar_bits(
         h in 0.01f32..2.0,
-        fractions in prop::array::uniform4(0.0f32..1.0),
+        fractions in prop::array::uniform16(0.0f32..1.0),
     ) {
-        lanes_match_scalar::<eddy_kernels::Poly6Profile>(h, fractions);
-        lanes_match_scalar::<eddy_kernels::SpikyProfile>(h, fractions);
-        lanes_match_scalar::<eddy_kernels::ViscosityProfile>(h, fractions);
-        lanes_match_scalar::<eddy_kernels::CubicSplineProfile>(h, fractions);
-        lanes_match_scalar::<eddy_kernels::WendlandC2Profile>(h, fractions);
+        all_widths_match_scalar(h, fractions);
     }
 }

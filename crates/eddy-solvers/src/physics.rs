@@ -4,8 +4,8 @@
 //! neighbours of one particle and writes nothing else, so any schedule
 //! gives the same bits.
 
-use eddy_kernels::{Poly6, Real, Spiky, Viscosity, f32x4};
-use eddy_spatial::{ListQuery, Neighbours};
+use eddy_kernels::{Poly6, Real, Spiky, Viscosity};
+use eddy_spatial::{Lanes, ListQuery, Neighbours};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -63,7 +63,7 @@ impl Phases<'_> {
 
 /// The particles one evaluation is for, one per lane of [`Group::R`]: a
 /// single particle (`R = f32`, any [`Neighbours`]) or a cluster of
-/// [`CLUSTER`](eddy_spatial::CLUSTER) (`R = f32x4`, through [`ListQuery`]). The physics below is
+/// [`CLUSTER`](eddy_spatial::CLUSTER) (`R =` [`Lanes`], through [`ListQuery`]). The physics below is
 /// written once against this trait, so both give the same bits per
 /// particle: a lane sums its own neighbours in ascending order and adds an
 /// exact zero for every candidate that is not one.
@@ -118,15 +118,15 @@ pub struct Cluster<'a> {
 }
 
 impl Group for Cluster<'_> {
-    type R = f32x4;
+    type R = Lanes;
 
     #[inline(always)]
-    fn load(&self, f: impl Fn(usize) -> f32) -> f32x4 {
-        f32x4::from(self.q.slots(self.c).map(f))
+    fn load(&self, f: impl Fn(usize) -> f32) -> Lanes {
+        Lanes::from(self.q.slots(self.c).map(f))
     }
 
     #[inline(always)]
-    fn for_each<F: FnMut(usize, [f32x4; 3], f32x4, f32x4)>(&self, f: F) {
+    fn for_each<F: FnMut(usize, [Lanes; 3], Lanes, Lanes)>(&self, f: F) {
         self.q.for_each_candidate_lanes(self.c, f);
     }
 }
@@ -140,14 +140,14 @@ fn keep<R: Real>(inside: Mask<R>, value: R) -> R {
 /// The lanes of a [`Cluster`] result into its particles' slots (`out` is
 /// the cluster's chunk, shorter for the last cluster).
 #[inline(always)]
-pub fn store(out: &mut [f32], v: f32x4) {
+pub fn store(out: &mut [f32], v: Lanes) {
     let v = v.to_array();
     out.copy_from_slice(&v[..out.len()]);
 }
 
 /// [`store`] for vectors: lane `k` of `v` is `out[k]`.
 #[inline(always)]
-pub fn store3(out: &mut [Vec3], v: [f32x4; 3]) {
+pub fn store3(out: &mut [Vec3], v: [Lanes; 3]) {
     let [x, y, z] = v.map(|c| c.to_array());
     for (k, o) in out.iter_mut().enumerate() {
         *o = Vec3::new(x[k], y[k], z[k]);

@@ -9,7 +9,7 @@ use eddy_solvers::{
     PressureForce, Serial, SerialBackend, Setup, SolverError, TimeStep, WallWeightTable, Walls,
     boundary,
 };
-use eddy_spatial::{NeighbourSearch, StructureKind, samples};
+use eddy_spatial::{CLUSTER, NeighbourSearch, StructureKind, samples};
 use glam::Vec3;
 
 fn block_setup(n: [usize; 3], dx: f32) -> Setup {
@@ -588,12 +588,12 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
                 physics::forces_of(&cluster, &kernels, phases, g, f).map(|l| l.to_array());
             let lanes_st =
                 physics::surface_tension_of(&cluster, &kernels, phases, &rho).map(|l| l.to_array());
-            for k in 0..4 {
-                let i = c * 4 + k;
+            for k in 0..CLUSTER {
+                let i = c * CLUSTER + k;
                 if i >= n {
                     break;
                 }
-                let lane = |l: [[f32; 4]; 3]| Vec3::new(l[0][k], l[1][k], l[2][k]);
+                let lane = |l: [[f32; CLUSTER]; 3]| Vec3::new(l[0][k], l[1][k], l[2][k]);
                 assert_eq!(
                     lanes_rho[k].to_bits(),
                     rho[i].to_bits(),

@@ -11,8 +11,8 @@ use glam::{IVec3, Vec3};
 use crate::counting_sort::counting_sort;
 use crate::geometry::{Aabb, CellGeometry, floor_i32, mib, padding, validate};
 use crate::soa::Points;
+use crate::verlet::Lanes;
 use crate::{Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind};
-use wide::{CmpGe, f32x4};
 
 /// How a grid maps cell coordinates to a contiguous range of cell indices.
 ///
@@ -262,24 +262,24 @@ impl<L: CellLayout> CellGrid<L> {
             .fold(0.0f32, |m, c| m.max(c.abs()));
         let reach = (self.h + padding(self.h, magnitude)) * geometry.inv_cell * (1.0 + 1e-5)
             + largest * 1e-6;
-        let (ux, uy, uz) = (f32x4::from(ux), f32x4::from(uy), f32x4::from(uz));
-        let zero = f32x4::splat(0.0);
+        let (ux, uy, uz) = (Lanes::from(ux), Lanes::from(uy), Lanes::from(uz));
+        let zero = Lanes::splat(0.0);
         // Squared distance from each member to the cell interval [c, c + 1].
-        let gap2 = |uc: f32x4, c: i32| {
-            let c = f32x4::splat(c as f32);
-            let d = (c - uc).max(uc - c - f32x4::splat(1.0)).max(zero);
+        let gap2 = |uc: Lanes, c: i32| {
+            let c = Lanes::splat(c as f32);
+            let d = (c - uc).max(uc - c - Lanes::splat(1.0)).max(zero);
             d * d
         };
-        let reach2 = f32x4::splat(reach * reach);
+        let reach2 = Lanes::splat(reach * reach);
         for z in lo.z..=hi.z {
             let dz2 = gap2(uz, z);
             for y in lo.y..=hi.y {
                 let rest = reach2 - dz2 - gap2(uy, y);
                 let w = rest.max(zero).sqrt();
-                let reached = rest.cmp_ge(zero);
-                let far = f32x4::splat(f32::INFINITY);
-                let from = reached.blend(ux - w, far).to_array();
-                let to = reached.blend(ux + w, -far).to_array();
+                let reached = rest.simd_ge(zero);
+                let far = Lanes::splat(f32::INFINITY);
+                let from = reached.select(ux - w, far).to_array();
+                let to = reached.select(ux + w, -far).to_array();
                 let from = from.into_iter().fold(f32::INFINITY, f32::min);
                 let to = to.into_iter().fold(f32::NEG_INFINITY, f32::max);
                 if from > to {

@@ -8,7 +8,7 @@
 //! well under 1 ns per candidate.
 
 use glam::Vec3;
-use wide::{CmpLt, f32x8};
+use wide::f32x8;
 
 /// Candidates tested per step.
 pub(crate) const LANES: usize = 8;
@@ -109,7 +109,7 @@ impl Points {
             let dz = qz - f32x8::from(*zs);
             // Same operation order as `squared_distance`: bit-identical r².
             let r2v = dx * dx + dy * dy + dz * dz;
-            let mut mask = r2v.cmp_lt(h2v).move_mask() as u32;
+            let mut mask = r2v.simd_lt(h2v).to_bitmask();
             let r2s = r2v.to_array();
             let len = end - base;
             if len < LANES {
@@ -132,7 +132,7 @@ impl Points {
 }
 
 /// Query points [`Points::scan_any`] tests each candidate against.
-pub(crate) const ANY_LANES: usize = 4;
+pub(crate) const ANY_LANES: usize = crate::verlet::CLUSTER;
 
 impl Points {
     /// Appends to `out`, ascending, every `k` in `start..end` that is
@@ -161,7 +161,7 @@ impl Points {
             let mut mask = 0u32;
             for (m, [qx, qy, qz]) in q.iter().enumerate() {
                 let (dx, dy, dz) = (*qx - xs, *qy - ys, *qz - zs);
-                let mut hit = (dx * dx + dy * dy + dz * dz).cmp_lt(h2v).move_mask() as u32;
+                let mut hit = (dx * dx + dy * dy + dz * dz).simd_lt(h2v).to_bitmask();
                 let own = skips[m].wrapping_sub(base);
                 if own < LANES {
                     hit &= !(1u32 << own);

@@ -5,9 +5,9 @@
 //!
 //! A cluster's list is the union of its members' neighbours, ascending.
 //! Particles sorted by cell sit near their slot neighbours, so a cluster
-//! of four lists about 70 candidates where one particle has about 30; in
-//! exchange a gather can compute for the four members at once, one SIMD
-//! lane each, every lane reading the same candidate
+//! of eight lists about 97 candidates (of four, about 68) where one
+//! particle has about 30; in exchange a gather can compute for all members
+//! at once, one SIMD lane each ([`Lanes`]), every lane reading the same candidate
 //! ([`ListQuery::for_each_candidate_lanes`]): no gather by index, and each
 //! lane still sums its own neighbours in ascending order.
 //!
@@ -20,14 +20,29 @@
 //! early, late or after a restart gives the same bits.
 
 use glam::Vec3;
-use wide::f32x4;
 
 use crate::geometry::padding;
 use crate::{Neighbour, NeighbourSearch, Neighbours, squared_distance};
 
+/// The SIMD vector of one cluster, a lane per member: eight lanes where
+/// the build targets AVX (one 256-bit register; `-C target-cpu=native`,
+/// as this workspace's `.cargo/config.toml` sets, on any AVX machine),
+/// four on baseline x86-64 and other targets. Eight lanes list ~97
+/// candidates per cluster where four list ~68 (12 per member instead of
+/// 17); on SSE2 an eight-lane vector would take two registers and gain
+/// nothing, and sixteen AVX-512 lanes (~142 candidates) measured slower:
+/// the divisions and roots of the force loop cost per lane.
+#[cfg(target_feature = "avx")]
+pub type Lanes = wide::f32x8;
+
+/// The SIMD vector of one cluster, a lane per member (see the AVX build's
+/// documentation: eight lanes there, four here).
+#[cfg(not(target_feature = "avx"))]
+pub type Lanes = wide::f32x4;
+
 /// Consecutive particles that share one list: the lanes of
 /// [`ListQuery::for_each_candidate_lanes`].
-pub const CLUSTER: usize = 4;
+pub const CLUSTER: usize = size_of::<Lanes>() / size_of::<f32>();
 
 /// Particles per block: each block is filled by one task, so a parallel
 /// build has a few hundred tasks at 10⁵–10⁶ particles.
@@ -277,23 +292,23 @@ impl ListQuery<'_> {
     #[inline(always)]
     pub fn for_each_candidate_lanes<F>(&self, c: usize, mut f: F)
     where
-        F: FnMut(usize, [f32x4; 3], f32x4, f32x4),
+        F: FnMut(usize, [Lanes; 3], Lanes, Lanes),
     {
         let x = self.positions;
         let first = c * CLUSTER;
         let slots = self.slots(c);
-        let lanes = |axis: usize| f32x4::from(slots.map(|i| x[i][axis]));
+        let lanes = |axis: usize| Lanes::from(slots.map(|i| x[i][axis]));
         let (qx, qy, qz) = (lanes(0), lanes(1), lanes(2));
-        let h2 = f32x4::splat(self.h2);
+        let h2 = Lanes::splat(self.h2);
         for &j in self.lists.cluster(c) {
             let j = j as usize;
             let xj = x[j];
-            let rx = qx - f32x4::splat(xj.x);
-            let ry = qy - f32x4::splat(xj.y);
-            let rz = qz - f32x4::splat(xj.z);
+            let rx = qx - Lanes::splat(xj.x);
+            let ry = qy - Lanes::splat(xj.y);
+            let rz = qz - Lanes::splat(xj.z);
             // The same sum, in the same order, as `squared_distance`.
             let r2 = rx * rx + ry * ry + rz * rz;
-            let mut inside = wide::CmpLt::cmp_lt(r2, h2);
+            let mut inside = r2.simd_lt(h2);
             let own = j.wrapping_sub(first);
             if own < CLUSTER {
                 inside &= NOT_LANE[own];
@@ -304,14 +319,21 @@ impl ListQuery<'_> {
 }
 
 /// Masks with every lane set but one.
-const NOT_LANE: [f32x4; CLUSTER] = {
+const NOT_LANE: [Lanes; CLUSTER] = {
     let set = f32::from_bits(u32::MAX);
-    [
-        f32x4::new([0.0, set, set, set]),
-        f32x4::new([set, 0.0, set, set]),
-        f32x4::new([set, set, 0.0, set]),
-        f32x4::new([set, set, set, 0.0]),
-    ]
+    let mut masks = [[set; CLUSTER]; CLUSTER];
+    let mut k = 0;
+    while k < CLUSTER {
+        masks[k][k] = 0.0;
+        k += 1;
+    }
+    let mut out = [Lanes::splat(0.0); CLUSTER];
+    let mut k = 0;
+    while k < CLUSTER {
+        out[k] = Lanes::new(masks[k]);
+        k += 1;
+    }
+    out
 };
 
 impl Neighbours for ListQuery<'_> {
