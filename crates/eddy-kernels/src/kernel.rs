@@ -278,6 +278,18 @@ impl<P: Profile> SmoothingKernel<P> {
         R::splat(self.curvature_scale) * P::df_over_q((r2 * R::splat(self.inv_h2)).sqrt())
     }
 
+    /// [`gradient_factor_inside`](Self::gradient_factor_inside) as a
+    /// fraction `(numerator, denominator)`: `(c·f'(q), q)` with `q = r/h`.
+    /// A caller that divides anyway (the pressure force divides by a
+    /// density) folds the two divisions into one: the divider, not the
+    /// arithmetic, bounds a SIMD force loop. The denominator is zero at
+    /// `r = 0`, where the caller masks the result as it masks the factor.
+    #[inline(always)]
+    pub fn gradient_factor_fraction_inside<R: Real>(&self, r2: R) -> (R, R) {
+        let q = (r2 * R::splat(self.inv_h2)).sqrt();
+        (R::splat(self.curvature_scale) * P::df(q), q)
+    }
+
     /// `∇²W` at distance `r ≥ 0`.
     #[inline]
     pub fn laplacian(&self, r: f32) -> f32 {

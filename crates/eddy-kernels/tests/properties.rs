@@ -389,7 +389,25 @@ fn all_widths_match_scalar(h: f32, fractions: [f32; 16]) {
     each::<f32x16, 16>(h, fractions);
 }
 
+/// The gradient factor as a fraction is the factor, to round-off.
+fn fraction_is_the_factor<P: Profile>(h: f32, fraction: f32) {
+    let k = SmoothingKernel::<P>::new(h).unwrap();
+    let r2 = fraction * h * h;
+    let (numerator, denominator) = k.gradient_factor_fraction_inside(r2);
+    let factor = k.gradient_factor(r2);
+    assert_relative_eq!(numerator / denominator, factor, max_relative = 2e-6);
+}
+
 proptest! {
+    #[test]
+    fn gradient_fraction_is_the_gradient_factor(h in 0.01f32..2.0, fraction in 1e-4f32..1.0) {
+        fraction_is_the_factor::<eddy_kernels::Poly6Profile>(h, fraction);
+        fraction_is_the_factor::<eddy_kernels::SpikyProfile>(h, fraction);
+        fraction_is_the_factor::<eddy_kernels::ViscosityProfile>(h, fraction);
+        fraction_is_the_factor::<eddy_kernels::CubicSplineProfile>(h, fraction);
+        fraction_is_the_factor::<eddy_kernels::WendlandC2Profile>(h, fraction);
+    }
+
     #[test]
     fn lanes_give_the_scalar_bits(
         h in 0.01f32..2.0,

@@ -341,23 +341,35 @@ fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool
         let rho_j = f.densities[j];
         let p_j = f.pressures[j];
         // Both forms are summed as coefficient × ∇W, then scaled by m / ρ_i.
-        let shared = match FORM {
-            2 => {
-                rho_i
-                    * (own + splat(p_j / (rho_j * rho_j)))
-                    * (splat(0.5) * (inv_kappa_i + splat(f.inverse_kappa[j])))
-            }
-            1 => rho_i * (own + splat(p_j / (rho_j * rho_j))),
-            _ => (p_i + splat(p_j)) / splat(2.0 * rho_j),
-        };
         let m_j = if SINGLE {
             phases.mass[0]
         } else {
             phases.mass_of(j)
         };
-        let gradient = keep(r2.gt(zero), kernels.spiky.gradient_factor_inside(r2));
-        // Masked here, not after `r ×`: an exact zero in every outside lane.
-        let coefficient = keep(inside, splat(m_j) * shared * gradient);
+        // Masked here, not after `r ×`: an exact zero in every outside lane
+        // (and at r = 0, where the gradient vanishes).
+        let coefficient = match FORM {
+            // Müller's term divides by ρ_j and the spiky gradient by q:
+            // one division for both (the divider bounds this loop).
+            0 => {
+                let (slope, q) = kernels.spiky.gradient_factor_fraction_inside(r2);
+                keep(
+                    inside & r2.gt(zero),
+                    splat(m_j) * (p_i + splat(p_j)) * slope / (splat(2.0 * rho_j) * q),
+                )
+            }
+            _ => {
+                let shared = if FORM == 2 {
+                    rho_i
+                        * (own + splat(p_j / (rho_j * rho_j)))
+                        * (splat(0.5) * (inv_kappa_i + splat(f.inverse_kappa[j])))
+                } else {
+                    rho_i * (own + splat(p_j / (rho_j * rho_j)))
+                };
+                let gradient = keep(r2.gt(zero), kernels.spiky.gradient_factor_inside(r2));
+                keep(inside, splat(m_j) * shared * gradient)
+            }
+        };
         for k in 0..3 {
             pressure[k] -= r[k] * coefficient;
         }
