@@ -197,7 +197,13 @@ impl<E: Executor> Simulation<E> {
         let every = u64::from(self.setup.sort_every);
         let sort_now = every > 0 && self.step.is_multiple_of(every);
         let moved = self.displacement2();
-        let hold = moved.is_some_and(|m| m <= self.lists.tolerated_displacement2());
+        // (Pair by pair where a few particles moved further than the skin
+        // tolerates for all: the lists then last until a fast particle
+        // meets one it does not list.)
+        let hold = moved.is_some_and(|m| {
+            self.lists
+                .holds_for_pairs(&self.structure, &self.particles.positions, m)
+        });
         if !sort_now && hold {
             return Ok(());
         }

@@ -44,6 +44,10 @@ pub type Lanes = wide::f32x4;
 /// [`ListQuery::for_each_candidate_lanes`].
 pub const CLUSTER: usize = size_of::<Lanes>() / size_of::<f32>();
 
+/// [`VerletLists::holds_for_pairs`] tests pairs for at most one particle
+/// in this many; past that it answers "rebuild".
+pub const FAST_SHARE: usize = 16;
+
 /// Particles per block: each block is filled by one task, so a parallel
 /// build has a few hundred tasks at 10⁵–10⁶ particles.
 const BLOCK: usize = 1024;
@@ -188,11 +192,90 @@ impl VerletLists {
     /// less a margin for `f32` round-off. Negative when the skin is zero, so
     /// a zero-skin list never holds once particles have been stepped.
     pub fn tolerated_displacement2(&self) -> f32 {
-        let magnitude = self.blocks.iter().map(|b| b.magnitude).fold(0.0, f32::max);
-        // Two positions and a distance compare, each off by a few ulp.
-        let margin = 2.0 * padding(self.h + self.skin, magnitude);
-        let reach = 0.5 * self.skin - margin;
+        let reach = 0.5 * self.skin - self.margin();
         if reach > 0.0 { reach * reach } else { -1.0 }
+    }
+
+    /// What a displacement test leaves for `f32` round-off: two positions
+    /// and a distance compare, each off by a few ulp.
+    fn margin(&self) -> f32 {
+        let magnitude = self.blocks.iter().map(|b| b.magnitude).fold(0.0, f32::max);
+        // Moved particles may have grown the coordinates by up to a skin.
+        2.0 * padding(self.h + self.skin, magnitude + self.skin)
+    }
+
+    /// Whether the lists hold every neighbour within `h` of `positions`,
+    /// tested pair by pair where a few particles have moved further than
+    /// [`tolerated_displacement2`](Self::tolerated_displacement2): the
+    /// lists outlast [`holds_for`](Self::holds_for) when only some
+    /// particles are fast (a splash, a jet).
+    ///
+    /// Two particles that both moved less than half the skin cannot have
+    /// come within `h` unless they were within `h + skin` at the build, so
+    /// only the pairs with a fast particle are in doubt. While no particle
+    /// has moved more than the skin (less the round-off margin), every
+    /// particle now within `h` of a fast one was within `h + skin` of
+    /// where the fast one is now, at the build: `s`, which still holds the
+    /// build's positions, finds them all with one query at the fast
+    /// particle's position. The lists hold if each of those now within `h`
+    /// is in the fast particle's cluster list, and the fast particle in
+    /// theirs. The distance is computed as [`ListQuery`] computes it, so the
+    /// test is exact.
+    ///
+    /// `s` must be the structure the lists were built from, unchanged
+    /// since; `moved2` is the largest squared displacement since the
+    /// build (as [`holds_for`](Self::holds_for) measures it; a backend
+    /// computes it in parallel). False (rebuild) where `moved2` is past
+    /// the skin or not finite, where more than one particle in
+    /// [`FAST_SHARE`] is fast (a rebuild is then cheaper than the test), or
+    /// where `s` dropped particles ([`Buckets`](crate::Buckets)).
+    pub fn holds_for_pairs(
+        &self,
+        s: &impl NeighbourSearch,
+        positions: &[Vec3],
+        moved2: f32,
+    ) -> bool {
+        if positions.len() != self.reference.len() {
+            return false;
+        }
+        let slow2 = self.tolerated_displacement2();
+        if moved2 <= slow2 {
+            return true;
+        }
+        let reach = self.skin - 2.0 * self.margin();
+        if moved2.is_nan()
+            || moved2 > reach * reach
+            || reach <= 0.0
+            || s.len() != positions.len()
+            || s.support() < self.h + self.skin
+            || !s.dropped().is_empty()
+        {
+            return false;
+        }
+        let most = positions.len() / FAST_SHARE + 1;
+        let mut fast = Vec::new();
+        for (i, (x, r)) in positions.iter().zip(&self.reference).enumerate() {
+            if (*x - *r).length_squared() > slow2 {
+                if fast.len() == most {
+                    return false;
+                }
+                fast.push(i);
+            }
+        }
+        let h2 = self.h * self.h;
+        let listed =
+            |i: usize, j: usize| self.cluster(i / CLUSTER).binary_search(&(j as u32)).is_ok();
+        fast.into_iter().all(|i| {
+            let mut holds = true;
+            let x = positions[i];
+            s.for_each_neighbour_of_point(x, |n| {
+                let j = n.index;
+                if holds && j != i && squared_distance(x - positions[j]) < h2 {
+                    holds = listed(i, j) && listed(j, i);
+                }
+            });
+            holds
+        })
     }
 
     /// Whether the lists hold every neighbour within `h` of `positions`:

@@ -84,6 +84,134 @@ proptest! {
     }
 }
 
+/// The structure and lists from every structure but Buckets.
+fn structures_and_lists(
+    points: &[Vec3],
+    h: f32,
+    skin: f32,
+) -> Vec<(StructureKind, AnyStructure, VerletLists)> {
+    StructureKind::ALL
+        .into_iter()
+        .filter(|&k| k != StructureKind::Buckets)
+        .map(|kind| {
+            let mut s = AnyStructure::new(kind);
+            s.build(points, h + skin).unwrap();
+            let mut lists = VerletLists::default();
+            lists.build(&s, points, h, skin);
+            (kind, s, lists)
+        })
+        .collect()
+}
+
+/// The largest squared displacement from `a` to `b`.
+fn moved2(a: &[Vec3], b: &[Vec3]) -> f32 {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| (*a - *b).length_squared())
+        .fold(0.0, f32::max)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Where the pairwise test says the lists hold, after most particles
+    /// moved within the tolerated displacement and some up to the whole
+    /// skin, every query is the brute-force set of the moved positions.
+    #[test]
+    fn the_pairwise_test_is_exact(
+        points in prop::collection::vec(vec3(0.0..1.0), 2..200),
+        moves in prop::collection::vec(vec3(-1.0..1.0), 200),
+        fast_every in 2usize..12,
+        h in 0.1f32..0.4,
+        skin_fraction in 0.05f32..0.5,
+    ) {
+        let skin = skin_fraction * h;
+        for (kind, s, lists) in structures_and_lists(&points, h, skin) {
+            let slow = lists.tolerated_displacement2().sqrt();
+            let moved: Vec<Vec3> = points
+                .iter()
+                .zip(&moves)
+                .enumerate()
+                .map(|(i, (p, m))| {
+                    let reach = if i % fast_every == 0 { skin } else { 0.999 * slow };
+                    *p + m.clamp_length_max(1.0) * reach
+                })
+                .collect();
+            if lists.holds_for_pairs(&s, &moved, moved2(&moved, &points)) {
+                let truth = naive_sets(&moved, h);
+                for (i, t) in truth.iter().enumerate() {
+                    prop_assert_eq!(&query(&lists, &moved, i), t, "{} particle {}", kind, i);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_pairwise_test_outlasts_the_displacement_test_and_catches_new_pairs() {
+    let (h, skin) = (0.1, 0.02);
+    let x = eddy_spatial::samples::dam_break_block(5, h / 2.0);
+    for (kind, s, lists) in structures_and_lists(&x, h, skin) {
+        // One particle of a lattice moves 0.7 skin: past what `holds_for`
+        // tolerates, but it meets no particle the lists lack.
+        let mut moved = x.clone();
+        moved[62].x += 0.7 * skin;
+        assert!(!lists.holds_for(&moved), "{kind}");
+        assert!(
+            lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            "{kind}"
+        );
+        // Past the skin the test gives up.
+        moved[62].x += 0.31 * skin;
+        assert!(
+            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            "{kind}"
+        );
+        assert!(!lists.holds_for_pairs(&s, &moved, f32::NAN), "{kind}");
+    }
+    // Two particles 1.1 skin beyond h: not listed. One moves 0.95 skin
+    // towards the other, the other 0.3 skin back: now within h.
+    let x = vec![Vec3::ZERO, Vec3::new(h + 1.1 * skin, 0.0, 0.0)];
+    for (kind, s, lists) in structures_and_lists(&x, h, skin) {
+        assert!(lists.cluster(0).is_empty(), "{kind}");
+        let moved = vec![
+            Vec3::new(0.95 * skin, 0.0, 0.0),
+            Vec3::new(h + 0.8 * skin, 0.0, 0.0),
+        ];
+        assert!(
+            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            "{kind}"
+        );
+        // The same moves, sideways: no new pair.
+        let sideways = vec![
+            Vec3::new(0.0, 0.95 * skin, 0.0),
+            Vec3::new(h + 1.1 * skin, -0.3 * skin, 0.0),
+        ];
+        assert!(
+            lists.holds_for_pairs(&s, &sideways, moved2(&sideways, &x)),
+            "{kind}"
+        );
+    }
+    // The same pair where the fast particle's cluster lists the other
+    // (through a member near it) but the other's cluster does not list
+    // the fast one: both directions are tested.
+    let far = 0.2;
+    let mut x = vec![Vec3::new(far, 0.0, 0.0); 2 * CLUSTER];
+    x[0] = Vec3::ZERO;
+    x[CLUSTER] = Vec3::new(h + 1.1 * skin, 0.0, 0.0);
+    for (kind, s, lists) in structures_and_lists(&x, h, skin) {
+        assert!(lists.cluster(0).contains(&(CLUSTER as u32)), "{kind}");
+        assert!(!lists.cluster(1).contains(&0), "{kind}");
+        let mut moved = x.clone();
+        moved[0].x += 0.95 * skin;
+        moved[CLUSTER].x -= 0.3 * skin;
+        assert!(
+            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            "{kind}"
+        );
+    }
+}
+
 #[test]
 fn a_long_move_invalidates_the_lists() {
     let (h, skin) = (0.1, 0.02);
