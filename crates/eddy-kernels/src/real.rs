@@ -48,6 +48,10 @@ pub trait Real:
 
     /// `then` where `mask` holds, else `otherwise`, per lane.
     fn select(mask: Self::Mask, then: Self, otherwise: Self) -> Self;
+
+    /// `f32::powf` per lane (lane by lane for vectors: no SIMD form gives
+    /// its bits).
+    fn powf(self, exponent: f32) -> Self;
 }
 
 impl Real for f32 {
@@ -82,6 +86,11 @@ impl Real for f32 {
     #[inline(always)]
     fn select(mask: bool, then: Self, otherwise: Self) -> Self {
         if mask { then } else { otherwise }
+    }
+
+    #[inline(always)]
+    fn powf(self, exponent: f32) -> Self {
+        f32::powf(self, exponent)
     }
 }
 
@@ -120,6 +129,11 @@ macro_rules! real_vector {
             #[inline(always)]
             fn select(mask: $t, then: Self, otherwise: Self) -> Self {
                 mask.select(then, otherwise)
+            }
+
+            #[inline(always)]
+            fn powf(self, exponent: f32) -> Self {
+                $t::from(self.to_array().map(|x| x.powf(exponent)))
             }
         }
     };

@@ -2,7 +2,7 @@
 //! reflect the normal velocity) and Harada's (walls add density through a
 //! precomputed wall weight function and push particles back).
 
-use eddy_kernels::Poly6;
+use eddy_kernels::{Poly6, Real};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -30,7 +30,18 @@ impl Plane {
     /// Signed distance of `x` from the wall, positive on the fluid side.
     #[inline]
     pub fn distance(&self, x: Vec3) -> f32 {
-        (x - self.point).dot(self.normal)
+        self.distance_of(x.to_array())
+    }
+
+    /// [`distance`](Self::distance) per lane of a SIMD `R` (`x` as
+    /// `[x, y, z]`), the same bits in every lane.
+    #[inline(always)]
+    pub fn distance_of<R: Real>(&self, x: [R; 3]) -> R {
+        let (p, n) = (self.point.to_array(), self.normal.to_array());
+        // `Vec3::dot` order: x, y, z.
+        (x[0] - R::splat(p[0])) * R::splat(n[0])
+            + (x[1] - R::splat(p[1])) * R::splat(n[1])
+            + (x[2] - R::splat(p[2])) * R::splat(n[2])
     }
 }
 
@@ -135,11 +146,38 @@ pub fn collide(planes: &[Plane], restitution: f32, x: &mut Vec3, v: &mut Vec3) {
 /// closer than `push_distance` (the force divided by the mass).
 #[inline]
 pub fn push_back(planes: &[Plane], push_distance: f32, dt: f32, x: Vec3) -> Vec3 {
-    let mut a = Vec3::ZERO;
+    Vec3::from_array(push_back_of(planes, push_distance, dt, x.to_array()))
+}
+
+/// The lanes of `x` (a SIMD `R`, as `[x, y, z]`) that are at least
+/// `reach` from every wall, by [`Plane::distance`]'s arithmetic; a lane
+/// with a NaN distance is not (so it is not skipped by a caller that
+/// treats the far lanes as done).
+#[inline(always)]
+pub fn beyond_of<R: Real>(planes: &[Plane], reach: f32, x: [R; 3]) -> R::Mask {
+    let reach = R::splat(reach);
+    // No walls: every lane is beyond (`reach <= reach` holds unless NaN).
+    let mut beyond = reach.le(reach);
     for wall in planes {
-        let d = wall.distance(x);
-        if d < push_distance {
-            a += (push_distance - d) / (dt * dt) * wall.normal;
+        beyond = beyond & reach.le(wall.distance_of(x));
+    }
+    beyond
+}
+
+/// [`push_back`] per lane of a SIMD `R` (`x` and the result as `[x, y,
+/// z]`). A wall farther than `push_distance` adds an exact zero, so every
+/// lane has the bits of the `f32` evaluation.
+#[inline(always)]
+pub fn push_back_of<R: Real>(planes: &[Plane], push_distance: f32, dt: f32, x: [R; 3]) -> [R; 3] {
+    let zero = R::splat(0.0);
+    let (push, dt2) = (R::splat(push_distance), R::splat(dt * dt));
+    let mut a = [zero; 3];
+    for wall in planes {
+        let d = wall.distance_of(x);
+        let c = R::select(d.lt(push), (push - d) / dt2, zero);
+        let n = wall.normal.to_array();
+        for k in 0..3 {
+            a[k] += c * R::splat(n[k]);
         }
     }
     a
@@ -216,6 +254,11 @@ impl WallWeightTable {
     /// The distance between table entries, m.
     pub fn step(&self) -> f32 {
         self.step
+    }
+
+    /// The support `h`: [`value`](Self::value) is exactly zero from there.
+    pub fn support(&self) -> f32 {
+        self.h
     }
 
     /// `Z_wall(d)`: zero for `d ≥ h`, `Z(0)` for particles at or behind the wall.

@@ -1,5 +1,7 @@
 //! The fluid's physical parameters and its equation of state.
 
+use eddy_kernels::Real;
+
 use crate::SolverError;
 
 /// How pressure follows density.
@@ -23,17 +25,18 @@ pub enum EquationOfState {
 }
 
 impl EquationOfState {
-    /// Pressure at density `rho` for rest density `rho0`.
+    /// Pressure at density `rho` for rest density `rho0`, per lane for a
+    /// SIMD `R` (the same bits in every lane as for `f32`).
     #[inline]
-    pub fn pressure(&self, rho: f32, rho0: f32) -> f32 {
+    pub fn pressure<R: Real>(&self, rho: R, rho0: f32) -> R {
         match *self {
-            EquationOfState::Linear { stiffness } => stiffness * (rho - rho0),
+            EquationOfState::Linear { stiffness } => R::splat(stiffness) * (rho - R::splat(rho0)),
             EquationOfState::Tait {
                 speed_of_sound,
                 gamma,
             } => {
                 let b = rho0 * speed_of_sound * speed_of_sound / gamma;
-                b * (power(rho / rho0, gamma) - 1.0)
+                R::splat(b) * (power(rho / R::splat(rho0), gamma) - R::splat(1.0))
             }
         }
     }
@@ -52,19 +55,19 @@ impl EquationOfState {
 /// The GPU's `power` in `shaders/density.wgsl` is the same sequence of
 /// multiplications, so both give the same bits.
 #[inline]
-pub fn power(x: f32, gamma: f32) -> f32 {
+pub fn power<R: Real>(x: R, gamma: f32) -> R {
     let whole = gamma.round();
     if whole == gamma && (1.0..=16.0).contains(&gamma) {
-        let (mut result, mut base, mut e) = (1.0f32, x, whole as u32);
+        let (mut result, mut base, mut e) = (R::splat(1.0), x, whole as u32);
         loop {
             if e & 1 != 0 {
-                result *= base;
+                result = result * base;
             }
             e >>= 1;
             if e == 0 {
                 return result;
             }
-            base *= base;
+            base = base * base;
         }
     }
     x.powf(gamma)
@@ -166,12 +169,15 @@ impl FluidParams {
         (f64::from(self.rest_density) / sum) as f32
     }
 
-    /// Pressure at density `rho`, with the clamp applied.
+    /// Pressure at density `rho`, with the clamp applied; per lane for a
+    /// SIMD `R`.
     #[inline]
-    pub fn pressure(&self, rho: f32) -> f32 {
+    pub fn pressure<R: Real>(&self, rho: R) -> R {
         let p = self.eos.pressure(rho, self.rest_density);
         if self.clamp_negative_pressure {
-            p.max(0.0)
+            // `f32::max(p, 0)`: zero for NaN `p` too.
+            let zero = R::splat(0.0);
+            R::select(p.gt(zero), p, zero)
         } else {
             p
         }

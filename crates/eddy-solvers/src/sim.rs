@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use eddy_spatial::{AnyStructure, CLUSTER, NeighbourSearch, VerletLists};
+use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, VerletLists};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -344,17 +344,40 @@ impl<E: Executor> Simulation<E> {
                     // The table is for fluid 0's mass; a wall of another
                     // fluid's particles weighs in proportion.
                     let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
-                    exec.for_each(&mut p.densities, |i, rho| {
-                        let scale = masses[usize::from(of[i])] / masses[0];
-                        *rho += scale * table.density(planes, x[i]);
+                    let (last, reach) = (x.len().saturating_sub(1), table.support());
+                    exec.for_each_chunk(&mut p.densities, CLUSTER, |c, out| {
+                        let lanes = |k: usize| {
+                            Lanes::from(std::array::from_fn(|l| x[(c * CLUSTER + l).min(last)][k]))
+                        };
+                        let beyond =
+                            boundary::beyond_of(planes, reach, [lanes(0), lanes(1), lanes(2)]);
+                        // Beyond `h` of every wall the table adds exact
+                        // zeros to a positive density: skipped, same bits.
+                        for (l, (rho, far)) in out.iter_mut().zip(beyond.to_array()).enumerate() {
+                            if far.to_bits() == 0 {
+                                let i = c * CLUSTER + l;
+                                let scale = masses[usize::from(of[i])] / masses[0];
+                                *rho += scale * table.density(planes, x[i]);
+                            }
+                        }
                     });
                 }
             }
             Pass::Pressure => {
                 let (rho, of) = (&p.densities, &p.phases);
-                exec.for_each(&mut p.pressures, |i, pr| {
-                    *pr = fluids[usize::from(of[i])].pressure(rho[i])
-                });
+                if let [fluid] = fluids.as_slice() {
+                    // One fluid: a cluster's lanes at once, the same bits.
+                    let last = rho.len().saturating_sub(1);
+                    exec.for_each_chunk(&mut p.pressures, CLUSTER, |c, out| {
+                        let lanes =
+                            Lanes::from(std::array::from_fn(|k| rho[(c * CLUSTER + k).min(last)]));
+                        store(out, fluid.pressure(lanes));
+                    });
+                } else {
+                    exec.for_each(&mut p.pressures, |i, pr| {
+                        *pr = fluids[usize::from(of[i])].pressure(rho[i])
+                    });
+                }
             }
             Pass::Forces => {
                 let g = self.setup.gravity;
@@ -404,8 +427,22 @@ impl<E: Executor> Simulation<E> {
                     (self.setup.walls.model, report)
                 {
                     let (planes, x, dt) = (&self.setup.walls.planes, &p.positions, r.dt);
-                    exec.for_each(&mut p.accelerations, |i, a| {
-                        *a += boundary::push_back(planes, push_distance, dt, x[i]);
+                    let last = x.len().saturating_sub(1);
+                    // A cluster's lanes at once: the same bits as `push_back`.
+                    exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
+                        let lanes = |k: usize| {
+                            Lanes::from(std::array::from_fn(|l| x[(c * CLUSTER + l).min(last)][k]))
+                        };
+                        let push = boundary::push_back_of(
+                            planes,
+                            push_distance,
+                            dt,
+                            [lanes(0), lanes(1), lanes(2)],
+                        );
+                        let [px, py, pz] = push.map(|v| v.to_array());
+                        for (l, a) in out.iter_mut().enumerate() {
+                            *a += Vec3::new(px[l], py[l], pz[l]);
+                        }
                     });
                 }
             }

@@ -627,3 +627,59 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
         );
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// The lane forms of the per-particle wall and pressure passes give
+    /// each lane the bits of the `f32` functions: the push-back, which
+    /// walls are beyond `h` (where the wall weight is an exact zero), and
+    /// the equation of state (whole and fractional Tait exponents, linear,
+    /// clamped or not).
+    #[test]
+    fn wall_and_pressure_lanes_give_the_scalar_bits(
+        coords in proptest::collection::vec(-0.05f32..0.45, CLUSTER * 3),
+        densities in proptest::collection::vec(900.0f32..1100.0, CLUSTER),
+        dt in 1e-4f32..1e-2,
+        gamma in proptest::sample::select(vec![7.0f32, 7.5, 1.0]),
+        clamp in proptest::bool::ANY,
+    ) {
+        use eddy_spatial::Lanes;
+        let dx = 0.02;
+        let planes = boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.3, 0.2));
+        let x: Vec<Vec3> = coords.chunks(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+        let lanes = |k: usize| Lanes::from(std::array::from_fn::<f32, CLUSTER, _>(|l| x[l][k]));
+        let xl = [lanes(0), lanes(1), lanes(2)];
+        let push = boundary::push_back_of(&planes, 0.5 * dx, dt, xl).map(|v| v.to_array());
+        let fluid = FluidParams::water(dx);
+        let table = WallWeightTable::new(fluid.h, dx, 1.0).unwrap();
+        let beyond = boundary::beyond_of(&planes, table.support(), xl).to_array();
+        for l in 0..CLUSTER {
+            let scalar = boundary::push_back(&planes, 0.5 * dx, dt, x[l]);
+            let lane = Vec3::new(push[0][l], push[1][l], push[2][l]);
+            proptest::prop_assert_eq!(bits(&[lane]), bits(&[scalar]), "push-back of {}", l);
+            let near = planes.iter().any(|p| p.distance(x[l]) < table.support());
+            proptest::prop_assert_eq!(beyond[l].to_bits() != 0, !near, "beyond of {}", l);
+            if !near {
+                proptest::prop_assert_eq!(table.density(&planes, x[l]).to_bits(), 0);
+            }
+        }
+        for eos in [
+            EquationOfState::Tait { speed_of_sound: 30.0, gamma },
+            EquationOfState::Linear { stiffness: 3.0 },
+        ] {
+            let mut fluid = FluidParams::water(dx);
+            fluid.eos = eos;
+            fluid.clamp_negative_pressure = clamp;
+            let rho: [f32; CLUSTER] = std::array::from_fn(|l| densities[l]);
+            let lanes = fluid.pressure(Lanes::from(rho)).to_array();
+            for l in 0..CLUSTER {
+                proptest::prop_assert_eq!(
+                    lanes[l].to_bits(),
+                    fluid.pressure(rho[l]).to_bits(),
+                    "{:?}: pressure of {}", eos, rho[l]
+                );
+            }
+        }
+    }
+}
