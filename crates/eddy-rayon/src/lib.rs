@@ -22,7 +22,7 @@
 
 use std::sync::Arc;
 
-use eddy_solvers::exec::max_pair;
+use eddy_solvers::exec::{indexed, max_pairs};
 use eddy_solvers::{Executor, Simulation};
 use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError, VerletLists};
 use glam::Vec3;
@@ -129,15 +129,19 @@ impl Executor for Rayon {
         });
     }
 
-    fn max<F: Fn(usize) -> f32 + Sync + Send>(&self, n: usize, f: F) -> (f32, usize) {
+    fn max_each<const N: usize, F: Fn(usize) -> [f32; N] + Sync + Send>(
+        &self,
+        n: usize,
+        f: F,
+    ) -> [(f32, usize); N] {
         if n < MIN_PARALLEL {
-            return eddy_solvers::Serial.max(n, f);
+            return eddy_solvers::Serial.max_each(n, f);
         }
         self.install(|| {
             (0..n)
                 .into_par_iter()
-                .map(|i| (f(i), i))
-                .reduce(|| (f32::NEG_INFINITY, 0), max_pair)
+                .map(|i| indexed(f(i), i))
+                .reduce(|| [(f32::NEG_INFINITY, 0); N], max_pairs)
         })
     }
 

@@ -47,7 +47,19 @@ pub trait Executor: Send + Sync {
 
     /// The largest `f(i)` and the lowest index that has it; NaN counts as
     /// larger than everything, so a NaN is always found. `(−∞, 0)` if `n == 0`.
-    fn max<F: Fn(usize) -> f32 + Sync + Send>(&self, n: usize, f: F) -> (f32, usize);
+    fn max<F: Fn(usize) -> f32 + Sync + Send>(&self, n: usize, f: F) -> (f32, usize) {
+        let [m] = self.max_each(n, |i| [f(i)]);
+        m
+    }
+
+    /// [`max`](Self::max) of each of `N` quantities in one pass over the
+    /// particles: element `k` of the result is the maximum of `f(i)[k]`
+    /// (the step's maxima are read together).
+    fn max_each<const N: usize, F: Fn(usize) -> [f32; N] + Sync + Send>(
+        &self,
+        n: usize,
+        f: F,
+    ) -> [(f32, usize); N];
 
     /// Builds the neighbour structure.
     ///
@@ -65,6 +77,18 @@ pub trait Executor: Send + Sync {
         h: f32,
         skin: f32,
     );
+}
+
+/// [`max_pair`] element by element, for [`Executor::max_each`].
+#[inline]
+pub fn max_pairs<const N: usize>(a: [(f32, usize); N], b: [(f32, usize); N]) -> [(f32, usize); N] {
+    std::array::from_fn(|k| max_pair(a[k], b[k]))
+}
+
+/// `f(i)` paired with `i` in each element, for [`Executor::max_each`].
+#[inline]
+pub fn indexed<const N: usize>(values: [f32; N], i: usize) -> [(f32, usize); N] {
+    values.map(|v| (v, i))
 }
 
 /// Orders `(value, index)` for [`Executor::max`]: larger value wins, NaN
@@ -130,10 +154,14 @@ impl Executor for Serial {
         }
     }
 
-    fn max<F: Fn(usize) -> f32 + Sync + Send>(&self, n: usize, f: F) -> (f32, usize) {
+    fn max_each<const N: usize, F: Fn(usize) -> [f32; N] + Sync + Send>(
+        &self,
+        n: usize,
+        f: F,
+    ) -> [(f32, usize); N] {
         (0..n)
-            .map(|i| (f(i), i))
-            .fold((f32::NEG_INFINITY, 0), max_pair)
+            .map(|i| indexed(f(i), i))
+            .fold([(f32::NEG_INFINITY, 0); N], max_pairs)
     }
 
     fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {

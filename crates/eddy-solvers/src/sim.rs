@@ -284,9 +284,14 @@ impl<E: Executor> Simulation<E> {
         let maxima = (n > 0).then(|| {
             let rest = &self.rest_densities;
             let finite = |v: Vec3, x: f32| if v.is_finite() { x } else { f32::NAN };
-            let (ratio, at) = self
-                .exec
-                .max(n, |i| p.densities[i] / rest[usize::from(p.phases[i])]);
+            // One pass for the three maxima.
+            let [(ratio, at), (accel, ai), (speed, vi)] = self.exec.max_each(n, |i| {
+                [
+                    p.densities[i] / rest[usize::from(p.phases[i])],
+                    finite(p.accelerations[i], p.accelerations[i].length()),
+                    finite(p.velocities[i], p.velocities[i].length()),
+                ]
+            });
             // A non-finite pressure where the density peaks counts as a
             // non-finite density.
             let ratio = if p.pressures[at].is_finite() {
@@ -294,12 +299,6 @@ impl<E: Executor> Simulation<E> {
             } else {
                 f32::NAN
             };
-            let (accel, ai) = self.exec.max(n, |i| {
-                finite(p.accelerations[i], p.accelerations[i].length())
-            });
-            let (speed, vi) = self
-                .exec
-                .max(n, |i| finite(p.velocities[i], p.velocities[i].length()));
             StepMaxima {
                 density_ratio: (ratio, p.ids[at]),
                 acceleration: (accel, p.ids[ai]),
