@@ -17,8 +17,13 @@ fn vec3(range: std::ops::Range<f32>) -> impl Strategy<Value = Vec3> {
     (range.clone(), range.clone(), range).prop_map(|(x, y, z)| Vec3::new(x, y, z))
 }
 
-/// Lists from every structure but Buckets (which drops by design).
-fn lists_from_each(points: &[Vec3], h: f32, skin: f32) -> Vec<(StructureKind, VerletLists)> {
+/// The structure and lists from every structure but Buckets (which drops
+/// by design); the parallel fill is checked to be identical.
+fn structures_and_lists(
+    points: &[Vec3],
+    h: f32,
+    skin: f32,
+) -> Vec<(StructureKind, AnyStructure, VerletLists)> {
     StructureKind::ALL
         .into_iter()
         .filter(|&k| k != StructureKind::Buckets)
@@ -32,8 +37,16 @@ fn lists_from_each(points: &[Vec3], h: f32, skin: f32) -> Vec<(StructureKind, Ve
             for c in 0..lists.clusters() {
                 assert_eq!(lists.cluster(c), par.cluster(c), "{kind}: parallel build");
             }
-            (kind, lists)
+            (kind, s, lists)
         })
+        .collect()
+}
+
+/// Lists from every structure but Buckets.
+fn lists_from_each(points: &[Vec3], h: f32, skin: f32) -> Vec<(StructureKind, VerletLists)> {
+    structures_and_lists(points, h, skin)
+        .into_iter()
+        .map(|(kind, _, lists)| (kind, lists))
         .collect()
 }
 
@@ -82,25 +95,6 @@ proptest! {
             }
         }
     }
-}
-
-/// The structure and lists from every structure but Buckets.
-fn structures_and_lists(
-    points: &[Vec3],
-    h: f32,
-    skin: f32,
-) -> Vec<(StructureKind, AnyStructure, VerletLists)> {
-    StructureKind::ALL
-        .into_iter()
-        .filter(|&k| k != StructureKind::Buckets)
-        .map(|kind| {
-            let mut s = AnyStructure::new(kind);
-            s.build(points, h + skin).unwrap();
-            let mut lists = VerletLists::default();
-            lists.build(&s, points, h, skin);
-            (kind, s, lists)
-        })
-        .collect()
 }
 
 /// The largest squared displacement from `a` to `b`.
