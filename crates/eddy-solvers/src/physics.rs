@@ -5,7 +5,7 @@
 //! gives the same bits.
 
 use eddy_kernels::{Poly6, Real, Spiky, Viscosity};
-use eddy_spatial::{Lanes, ListQuery, Neighbours};
+use eddy_spatial::{CLUSTER, Lanes, ListQuery, Neighbours};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -122,13 +122,30 @@ impl Group for Cluster<'_> {
 
     #[inline(always)]
     fn load(&self, f: impl Fn(usize) -> f32) -> Lanes {
-        Lanes::from(self.q.slots(self.c).map(f))
+        cluster_lanes(self.q.positions().len(), self.c, f)
     }
 
     #[inline(always)]
     fn for_each<F: FnMut(usize, [Lanes; 3], Lanes, Lanes)>(&self, f: F) {
         self.q.for_each_candidate_lanes(self.c, f);
     }
+}
+
+/// `f(i)` for the particles `i` of cluster `c` of `n` particles, one per
+/// lane (lanes past the last particle repeat it, as [`Cluster`] does): for
+/// the per-particle passes that run a cluster's lanes at once.
+///
+/// # Panics
+/// If `n == 0`.
+#[inline(always)]
+pub fn cluster_lanes(n: usize, c: usize, f: impl Fn(usize) -> f32) -> Lanes {
+    Lanes::from(std::array::from_fn(|l| f((c * CLUSTER + l).min(n - 1))))
+}
+
+/// The positions of cluster `c` as `[x, y, z]` lanes (see [`cluster_lanes`]).
+#[inline(always)]
+pub fn cluster_positions(x: &[Vec3], c: usize) -> [Lanes; 3] {
+    [0, 1, 2].map(|k| cluster_lanes(x.len(), c, |i| x[i][k]))
 }
 
 /// `value` where `inside`, exact zero elsewhere.

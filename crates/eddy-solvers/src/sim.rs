@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, VerletLists};
+use eddy_spatial::{AnyStructure, CLUSTER, NeighbourSearch, VerletLists};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -343,13 +343,10 @@ impl<E: Executor> Simulation<E> {
                     // The table is for fluid 0's mass; a wall of another
                     // fluid's particles weighs in proportion.
                     let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
-                    let (last, reach) = (x.len().saturating_sub(1), table.support());
+                    let reach = table.support();
                     exec.for_each_chunk(&mut p.densities, CLUSTER, |c, out| {
-                        let lanes = |k: usize| {
-                            Lanes::from(std::array::from_fn(|l| x[(c * CLUSTER + l).min(last)][k]))
-                        };
-                        let beyond =
-                            boundary::beyond_of(planes, reach, [lanes(0), lanes(1), lanes(2)]);
+                        let lanes = physics::cluster_positions(x, c);
+                        let beyond = boundary::beyond_of(planes, reach, lanes);
                         // Beyond `h` of every wall the table adds exact
                         // zeros to a positive density: skipped, same bits.
                         for (l, (rho, far)) in out.iter_mut().zip(beyond.to_array()).enumerate() {
@@ -366,10 +363,8 @@ impl<E: Executor> Simulation<E> {
                 let (rho, of) = (&p.densities, &p.phases);
                 if let [fluid] = fluids.as_slice() {
                     // One fluid: a cluster's lanes at once, the same bits.
-                    let last = rho.len().saturating_sub(1);
                     exec.for_each_chunk(&mut p.pressures, CLUSTER, |c, out| {
-                        let lanes =
-                            Lanes::from(std::array::from_fn(|k| rho[(c * CLUSTER + k).min(last)]));
+                        let lanes = physics::cluster_lanes(rho.len(), c, |i| rho[i]);
                         store(out, fluid.pressure(lanes));
                     });
                 } else {
@@ -426,18 +421,10 @@ impl<E: Executor> Simulation<E> {
                     (self.setup.walls.model, report)
                 {
                     let (planes, x, dt) = (&self.setup.walls.planes, &p.positions, r.dt);
-                    let last = x.len().saturating_sub(1);
                     // A cluster's lanes at once: the same bits as `push_back`.
                     exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
-                        let lanes = |k: usize| {
-                            Lanes::from(std::array::from_fn(|l| x[(c * CLUSTER + l).min(last)][k]))
-                        };
-                        let push = boundary::push_back_of(
-                            planes,
-                            push_distance,
-                            dt,
-                            [lanes(0), lanes(1), lanes(2)],
-                        );
+                        let lanes = physics::cluster_positions(x, c);
+                        let push = boundary::push_back_of(planes, push_distance, dt, lanes);
                         let [px, py, pz] = push.map(|v| v.to_array());
                         for (l, a) in out.iter_mut().enumerate() {
                             *a += Vec3::new(px[l], py[l], pz[l]);
