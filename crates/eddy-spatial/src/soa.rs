@@ -150,6 +150,11 @@ impl Points {
     ) {
         let q = qs.map(|q| [q.x, q.y, q.z].map(f32x8::splat));
         let h2v = f32x8::splat(h2);
+        // Only the steps holding a query's own slot need the per-query
+        // exclusion; the others test the nearest query alone.
+        let (lo, hi) = skips
+            .iter()
+            .fold((usize::MAX, 0), |(lo, hi), &k| (lo.min(k), hi.max(k)));
         let mut n = out.len();
         // Room for a whole step past `end`; trimmed below.
         out.resize(n + (end - start) + LANES, 0);
@@ -158,25 +163,53 @@ impl Points {
             let xs = f32x8::from(*lane(&self.x, base));
             let ys = f32x8::from(*lane(&self.y, base));
             let zs = f32x8::from(*lane(&self.z, base));
-            let mut mask = 0u32;
-            for (m, [qx, qy, qz]) in q.iter().enumerate() {
+            let r2 = |[qx, qy, qz]: &[f32x8; 3]| {
                 let (dx, dy, dz) = (*qx - xs, *qy - ys, *qz - zs);
-                let mut hit = (dx * dx + dy * dy + dz * dz).simd_lt(h2v).to_bitmask();
-                let own = skips[m].wrapping_sub(base);
-                if own < LANES {
-                    hit &= !(1u32 << own);
+                dx * dx + dy * dy + dz * dz
+            };
+            let mut mask = if base + LANES <= lo || base > hi {
+                // Within reach of one query iff the nearest is (the
+                // positions are finite: no NaN distance, so `fast_min`),
+                // reduced as a tree so the minima do not wait on each other.
+                let mut d = q.map(|q| r2(&q));
+                let mut width = ANY_LANES;
+                while width > 1 {
+                    width /= 2;
+                    for k in 0..width {
+                        d[k] = d[k].fast_min(d[k + width]);
+                    }
                 }
-                mask |= hit;
-            }
+                let nearest = d[0];
+                nearest.simd_lt(h2v).to_bitmask()
+            } else {
+                let mut mask = 0u32;
+                for (m, q) in q.iter().enumerate() {
+                    let mut hit = r2(q).simd_lt(h2v).to_bitmask();
+                    let own = skips[m].wrapping_sub(base);
+                    if own < LANES {
+                        hit &= !(1u32 << own);
+                    }
+                    mask |= hit;
+                }
+                mask
+            };
             let len = end - base;
             if len < LANES {
                 mask &= (1u32 << len) - 1;
             }
             // Branch-free: whether a candidate is kept is unpredictable.
+            // `out` has room for a whole step past `end`, so the chunk is
+            // always there, and `k & (LANES - 1)` is `k` (at most LANES - 1
+            // are kept before the last write): no bounds test per write.
+            let Some(step) = out[n..].first_chunk_mut::<LANES>() else {
+                break;
+            };
+            let mut k = 0;
             for c in 0..LANES {
-                out[n] = (base + c) as u32;
-                n += ((mask >> c) & 1) as usize;
+                step[k & (LANES - 1)] = (base + c) as u32;
+                k += ((mask >> c) & 1) as usize;
             }
+            n += k;
             base += LANES;
         }
         out.truncate(n);
