@@ -22,7 +22,7 @@
 
 use std::sync::Arc;
 
-use eddy_solvers::exec::{indexed, max_pairs};
+use eddy_solvers::exec::{max_each_in, max_pairs};
 use eddy_solvers::{Executor, Simulation};
 use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError, VerletLists};
 use glam::Vec3;
@@ -31,6 +31,9 @@ use rayon::prelude::*;
 /// Below this many particles a pass runs serially: rayon's fork-join costs
 /// more than it saves. (The result is the same either way.)
 const MIN_PARALLEL: usize = 2048;
+
+/// Particles one task of [`Executor::max_each`] scans.
+const MAX_CHUNK: usize = 4096;
 
 /// The rayon executor: rayon's global pool, or a pool of its own.
 #[derive(Debug, Clone, Default)]
@@ -137,10 +140,12 @@ impl Executor for Rayon {
         if n < MIN_PARALLEL {
             return eddy_solvers::Serial.max_each(n, f);
         }
+        // Chunks scanned serially, then their maxima combined: `max_pair`
+        // is associative and commutative, so the split does not matter.
         self.install(|| {
-            (0..n)
+            (0..n.div_ceil(MAX_CHUNK))
                 .into_par_iter()
-                .map(|i| indexed(f(i), i))
+                .map(|c| max_each_in(c * MAX_CHUNK..((c + 1) * MAX_CHUNK).min(n), &f))
                 .reduce(|| [(f32::NEG_INFINITY, 0); N], max_pairs)
         })
     }

@@ -85,10 +85,26 @@ pub fn max_pairs<const N: usize>(a: [(f32, usize); N], b: [(f32, usize); N]) -> 
     std::array::from_fn(|k| max_pair(a[k], b[k]))
 }
 
-/// `f(i)` paired with `i` in each element, for [`Executor::max_each`].
+/// [`Executor::max_each`] over the indices `range`, in one ascending scan:
+/// each quantity keeps its first largest value, or its first NaN once one
+/// is seen: the fold of [`max_pair`] over the range (`(−∞, range.start)`
+/// where every value is `−∞` or the range is empty), at a compare per
+/// value. Both executors scan with it, the parallel one chunk by chunk.
 #[inline]
-pub fn indexed<const N: usize>(values: [f32; N], i: usize) -> [(f32, usize); N] {
-    values.map(|v| (v, i))
+pub fn max_each_in<const N: usize>(
+    range: std::ops::Range<usize>,
+    f: impl Fn(usize) -> [f32; N],
+) -> [(f32, usize); N] {
+    let mut best = [(f32::NEG_INFINITY, range.start); N];
+    for i in range {
+        for (b, v) in best.iter_mut().zip(f(i)) {
+            // (Later equal values lose: the lower index wins ties.)
+            if v > b.0 || (v.is_nan() && !b.0.is_nan()) {
+                *b = (v, i);
+            }
+        }
+    }
+    best
 }
 
 /// Orders `(value, index)` for [`Executor::max`]: larger value wins, NaN
@@ -159,9 +175,7 @@ impl Executor for Serial {
         n: usize,
         f: F,
     ) -> [(f32, usize); N] {
-        (0..n)
-            .map(|i| indexed(f(i), i))
-            .fold([(f32::NEG_INFINITY, 0); N], max_pairs)
+        max_each_in(0..n, f)
     }
 
     fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {

@@ -283,15 +283,24 @@ impl<E: Executor> Simulation<E> {
         let n = p.len();
         let maxima = (n > 0).then(|| {
             let rest = &self.rest_densities;
-            let finite = |v: Vec3, x: f32| if v.is_finite() { x } else { f32::NAN };
-            // One pass for the three maxima.
-            let [(ratio, at), (accel, ai), (speed, vi)] = self.exec.max_each(n, |i| {
+            let finite = |v: Vec3| {
+                if v.is_finite() {
+                    v.length_squared()
+                } else {
+                    f32::NAN
+                }
+            };
+            // One pass for the three maxima; the roots of the largest
+            // squares, once (`sqrt` is monotonic and correctly rounded: the
+            // same values as the largest lengths).
+            let [(ratio, at), (accel2, ai), (speed2, vi)] = self.exec.max_each(n, |i| {
                 [
                     p.densities[i] / rest[usize::from(p.phases[i])],
-                    finite(p.accelerations[i], p.accelerations[i].length()),
-                    finite(p.velocities[i], p.velocities[i].length()),
+                    finite(p.accelerations[i]),
+                    finite(p.velocities[i]),
                 ]
             });
+            let (accel, speed) = (accel2.sqrt(), speed2.sqrt());
             // A non-finite pressure where the density peaks counts as a
             // non-finite density.
             let ratio = if p.pressures[at].is_finite() {
