@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use eddy_spatial::{AnyStructure, CLUSTER, NeighbourSearch, VerletLists};
+use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, VerletLists};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -433,7 +433,14 @@ impl<E: Executor> Simulation<E> {
                     // A cluster's lanes at once: the same bits as `push_back`.
                     exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
                         let lanes = physics::cluster_positions(x, c);
-                        let push = boundary::push_back_of(planes, push_distance, dt, lanes);
+                        // Every lane at least `push_distance` from every
+                        // wall: `push_back_of` would give exact +0.0 (and
+                        // spend a division per wall on it).
+                        let push = if boundary::beyond_of(planes, push_distance, lanes).all() {
+                            [Lanes::splat(0.0); 3]
+                        } else {
+                            boundary::push_back_of(planes, push_distance, dt, lanes)
+                        };
                         let [px, py, pz] = push.map(|v| v.to_array());
                         for (l, a) in out.iter_mut().enumerate() {
                             *a += Vec3::new(px[l], py[l], pz[l]);
