@@ -85,4 +85,4 @@ pub use search::{
 };
 pub use sliced::{Axis, Slice, SliceLayout, SlicedGrid, SlicedGridConfig};
 pub use uniform::{DEFAULT_MEMORY_BUDGET, DenseLayout, UniformGrid, UniformGridConfig};
-pub use verlet::{CLUSTER, FAST_SHARE, Lanes, ListQuery, VerletLists};
+pub use verlet::{CLUSTER, FAST_PAIRS, FAST_SHARE, Lanes, ListQuery, VerletLists};

@@ -48,6 +48,11 @@ pub const CLUSTER: usize = size_of::<Lanes>() / size_of::<f32>();
 /// in this many; past that it answers "rebuild".
 pub const FAST_SHARE: usize = 16;
 
+/// Once a particle has moved further than the skin,
+/// [`VerletLists::holds_for_pairs`] also tests every pair of fast
+/// particles, for at most this many of them.
+pub const FAST_PAIRS: usize = 256;
+
 /// Particles per block: each block is filled by one task, so a parallel
 /// build has a few hundred tasks at 10⁵–10⁶ particles.
 const BLOCK: usize = 1024;
@@ -208,27 +213,30 @@ impl VerletLists {
     /// tested pair by pair where a few particles have moved further than
     /// [`tolerated_displacement2`](Self::tolerated_displacement2): the
     /// lists outlast [`holds_for`](Self::holds_for) when only some
-    /// particles are fast (a splash, a jet).
+    /// particles are fast (a splash, a jet, a corner of a dam break).
     ///
     /// Two particles that both moved less than half the skin cannot have
     /// come within `h` unless they were within `h + skin` at the build, so
-    /// only the pairs with a fast particle are in doubt. While no particle
-    /// has moved more than the skin (less the round-off margin), every
-    /// particle now within `h` of a fast one was within `h + skin` of
-    /// where the fast one is now, at the build: `s`, which still holds the
-    /// build's positions, finds them all with one query at the fast
-    /// particle's position. The lists hold if each of those now within `h`
-    /// is in the fast particle's cluster list, and the fast particle in
-    /// theirs. The distance is computed as [`ListQuery`] computes it, so the
-    /// test is exact.
+    /// only the pairs with a fast particle are in doubt. A slow particle
+    /// now within `h` of a fast one was within `h + skin` of where the fast
+    /// one is now, at the build, however far the fast one has come: `s`,
+    /// which still holds the build's positions, finds it with one query at
+    /// the fast particle's position. So does a fast particle while neither
+    /// has moved more than the skin (less the round-off margin); past that,
+    /// the pairs of fast particles are tested one by one as well, for at
+    /// most [`FAST_PAIRS`] fast particles. The lists hold if each particle
+    /// now within `h` of a fast one is in the fast one's cluster list, and
+    /// the fast one in theirs. The distance is computed as [`ListQuery`]
+    /// computes it, so the test is exact.
     ///
     /// `s` must be the structure the lists were built from, unchanged
     /// since; `moved2` is the largest squared displacement since the
     /// build (as [`holds_for`](Self::holds_for) measures it; a backend
-    /// computes it in parallel). False (rebuild) where `moved2` is past
-    /// the skin or not finite, where more than one particle in
-    /// [`FAST_SHARE`] is fast (a rebuild is then cheaper than the test), or
-    /// where `s` dropped particles ([`Buckets`](crate::Buckets)).
+    /// computes it in parallel). False (rebuild) where `moved2` is not
+    /// finite, where more than one particle in [`FAST_SHARE`] is fast (a
+    /// rebuild is then cheaper than the test), or more than [`FAST_PAIRS`]
+    /// once one has moved past the skin, or where `s` dropped particles
+    /// ([`Buckets`](crate::Buckets)).
     pub fn holds_for_pairs(
         &self,
         s: &impl NeighbourSearch,
@@ -243,8 +251,7 @@ impl VerletLists {
             return true;
         }
         let reach = self.skin - 2.0 * self.margin();
-        if moved2.is_nan()
-            || moved2 > reach * reach
+        if !moved2.is_finite()
             || reach <= 0.0
             || s.len() != positions.len()
             || s.support() < self.h + self.skin
@@ -252,7 +259,14 @@ impl VerletLists {
         {
             return false;
         }
-        let most = positions.len() / FAST_SHARE + 1;
+        // Past `reach` a query at one fast particle may miss another that
+        // came towards it from beyond `h + skin`.
+        let escaped = moved2 > reach * reach;
+        let most = if escaped {
+            FAST_PAIRS
+        } else {
+            positions.len() / FAST_SHARE + 1
+        };
         let mut fast = Vec::new();
         for (i, (x, r)) in positions.iter().zip(&self.reference).enumerate() {
             if (*x - *r).length_squared() > slow2 {
@@ -265,17 +279,23 @@ impl VerletLists {
         let h2 = self.h * self.h;
         let listed =
             |i: usize, j: usize| self.cluster(i / CLUSTER).binary_search(&(j as u32)).is_ok();
-        fast.into_iter().all(|i| {
-            let mut holds = true;
-            let x = positions[i];
-            s.for_each_neighbour_of_point(x, |n| {
-                let j = n.index;
-                if holds && j != i && squared_distance(x - positions[j]) < h2 {
-                    holds = listed(i, j) && listed(j, i);
-                }
+        // A pair within `h` is fine if each lists the other.
+        let holds = |i: usize, j: usize| {
+            squared_distance(positions[i] - positions[j]) >= h2 || (listed(i, j) && listed(j, i))
+        };
+        let queried = fast.iter().all(|&i| {
+            let mut all = true;
+            s.for_each_neighbour_of_point(positions[i], |n| {
+                all = all && (n.index == i || holds(i, n.index));
             });
-            holds
-        })
+            all
+        });
+        queried
+            && (!escaped
+                || fast
+                    .iter()
+                    .enumerate()
+                    .all(|(k, &i)| fast[k + 1..].iter().all(|&j| holds(i, j))))
     }
 
     /// Whether the lists hold every neighbour within `h` of `positions`:

@@ -8,7 +8,8 @@ mod common;
 
 use common::naive_sets;
 use eddy_spatial::{
-    AnyStructure, CLUSTER, NeighbourSearch, Neighbours, StructureKind, VerletLists,
+    AnyStructure, CLUSTER, FAST_PAIRS, FAST_SHARE, NeighbourSearch, Neighbours, StructureKind,
+    VerletLists,
 };
 use glam::Vec3;
 use proptest::prelude::*;
@@ -109,8 +110,9 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     /// Where the pairwise test says the lists hold, after most particles
-    /// moved within the tolerated displacement and some up to the whole
-    /// skin, every query is the brute-force set of the moved positions.
+    /// moved within the tolerated displacement and some up to `far` skins
+    /// (past one, the fast pairs are tested one by one), every query is the
+    /// brute-force set of the moved positions.
     #[test]
     fn the_pairwise_test_is_exact(
         points in prop::collection::vec(vec3(0.0..1.0), 2..200),
@@ -118,6 +120,7 @@ proptest! {
         fast_every in 2usize..12,
         h in 0.1f32..0.4,
         skin_fraction in 0.05f32..0.5,
+        far in prop_oneof![Just(1.0f32), 1.0f32..3.0],
     ) {
         let skin = skin_fraction * h;
         for (kind, s, lists) in structures_and_lists(&points, h, skin) {
@@ -127,7 +130,7 @@ proptest! {
                 .zip(&moves)
                 .enumerate()
                 .map(|(i, (p, m))| {
-                    let reach = if i % fast_every == 0 { skin } else { 0.999 * slow };
+                    let reach = if i % fast_every == 0 { far * skin } else { 0.999 * slow };
                     *p + m.clamp_length_max(1.0) * reach
                 })
                 .collect();
@@ -155,13 +158,68 @@ fn the_pairwise_test_outlasts_the_displacement_test_and_catches_new_pairs() {
             lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
             "{kind}"
         );
-        // Past the skin the test gives up.
-        moved[62].x += 0.31 * skin;
+        // Past the skin, and past twice the skin, it still holds while the
+        // particle meets nothing unlisted (it moved along x in a lattice of
+        // spacing h/2 = 2.5 skins, from a site to within 0.5 skin of the
+        // next: the same particles within h of it).
+        moved[62].x += 0.8 * skin;
+        assert!(
+            lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            "{kind}"
+        );
+        // Not finite: rebuild (and so report the position).
+        assert!(!lists.holds_for_pairs(&s, &moved, f32::NAN), "{kind}");
+        assert!(!lists.holds_for_pairs(&s, &moved, f32::INFINITY), "{kind}");
+        moved[62].x = f32::INFINITY;
         assert!(
             !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
             "{kind}"
         );
-        assert!(!lists.holds_for_pairs(&s, &moved, f32::NAN), "{kind}");
+    }
+    // Two particles 2.5 skins beyond h, not listed; each moves 1.3 skins
+    // towards the other: now within h, and neither is within h + skin of
+    // where the other is now at the build (h + 1.2 skins), so no query
+    // finds the pair: the test of fast pairs does.
+    let x = vec![Vec3::ZERO, Vec3::new(h + 2.5 * skin, 0.0, 0.0)];
+    for (kind, s, lists) in structures_and_lists(&x, h, skin) {
+        assert!(lists.cluster(0).is_empty(), "{kind}");
+        let moved = vec![
+            Vec3::new(1.3 * skin, 0.0, 0.0),
+            Vec3::new(h + 1.2 * skin, 0.0, 0.0),
+        ];
+        assert!(
+            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            "{kind}"
+        );
+        // The same moves, both the same way: no new pair.
+        let along = vec![
+            Vec3::new(1.3 * skin, 0.0, 0.0),
+            Vec3::new(h + 3.8 * skin, 0.0, 0.0),
+        ];
+        assert!(
+            lists.holds_for_pairs(&s, &along, moved2(&along, &x)),
+            "{kind}"
+        );
+    }
+    // FAST_PAIRS + 1 fast particles, moved together (no new pair): fine
+    // while none is past the skin (fewer than one in FAST_SHARE); once one
+    // is, more than FAST_PAIRS: rebuild.
+    let x = eddy_spatial::samples::dam_break_block(13, h / 2.0);
+    assert!(x.len() / FAST_SHARE > FAST_PAIRS + 1);
+    for (kind, s, lists) in structures_and_lists(&x, h, skin) {
+        let mut moved = x.clone();
+        for p in &mut moved[..=FAST_PAIRS] {
+            p.x += 0.6 * skin;
+        }
+        assert!(
+            lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            "{kind}: none past the skin"
+        );
+        moved[0].x += 0.5 * skin;
+        assert!(
+            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            "{kind}: one past the skin"
+        );
     }
     // Two particles 1.1 skin beyond h: not listed. One moves 0.95 skin
     // towards the other, the other 0.3 skin back: now within h.
