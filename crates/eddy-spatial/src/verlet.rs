@@ -48,9 +48,8 @@ pub const CLUSTER: usize = size_of::<Lanes>() / size_of::<f32>();
 /// in this many; past that it answers "rebuild".
 pub const FAST_SHARE: usize = 16;
 
-/// Once a particle has moved further than the skin,
-/// [`VerletLists::holds_for_pairs`] also tests every pair of fast
-/// particles, for at most this many of them.
+/// [`VerletLists::holds_for_pairs`] tests the pairs of particles that have
+/// moved further than the skin one by one, for at most this many of them.
 pub const FAST_PAIRS: usize = 256;
 
 /// Particles per block: each block is filled by one task, so a parallel
@@ -221,10 +220,10 @@ impl VerletLists {
     /// now within `h` of a fast one was within `h + skin` of where the fast
     /// one is now, at the build, however far the fast one has come: `s`,
     /// which still holds the build's positions, finds it with one query at
-    /// the fast particle's position. So does a fast particle while neither
-    /// has moved more than the skin (less the round-off margin); past that,
-    /// the pairs of fast particles are tested one by one as well, for at
-    /// most [`FAST_PAIRS`] fast particles. The lists hold if each particle
+    /// the fast particle's position. So is a fast one that has moved no
+    /// more than the skin (less the round-off margin); the pairs of those
+    /// that have moved further are tested one by one, for at most
+    /// [`FAST_PAIRS`] of them. The lists hold if each particle
     /// now within `h` of a fast one is in the fast one's cluster list, and
     /// the fast one in theirs. The distance is computed as [`ListQuery`]
     /// computes it, so the test is exact.
@@ -234,8 +233,8 @@ impl VerletLists {
     /// build (as [`holds_for`](Self::holds_for) measures it; a backend
     /// computes it in parallel). False (rebuild) where `moved2` is not
     /// finite, where more than one particle in [`FAST_SHARE`] is fast (a
-    /// rebuild is then cheaper than the test), or more than [`FAST_PAIRS`]
-    /// once one has moved past the skin, or where `s` dropped particles
+    /// rebuild is then cheaper than the test) or more than [`FAST_PAIRS`]
+    /// have moved past the skin, or where `s` dropped particles
     /// ([`Buckets`](crate::Buckets)).
     pub fn holds_for_pairs(
         &self,
@@ -259,21 +258,23 @@ impl VerletLists {
         {
             return false;
         }
-        // Past `reach` a query at one fast particle may miss another that
-        // came towards it from beyond `h + skin`.
-        let escaped = moved2 > reach * reach;
-        let most = if escaped {
-            FAST_PAIRS
-        } else {
-            positions.len() / FAST_SHARE + 1
-        };
-        let mut fast = Vec::new();
+        // A query at one particle past `reach` may miss another past it
+        // that came towards it from beyond `h + skin`: those are `escaped`.
+        let (reach2, most) = (reach * reach, positions.len() / FAST_SHARE + 1);
+        let (mut fast, mut escaped) = (Vec::new(), Vec::new());
         for (i, (x, r)) in positions.iter().zip(&self.reference).enumerate() {
-            if (*x - *r).length_squared() > slow2 {
+            let d2 = (*x - *r).length_squared();
+            if d2 > slow2 {
                 if fast.len() == most {
                     return false;
                 }
                 fast.push(i);
+                if d2 > reach2 {
+                    if escaped.len() == FAST_PAIRS {
+                        return false;
+                    }
+                    escaped.push(i);
+                }
             }
         }
         let h2 = self.h * self.h;
@@ -291,11 +292,10 @@ impl VerletLists {
             all
         });
         queried
-            && (!escaped
-                || fast
-                    .iter()
-                    .enumerate()
-                    .all(|(k, &i)| fast[k + 1..].iter().all(|&j| holds(i, j))))
+            && escaped
+                .iter()
+                .enumerate()
+                .all(|(k, &i)| escaped[k + 1..].iter().all(|&j| holds(i, j)))
     }
 
     /// Whether the lists hold every neighbour within `h` of `positions`:

@@ -179,46 +179,47 @@ fn the_pairwise_test_outlasts_the_displacement_test_and_catches_new_pairs() {
     // Two particles 2.5 skins beyond h, not listed; each moves 1.3 skins
     // towards the other: now within h, and neither is within h + skin of
     // where the other is now at the build (h + 1.2 skins), so no query
-    // finds the pair: the test of fast pairs does.
-    let x = vec![Vec3::ZERO, Vec3::new(h + 2.5 * skin, 0.0, 0.0)];
+    // finds the pair: the test of fast pairs does. (With 30 particles far
+    // away that stay put: two fast ones are fewer than one in FAST_SHARE.)
+    let mut x: Vec<Vec3> = (0..32)
+        .map(|k| Vec3::new(1.0, 0.0, 0.1 * k as f32))
+        .collect();
+    x[..2].copy_from_slice(&[Vec3::ZERO, Vec3::new(h + 2.5 * skin, 0.0, 0.0)]);
     for (kind, s, lists) in structures_and_lists(&x, h, skin) {
-        assert!(lists.cluster(0).is_empty(), "{kind}");
-        let moved = vec![
+        assert!(!lists.cluster(0).contains(&1), "{kind}");
+        let mut moved = x.clone();
+        moved[..2].copy_from_slice(&[
             Vec3::new(1.3 * skin, 0.0, 0.0),
             Vec3::new(h + 1.2 * skin, 0.0, 0.0),
-        ];
+        ]);
         assert!(
             !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
             "{kind}"
         );
         // The same moves, both the same way: no new pair.
-        let along = vec![
-            Vec3::new(1.3 * skin, 0.0, 0.0),
-            Vec3::new(h + 3.8 * skin, 0.0, 0.0),
-        ];
+        moved[1].x = h + 3.8 * skin;
         assert!(
-            lists.holds_for_pairs(&s, &along, moved2(&along, &x)),
+            lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
             "{kind}"
         );
     }
-    // FAST_PAIRS + 1 fast particles, moved together (no new pair): fine
-    // while none is past the skin (fewer than one in FAST_SHARE); once one
-    // is, more than FAST_PAIRS: rebuild.
+    // FAST_PAIRS particles moved 1.1 skins together (no new pair): fine;
+    // one more past the skin: rebuild (still fewer than one in FAST_SHARE).
     let x = eddy_spatial::samples::dam_break_block(13, h / 2.0);
     assert!(x.len() / FAST_SHARE > FAST_PAIRS + 1);
     for (kind, s, lists) in structures_and_lists(&x, h, skin) {
         let mut moved = x.clone();
-        for p in &mut moved[..=FAST_PAIRS] {
-            p.x += 0.6 * skin;
+        for p in &mut moved[..FAST_PAIRS] {
+            p.x += 1.1 * skin;
         }
         assert!(
             lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
-            "{kind}: none past the skin"
+            "{kind}: {FAST_PAIRS} past the skin"
         );
-        moved[0].x += 0.5 * skin;
+        moved[FAST_PAIRS].x += 1.1 * skin;
         assert!(
             !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
-            "{kind}: one past the skin"
+            "{kind}: one more"
         );
     }
     // Two particles 1.1 skin beyond h: not listed. One moves 0.95 skin
