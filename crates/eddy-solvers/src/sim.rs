@@ -30,6 +30,10 @@ pub struct Simulation<E: Executor> {
     setup: Setup,
     particles: Particles,
     structure: AnyStructure,
+    /// Where a sort step finds the cell order: `structure` must stay the
+    /// one the lists were built from while they hold (see
+    /// [`VerletLists::holds_for_pairs`]).
+    sorter: AnyStructure,
     /// Every particle's neighbours within `h (1 + skin)`, from `structure`.
     lists: VerletLists,
     /// The step the lists were built at.
@@ -95,6 +99,7 @@ impl<E: Executor> Simulation<E> {
             exec,
             setup,
             particles,
+            sorter: AnyStructure::new(structure.kind()),
             structure,
             lists: VerletLists::default(),
             lists_step: 0,
@@ -154,9 +159,10 @@ impl<E: Executor> Simulation<E> {
         Ok(sim)
     }
 
-    /// The neighbour structure of the last list build or sort step: built
+    /// The neighbour structure the Verlet lists were last built from: built
     /// with support `h (1 + skin)` (see [`Setup::neighbour_skin`]) on the
-    /// particles as they were then, in their current slot order.
+    /// particles as they were then (the lists' reference positions), in
+    /// their current slot order.
     pub fn structure(&self) -> &AnyStructure {
         &self.structure
     }
@@ -215,11 +221,12 @@ impl<E: Executor> Simulation<E> {
         } else {
             self.worthwhile_skin(skin, moved)
         };
-        self.lists_step = self.step;
         let x = &self.particles.positions;
-        self.exec.build(&mut self.structure, x, h + skin)?;
         if sort_now {
-            let order = self.structure.cell_order().into_owned();
+            // Into `sorter`: where the order stands and the lists hold,
+            // `structure` must still be the lists' own.
+            self.exec.build(&mut self.sorter, x, h + skin)?;
+            let order = self.sorter.cell_order().into_owned();
             if order.iter().enumerate().any(|(k, &o)| k as u32 != o) {
                 // Reordered particles make new clusters: the lists are
                 // built again even where they would still hold.
@@ -228,8 +235,13 @@ impl<E: Executor> Simulation<E> {
                     .build(&mut self.structure, &self.particles.positions, h + skin)?;
             } else if hold {
                 return Ok(());
+            } else {
+                std::mem::swap(&mut self.structure, &mut self.sorter);
             }
+        } else {
+            self.exec.build(&mut self.structure, x, h + skin)?;
         }
+        self.lists_step = self.step;
         self.exec.build_lists(
             &mut self.lists,
             &self.structure,

@@ -334,6 +334,33 @@ fn the_neighbour_skin_changes_no_bit() {
     assert!(results[3].1 <= results[1].1);
 }
 
+/// The pairwise reuse test queries the structure the lists were built
+/// from: a sort step that leaves the order (and the lists) as they are
+/// must leave that structure too. Sorting every step, the structure's
+/// offsets are those of the lists' reference positions after every step.
+#[test]
+fn the_structure_stays_the_lists_own_through_sort_steps() {
+    let mut setup = dam_break(8, 0.02);
+    setup.sort_every = 1;
+    setup.time_step = TimeStep::Fixed(5e-4);
+    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut kept = 0;
+    for _ in 0..40 {
+        let before = sim.lists().reference().to_vec();
+        sim.step().unwrap();
+        let reference = sim.lists().reference();
+        if reference == before.as_slice() && reference != sim.particles().positions.as_slice() {
+            kept += 1;
+        }
+        for i in (0..reference.len()).step_by(37) {
+            NeighbourSearch::for_each_neighbour(sim.structure(), i, |n| {
+                assert_eq!(n.r, reference[i] - reference[n.index], "particle {i}");
+            });
+        }
+    }
+    assert!(kept > 10, "the lists outlasted only {kept} sort steps");
+}
+
 /// Where particles move so fast that lists within `h (1 + skin)` would not
 /// last two steps, they are built for `h` alone (a wider search would not
 /// pay), and the result is still the same bits as rebuilding every step.
