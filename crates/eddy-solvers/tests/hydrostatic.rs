@@ -10,6 +10,13 @@
 //! on ~30 settled neighbours underestimates ∇p: by 5.3 % on a perfect
 //! lattice, more off it); 2.2 times steeper with Müller's
 //! `(p_i + p_j)/2ρ_j` form, which estimates half the gradient.
+//!
+//! The renormalised slope depends on how the particles settle, and round-off
+//! decides that: re-sorting every 5, 20 or 40 steps instead of 10 (which
+//! changes only the order of the sums) gave 5.1 %, 2.4 % and 8.6 % (never
+//! re-sorting: 2.6 %). The 5 % bound holds for the default schedule, not
+//! for every packing: the scalar renormalisation corrects the gradient's
+//! magnitude, not its dependence on the neighbour arrangement.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
