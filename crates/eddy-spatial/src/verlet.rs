@@ -220,13 +220,13 @@ impl VerletLists {
     /// now within `h` of a fast one was within `h + skin` of where the fast
     /// one is now, at the build, however far the fast one has come: `s`,
     /// which still holds the build's positions, finds it with one query at
-    /// the fast particle's position. So is a fast one that has moved no
-    /// more than the skin (less the round-off margin); the pairs of those
-    /// that have moved further are tested one by one, for at most
-    /// [`FAST_PAIRS`] of them. The lists hold if each particle
-    /// now within `h` of a fast one is in the fast one's cluster list, and
-    /// the fast one in theirs. The distance is computed as [`ListQuery`]
-    /// computes it, so the test is exact.
+    /// the fast particle's position. The query finds a fast partner too if
+    /// that one has moved no more than the skin (less the round-off
+    /// margin); the pairs among those that have moved further are tested
+    /// one by one, for at most [`FAST_PAIRS`] of them. The lists hold if
+    /// each particle now within `h` of a fast one is in the fast one's
+    /// cluster list, and the fast one in theirs. The distance is computed
+    /// as [`ListQuery`] computes it, so the test is exact.
     ///
     /// `s` must be the structure the lists were built from, unchanged
     /// since; `moved2` is the largest squared displacement since the
