@@ -49,6 +49,10 @@ pub trait Real:
     /// `then` where `mask` holds, else `otherwise`, per lane.
     fn select(mask: Self::Mask, then: Self, otherwise: Self) -> Self;
 
+    /// Whether `mask` holds in any lane (so a caller can skip work whose
+    /// every lane would be masked away).
+    fn any(mask: Self::Mask) -> bool;
+
     /// `f32::powf` per lane (lane by lane for vectors: no SIMD form gives
     /// its bits).
     fn powf(self, exponent: f32) -> Self;
@@ -86,6 +90,11 @@ impl Real for f32 {
     #[inline(always)]
     fn select(mask: bool, then: Self, otherwise: Self) -> Self {
         if mask { then } else { otherwise }
+    }
+
+    #[inline(always)]
+    fn any(mask: bool) -> bool {
+        mask
     }
 
     #[inline(always)]
@@ -129,6 +138,11 @@ macro_rules! real_vector {
             #[inline(always)]
             fn select(mask: $t, then: Self, otherwise: Self) -> Self {
                 mask.select(then, otherwise)
+            }
+
+            #[inline(always)]
+            fn any(mask: $t) -> bool {
+                mask.any()
             }
 
             #[inline(always)]

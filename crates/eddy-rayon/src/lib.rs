@@ -22,9 +22,9 @@
 
 use std::sync::Arc;
 
-use eddy_solvers::exec::{max_each_in, max_pairs};
+use eddy_solvers::exec::{max_each_lanes_in, max_pairs};
 use eddy_solvers::{Executor, Simulation};
-use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError, VerletLists};
+use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, SpatialError, VerletLists};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -32,8 +32,9 @@ use rayon::prelude::*;
 /// more than it saves. (The result is the same either way.)
 const MIN_PARALLEL: usize = 2048;
 
-/// Particles one task of [`Executor::max_each`] scans.
-const MAX_CHUNK: usize = 4096;
+/// Clusters one task of [`Executor::max_each_lanes`] scans (4,096
+/// particles at eight lanes).
+const MAX_CHUNK: usize = 4096 / CLUSTER;
 
 /// The rayon executor: rayon's global pool, or a pool of its own.
 #[derive(Debug, Clone, Default)]
@@ -132,20 +133,24 @@ impl Executor for Rayon {
         });
     }
 
-    fn max_each<const N: usize, F: Fn(usize) -> [f32; N] + Sync + Send>(
+    fn max_each_lanes<const N: usize, F: Fn(usize) -> [Lanes; N] + Sync + Send>(
         &self,
         n: usize,
         f: F,
     ) -> [(f32, usize); N] {
         if n < MIN_PARALLEL {
-            return eddy_solvers::Serial.max_each(n, f);
+            return eddy_solvers::Serial.max_each_lanes(n, f);
         }
         // Chunks scanned serially, then their maxima combined: `max_pair`
         // is associative and commutative, so the split does not matter.
+        let clusters = n.div_ceil(CLUSTER);
         self.install(|| {
-            (0..n.div_ceil(MAX_CHUNK))
+            (0..clusters.div_ceil(MAX_CHUNK))
                 .into_par_iter()
-                .map(|c| max_each_in(c * MAX_CHUNK..((c + 1) * MAX_CHUNK).min(n), &f))
+                .map(|k| {
+                    let chunk = k * MAX_CHUNK..((k + 1) * MAX_CHUNK).min(clusters);
+                    max_each_lanes_in(chunk, n, &f)
+                })
                 .reduce(|| [(f32::NEG_INFINITY, 0); N], max_pairs)
         })
     }

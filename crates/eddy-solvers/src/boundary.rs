@@ -3,6 +3,7 @@
 //! precomputed wall weight function and push particles back).
 
 use eddy_kernels::{Poly6, Real};
+use eddy_spatial::{CLUSTER, Lanes};
 use glam::Vec3;
 
 use crate::SolverError;
@@ -174,7 +175,13 @@ pub fn push_back_of<R: Real>(planes: &[Plane], push_distance: f32, dt: f32, x: [
     let mut a = [zero; 3];
     for wall in planes {
         let d = wall.distance_of(x);
-        let c = R::select(d.lt(push), (push - d) / dt2, zero);
+        let near = d.lt(push);
+        // No lane within reach: this wall adds `±0 · n`, which leaves
+        // every sum (from +0.0) as it is; skipped, and its division.
+        if !R::any(near) {
+            continue;
+        }
+        let c = R::select(near, (push - d) / dt2, zero);
         let n = wall.normal.to_array();
         for k in 0..3 {
             a[k] += c * R::splat(n[k]);
@@ -273,9 +280,37 @@ impl WallWeightTable {
         self.values[k] * (1.0 - f) + self.values[k + 1] * f
     }
 
-    /// The density all `planes` add at `x`.
+    /// The density all `planes` add at `x`: summed from `+0.0` in plane
+    /// order ([`density_lanes`](Self::density_lanes) keeps the order).
     #[inline]
     pub fn density(&self, planes: &[Plane], x: Vec3) -> f32 {
-        planes.iter().map(|p| self.value(p.distance(x))).sum()
+        planes
+            .iter()
+            .fold(0.0, |sum, p| sum + self.value(p.distance(x)))
+    }
+
+    /// [`density`](Self::density) for a cluster's lanes (`x` as `[x, y,
+    /// z]`), the same bits in every lane, or `None` where every lane is
+    /// at least `h` from every wall (where `density` is `+0.0`). A wall
+    /// is read lane by lane only in the lanes within `h` of it: elsewhere
+    /// [`value`](Self::value) is `+0.0`, which leaves the sum as it is.
+    #[inline]
+    pub fn density_lanes(&self, planes: &[Plane], x: [Lanes; 3]) -> Option<[f32; CLUSTER]> {
+        let (h, mut sum, mut any) = (Lanes::splat(self.h), [0.0f32; CLUSTER], false);
+        for p in planes {
+            let d = p.distance_of(x);
+            // `value`'s own test, `d >= h`, negated (NaN reads the table).
+            let near = !h.le(d).to_bitmask();
+            if near & ((1 << CLUSTER) - 1) == 0 {
+                continue;
+            }
+            any = true;
+            for (l, (s, d)) in sum.iter_mut().zip(d.to_array()).enumerate() {
+                if near >> l & 1 == 1 {
+                    *s += self.value(d);
+                }
+            }
+        }
+        any.then_some(sum)
     }
 }

@@ -5,7 +5,7 @@
 //! schedule: maps write each output from its own index, and the only
 //! reduction is a maximum with ties broken by the lower index.
 
-use eddy_spatial::{AnyStructure, NeighbourSearch, SpatialError, VerletLists};
+use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, SpatialError, VerletLists};
 use glam::Vec3;
 
 /// Schedules per-particle work.
@@ -59,6 +59,27 @@ pub trait Executor: Send + Sync {
         &self,
         n: usize,
         f: F,
+    ) -> [(f32, usize); N] {
+        self.max_each_lanes(n, |c| {
+            // Plain loops: `array::from_fn`'s closures are not always inlined.
+            let mut lanes = [[0.0; CLUSTER]; N];
+            for (l, i) in (c * CLUSTER..).take(CLUSTER).enumerate() {
+                for (lane, v) in lanes.iter_mut().zip(f(i.min(n - 1))) {
+                    lane[l] = v;
+                }
+            }
+            lanes.map(Lanes::from)
+        })
+    }
+
+    /// [`max_each`](Self::max_each) with the values computed a cluster at
+    /// a time: lane `l` of `f(c)[k]` is quantity `k` of particle
+    /// `c·CLUSTER + l` (lanes past the last particle are ignored; see
+    /// [`max_each_lanes_in`]).
+    fn max_each_lanes<const N: usize, F: Fn(usize) -> [Lanes; N] + Sync + Send>(
+        &self,
+        n: usize,
+        f: F,
     ) -> [(f32, usize); N];
 
     /// Builds the neighbour structure.
@@ -85,22 +106,34 @@ pub fn max_pairs<const N: usize>(a: [(f32, usize); N], b: [(f32, usize); N]) -> 
     std::array::from_fn(|k| max_pair(a[k], b[k]))
 }
 
-/// [`Executor::max_each`] over the indices `range`, in one ascending scan:
-/// each quantity keeps its first largest value, or its first NaN once one
-/// is seen: the fold of [`max_pair`] over the range (`(−∞, range.start)`
-/// where every value is `−∞` or the range is empty), at a compare per
-/// value. Both executors scan with it, the parallel one chunk by chunk.
+/// [`Executor::max_each_lanes`] over the clusters `clusters` of `n`
+/// particles, in one ascending scan: each quantity keeps its first largest
+/// value, or its first NaN once one is seen: the fold of [`max_pair`] over
+/// the clusters' particles (`(−∞, first particle)` where every value is
+/// `−∞` or there are none), at a vector compare per cluster. A cluster is
+/// read lane by lane only where it holds a value above the maximum so far
+/// or a NaN. Lanes past particle `n − 1` are ignored. Both executors scan
+/// with it, the parallel one chunk by chunk.
 #[inline]
-pub fn max_each_in<const N: usize>(
-    range: std::ops::Range<usize>,
-    f: impl Fn(usize) -> [f32; N],
+pub fn max_each_lanes_in<const N: usize>(
+    clusters: std::ops::Range<usize>,
+    n: usize,
+    f: impl Fn(usize) -> [Lanes; N],
 ) -> [(f32, usize); N] {
-    let mut best = [(f32::NEG_INFINITY, range.start); N];
-    for i in range {
-        for (b, v) in best.iter_mut().zip(f(i)) {
-            // (Later equal values lose: the lower index wins ties.)
-            if v > b.0 || (v.is_nan() && !b.0.is_nan()) {
-                *b = (v, i);
+    let mut best = [(f32::NEG_INFINITY, (clusters.start * CLUSTER).min(n)); N];
+    for c in clusters {
+        let first = c * CLUSTER;
+        for (b, v) in best.iter_mut().zip(f(c)) {
+            // Nothing beats a NaN already found, and where no lane is
+            // larger or NaN the lane-by-lane fold would keep `b`.
+            if b.0.is_nan() || !(v.simd_gt(Lanes::splat(b.0)) | v.is_nan()).any() {
+                continue;
+            }
+            for (l, v) in v.to_array().into_iter().enumerate().take(n - first) {
+                // (Later equal values lose: the lower index wins ties.)
+                if v > b.0 || (v.is_nan() && !b.0.is_nan()) {
+                    *b = (v, first + l);
+                }
             }
         }
     }
@@ -170,12 +203,12 @@ impl Executor for Serial {
         }
     }
 
-    fn max_each<const N: usize, F: Fn(usize) -> [f32; N] + Sync + Send>(
+    fn max_each_lanes<const N: usize, F: Fn(usize) -> [Lanes; N] + Sync + Send>(
         &self,
         n: usize,
         f: F,
     ) -> [(f32, usize); N] {
-        max_each_in(0..n, f)
+        max_each_lanes_in(0..n.div_ceil(CLUSTER), n, f)
     }
 
     fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {

@@ -139,13 +139,28 @@ impl Group for Cluster<'_> {
 /// If `n == 0`.
 #[inline(always)]
 pub fn cluster_lanes(n: usize, c: usize, f: impl Fn(usize) -> f32) -> Lanes {
-    Lanes::from(std::array::from_fn(|l| f((c * CLUSTER + l).min(n - 1))))
+    // Plain loops, not `array::from_fn`: the light passes are a few
+    // operations per lane, and `from_fn`'s closure is not always inlined.
+    let mut lanes = [0.0; CLUSTER];
+    for (l, v) in lanes.iter_mut().enumerate() {
+        *v = f((c * CLUSTER + l).min(n - 1));
+    }
+    Lanes::from(lanes)
 }
 
-/// The positions of cluster `c` as `[x, y, z]` lanes (see [`cluster_lanes`]).
+/// The positions (or any vectors) of cluster `c` as `[x, y, z]` lanes
+/// (see [`cluster_lanes`]).
 #[inline(always)]
 pub fn cluster_positions(x: &[Vec3], c: usize) -> [Lanes; 3] {
-    [0, 1, 2].map(|k| cluster_lanes(x.len(), c, |i| x[i][k]))
+    let mut lanes = [[0.0; CLUSTER]; 3];
+    for l in 0..CLUSTER {
+        let v = x[(c * CLUSTER + l).min(x.len() - 1)];
+        lanes[0][l] = v.x;
+        lanes[1][l] = v.y;
+        lanes[2][l] = v.z;
+    }
+    let [x, y, z] = lanes;
+    [Lanes::from(x), Lanes::from(y), Lanes::from(z)]
 }
 
 /// `value` where `inside`, exact zero elsewhere.

@@ -1,6 +1,7 @@
 //! The step loop, generic over the [`Executor`]: the serial reference
 //! backend is `Simulation<Serial>`, the rayon backend `Simulation<Rayon>`.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, VerletLists};
@@ -262,9 +263,13 @@ impl<E: Executor> Simulation<E> {
             return None;
         }
         let reference = lists.reference();
-        let (moved, _) = self
-            .exec
-            .max(x.len(), |i| (x[i] - reference[i]).length_squared());
+        // `(x − x0).length_squared()` per lane: the same sum, in x, y, z order.
+        let [(moved, _)] = self.exec.max_each_lanes(x.len(), |c| {
+            let [x, y, z] = physics::cluster_positions(x, c);
+            let [x0, y0, z0] = physics::cluster_positions(reference, c);
+            let [dx, dy, dz] = [x - x0, y - y0, z - z0];
+            [dx * dx + dy * dy + dz * dz]
+        });
         Some(moved)
     }
 
@@ -295,21 +300,19 @@ impl<E: Executor> Simulation<E> {
         let n = p.len();
         let maxima = (n > 0).then(|| {
             let rest = &self.rest_densities;
-            let finite = |v: Vec3| {
-                if v.is_finite() {
-                    v.length_squared()
-                } else {
-                    f32::NAN
-                }
-            };
-            // One pass for the three maxima; the roots of the largest
-            // squares, once (`sqrt` is monotonic and correctly rounded: the
-            // same values as the largest lengths).
-            let [(ratio, at), (accel2, ai), (speed2, vi)] = self.exec.max_each(n, |i| {
+            // One pass for the three maxima, a cluster's lanes at once; the
+            // roots of the largest squares, once (`sqrt` is monotonic and
+            // correctly rounded: the same values as the largest lengths).
+            let [(ratio, at), (accel2, ai), (speed2, vi)] = self.exec.max_each_lanes(n, |c| {
+                let rho = physics::cluster_lanes(n, c, |i| p.densities[i]);
+                let rest = match rest.as_slice() {
+                    [rest] => Lanes::splat(*rest),
+                    _ => physics::cluster_lanes(n, c, |i| rest[usize::from(p.phases[i])]),
+                };
                 [
-                    p.densities[i] / rest[usize::from(p.phases[i])],
-                    finite(p.accelerations[i]),
-                    finite(p.velocities[i]),
+                    rho / rest,
+                    finite_length2(physics::cluster_positions(&p.accelerations, c)),
+                    finite_length2(physics::cluster_positions(&p.velocities, c)),
                 ]
             });
             let (accel, speed) = (accel2.sqrt(), speed2.sqrt());
@@ -364,17 +367,15 @@ impl<E: Executor> Simulation<E> {
                     // The table is for fluid 0's mass; a wall of another
                     // fluid's particles weighs in proportion.
                     let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
-                    let reach = table.support();
+                    let scales: Vec<f32> = masses.iter().map(|m| m / masses[0]).collect();
                     exec.for_each_chunk(&mut p.densities, CLUSTER, |c, out| {
-                        let lanes = physics::cluster_positions(x, c);
-                        let beyond = boundary::beyond_of(planes, reach, lanes);
                         // Beyond `h` of every wall the table adds exact
                         // zeros to a positive density: skipped, same bits.
-                        for (l, (rho, far)) in out.iter_mut().zip(beyond.to_array()).enumerate() {
-                            if far.to_bits() == 0 {
-                                let i = c * CLUSTER + l;
-                                let scale = masses[usize::from(of[i])] / masses[0];
-                                *rho += scale * table.density(planes, x[i]);
+                        let lanes = physics::cluster_positions(x, c);
+                        if let Some(wall) = table.density_lanes(planes, lanes) {
+                            for (l, (rho, wall)) in out.iter_mut().zip(wall).enumerate() {
+                                let scale = scales[usize::from(of[c * CLUSTER + l])];
+                                *rho += scale * wall;
                             }
                         }
                     });
@@ -445,14 +446,7 @@ impl<E: Executor> Simulation<E> {
                     // A cluster's lanes at once: the same bits as `push_back`.
                     exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
                         let lanes = physics::cluster_positions(x, c);
-                        // Every lane at least `push_distance` from every
-                        // wall: `push_back_of` would give exact +0.0 (and
-                        // spend a division per wall on it).
-                        let push = if boundary::beyond_of(planes, push_distance, lanes).all() {
-                            [Lanes::splat(0.0); 3]
-                        } else {
-                            boundary::push_back_of(planes, push_distance, dt, lanes)
-                        };
+                        let push = boundary::push_back_of(planes, push_distance, dt, lanes);
                         let [px, py, pz] = push.map(|v| v.to_array());
                         for (l, a) in out.iter_mut().enumerate() {
                             *a += Vec3::new(px[l], py[l], pz[l]);
@@ -464,23 +458,27 @@ impl<E: Executor> Simulation<E> {
                 let Some(r) = report else { return Ok(()) };
                 let (dt, scheme, started) = (r.dt, self.setup.integrator, self.started);
                 let a = &p.accelerations;
+                // Set by any particle whose new position is not finite;
+                // which one is reported is then found by a scan (the
+                // first), whatever the schedule.
+                let broken = AtomicBool::new(false);
                 exec.for_each3(
                     &mut p.positions,
                     &mut p.velocities,
                     &mut p.half_velocities,
                     |i, x, v, half| {
                         scheme.advance(dt, a[i], x, v, half, started);
+                        if !x.is_finite() {
+                            broken.store(true, Ordering::Relaxed);
+                        }
                     },
                 );
                 self.started = true;
-                let (bad, at) = self.exec.max(p.len(), |i| {
-                    if p.positions[i].is_finite() {
-                        0.0
-                    } else {
-                        f32::NAN
-                    }
-                });
-                if bad.is_nan() {
+                if broken.into_inner() {
+                    let x = &p.positions;
+                    let (_, at) = self
+                        .exec
+                        .max(x.len(), |i| if x[i].is_finite() { 0.0 } else { f32::NAN });
                     return Err(self.diverged(
                         at,
                         DivergenceReason::NonFinite {
@@ -507,6 +505,14 @@ impl<E: Executor> Simulation<E> {
         }
         Ok(())
     }
+}
+
+/// `|v|²` per lane (`Vec3::length_squared`'s sum, `x² + y² + z²` in that
+/// order), NaN where a component is not finite.
+#[inline(always)]
+fn finite_length2([x, y, z]: [Lanes; 3]) -> Lanes {
+    let finite = x.is_finite() & y.is_finite() & z.is_finite();
+    Lanes::select(finite, x * x + y * y + z * z, Lanes::splat(f32::NAN))
 }
 
 impl<E: Executor> Backend for Simulation<E> {

@@ -444,6 +444,56 @@ fn a_stiff_setup_with_a_large_fixed_dt_is_reported_not_nan() {
     );
 }
 
+/// A position that overflows in the integration is reported at its step,
+/// for the first particle (in slot order) it happened to, and left in the
+/// state for inspection.
+#[test]
+fn an_overflowing_position_is_reported_for_its_particle() {
+    let mut setup = block_setup([5, 5, 5], 0.02);
+    // Gravity alone over an absurd step: v = g dt, then x = v dt = inf.
+    setup.time_step = TimeStep::Fixed(1e30);
+    setup.limits.max_cfl = f32::MAX;
+    setup.integrator = Integrator::SymplecticEuler;
+    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let err = sim.step().unwrap_err();
+    let d = err.divergence().expect("a divergence report");
+    assert_eq!(d.step, 1);
+    assert!(err.to_string().contains("position"), "{err}");
+    let state = sim.read_state().unwrap();
+    let first = state.positions.iter().position(|x| !x.is_finite()).unwrap();
+    assert_eq!(d.particle, state.ids[first]);
+}
+
+/// The maxima each step reports are the state's own: the largest speed at
+/// the step's start, and the largest acceleration (no walls here, so no
+/// push-back) and density ratio of the step, on 125 particles (not a
+/// whole number of clusters) of two fluids.
+#[test]
+fn the_step_reports_the_states_maxima() {
+    let mut setup = free_blob(Integrator::LeapFrog, StructureKind::Uniform);
+    setup.gravity = Vec3::new(0.0, -9.81, 0.0);
+    setup.positions.truncate(125);
+    setup.velocities.truncate(125);
+    setup.phases.truncate(125);
+    setup.phases[..60].fill(1);
+    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let rest = [1000.0f32, 500.0];
+    for _ in 0..20 {
+        let before = sim.read_state().unwrap().clone();
+        let largest = |v: &mut dyn Iterator<Item = f32>| v.fold(f32::NEG_INFINITY, f32::max);
+        let speed = largest(&mut before.velocities.iter().map(|v| v.length()));
+        let report = sim.step().unwrap();
+        let after = sim.read_state().unwrap();
+        let accel = largest(&mut after.accelerations.iter().map(|a| a.length()));
+        let ratio = largest(
+            &mut (0..after.len()).map(|k| after.densities[k] / rest[usize::from(after.phases[k])]),
+        );
+        assert_eq!(report.max_speed.to_bits(), speed.to_bits());
+        assert_eq!(report.max_acceleration.to_bits(), accel.to_bits());
+        assert_eq!(report.max_density_ratio.to_bits(), ratio.to_bits());
+    }
+}
+
 #[test]
 fn bad_setups_are_errors() {
     let dx = 0.02;
@@ -690,7 +740,23 @@ proptest::proptest! {
             if !near {
                 proptest::prop_assert_eq!(table.density(&planes, x[l]).to_bits(), 0);
             }
+            // Push-back and wall density, plainly: every wall in order,
+            // none skipped (the sum of wall weights as an iterator sum).
+            let mut plain = Vec3::ZERO;
+            for p in &planes {
+                let d = p.distance(x[l]);
+                let c = if d < 0.5 * dx { (0.5 * dx - d) / (dt * dt) } else { 0.0 };
+                plain += Vec3::new(c * p.normal.x, c * p.normal.y, c * p.normal.z);
+            }
+            proptest::prop_assert_eq!(bits(&[scalar]), bits(&[plain]), "plain push-back of {}", l);
+            let wall: f32 = planes.iter().map(|p| table.value(p.distance(x[l]))).sum();
+            proptest::prop_assert_eq!(table.density(&planes, x[l]).to_bits(), wall.to_bits());
+            let cluster = table.density_lanes(&planes, xl);
+            proptest::prop_assert_eq!(cluster.map(|w| w[l].to_bits()).unwrap_or(0), wall.to_bits());
         }
+        let any_near = (0..CLUSTER)
+            .any(|l| planes.iter().any(|p| p.distance(x[l]) < table.support()));
+        proptest::prop_assert_eq!(table.density_lanes(&planes, xl).is_some(), any_near);
         for eos in [
             EquationOfState::Tait { speed_of_sound: 30.0, gamma },
             EquationOfState::Linear { stiffness: 3.0 },
