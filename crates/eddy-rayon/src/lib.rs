@@ -159,6 +159,19 @@ impl Executor for Rayon {
         self.install(|| s.par_build(positions, h))
     }
 
+    fn lists_hold(
+        &self,
+        lists: &VerletLists,
+        s: &AnyStructure,
+        positions: &[Vec3],
+        moved2: f32,
+    ) -> bool {
+        if positions.len() < MIN_PARALLEL {
+            return lists.holds_for_pairs(s, positions, moved2);
+        }
+        self.install(|| lists.par_holds_for_pairs(s, positions, moved2))
+    }
+
     fn build_lists(
         &self,
         lists: &mut VerletLists,

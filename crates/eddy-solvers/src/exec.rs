@@ -88,6 +88,16 @@ pub trait Executor: Send + Sync {
     /// As [`NeighbourSearch::build`].
     fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
 
+    /// Whether `lists` still hold for `positions`, given their largest
+    /// squared displacement `moved2` (see [`VerletLists::holds_for_pairs`]).
+    fn lists_hold(
+        &self,
+        lists: &VerletLists,
+        s: &AnyStructure,
+        positions: &[Vec3],
+        moved2: f32,
+    ) -> bool;
+
     /// Builds Verlet lists from a structure built with support `h + skin`
     /// (see [`VerletLists::build`]).
     fn build_lists(
@@ -213,6 +223,16 @@ impl Executor for Serial {
 
     fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
         s.build(positions, h)
+    }
+
+    fn lists_hold(
+        &self,
+        lists: &VerletLists,
+        s: &AnyStructure,
+        positions: &[Vec3],
+        moved2: f32,
+    ) -> bool {
+        lists.holds_for_pairs(s, positions, moved2)
     }
 
     fn build_lists(

@@ -208,8 +208,8 @@ impl<E: Executor> Simulation<E> {
         // tolerates for all: the lists then last until a fast particle
         // meets one it does not list.)
         let hold = moved.is_some_and(|m| {
-            self.lists
-                .holds_for_pairs(&self.structure, &self.particles.positions, m)
+            self.exec
+                .lists_hold(&self.lists, &self.structure, &self.particles.positions, m)
         });
         if !sort_now && hold {
             return Ok(());

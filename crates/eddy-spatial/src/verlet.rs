@@ -52,6 +52,31 @@ pub const FAST_SHARE: usize = 16;
 /// moved further than the skin one by one, for at most this many of them.
 pub const FAST_PAIRS: usize = 256;
 
+/// The bounds of [`VerletLists::holds_for_pairs`]'s test.
+#[derive(Debug, Clone, Copy)]
+struct Limits {
+    /// Squared displacement past which a particle is fast.
+    slow2: f32,
+    /// Squared displacement past which a fast particle has escaped.
+    reach2: f32,
+    /// Fast particles at most.
+    most: usize,
+}
+
+/// The fast and escaped particles of a pairwise test, ascending.
+#[derive(Debug, Default)]
+struct Fast {
+    fast: Vec<u32>,
+    escaped: Vec<u32>,
+}
+
+impl Fast {
+    /// Within the limits: at most `most` fast, [`FAST_PAIRS`] escaped.
+    fn fits(&self, limits: Limits) -> bool {
+        self.fast.len() <= limits.most && self.escaped.len() <= FAST_PAIRS
+    }
+}
+
 /// Particles per block: each block is filled by one task, so a parallel
 /// build has a few hundred tasks at 10⁵–10⁶ particles.
 const BLOCK: usize = 1024;
@@ -242,12 +267,67 @@ impl VerletLists {
         positions: &[Vec3],
         moved2: f32,
     ) -> bool {
-        if positions.len() != self.reference.len() {
+        let Some(limits) = self.pair_test(s, positions, moved2) else {
+            return moved2 <= self.tolerated_displacement2() && positions.len() == self.len();
+        };
+        let Some(fast) = self.fast_in(positions, 0..self.clusters(), limits) else {
             return false;
+        };
+        fast.fits(limits)
+            && fast.fast.iter().all(|&i| self.query_holds(s, positions, i))
+            && self.escaped_hold(positions, &fast.escaped)
+    }
+
+    /// [`holds_for_pairs`](Self::holds_for_pairs) with the fast particles
+    /// found and queried on rayon's thread pool; the same answer.
+    #[cfg(feature = "rayon")]
+    pub fn par_holds_for_pairs(
+        &self,
+        s: &impl NeighbourSearch,
+        positions: &[Vec3],
+        moved2: f32,
+    ) -> bool {
+        use rayon::prelude::*;
+        let Some(limits) = self.pair_test(s, positions, moved2) else {
+            return moved2 <= self.tolerated_displacement2() && positions.len() == self.len();
+        };
+        let clusters = self.clusters();
+        let parts: Option<Vec<Fast>> = (0..clusters.div_ceil(BLOCK_CLUSTERS))
+            .into_par_iter()
+            .map(|b| {
+                let range = b * BLOCK_CLUSTERS..((b + 1) * BLOCK_CLUSTERS).min(clusters);
+                self.fast_in(positions, range, limits)
+            })
+            .collect();
+        let Some(parts) = parts else { return false };
+        let mut fast = Fast::default();
+        for part in parts {
+            fast.fast.extend(part.fast);
+            fast.escaped.extend(part.escaped);
         }
+        fast.fits(limits)
+            && fast
+                .fast
+                .par_iter()
+                .all(|&i| self.query_holds(s, positions, i))
+            && self.escaped_hold(positions, &fast.escaped)
+    }
+
+    /// Where the pairwise test decides: `None` where `moved2` alone does
+    /// (every particle slow, or the lists are for other particles), or
+    /// where the test cannot be made (a non-finite displacement, no skin
+    /// to spare, a structure that is not the lists' own or that dropped
+    /// particles) and the answer is "rebuild" — which `moved2 > slow2`
+    /// then gives.
+    fn pair_test(
+        &self,
+        s: &impl NeighbourSearch,
+        positions: &[Vec3],
+        moved2: f32,
+    ) -> Option<Limits> {
         let slow2 = self.tolerated_displacement2();
-        if moved2 <= slow2 {
-            return true;
+        if positions.len() != self.reference.len() || moved2 <= slow2 {
+            return None;
         }
         let reach = self.skin - 2.0 * self.margin();
         if !moved2.is_finite()
@@ -256,46 +336,83 @@ impl VerletLists {
             || s.support() < self.h + self.skin
             || !s.dropped().is_empty()
         {
-            return false;
+            return None;
         }
         // A query at one particle past `reach` may miss another past it
         // that came towards it from beyond `h + skin`: those are `escaped`.
-        let (reach2, most) = (reach * reach, positions.len() / FAST_SHARE + 1);
-        let (mut fast, mut escaped) = (Vec::new(), Vec::new());
-        for (i, (x, r)) in positions.iter().zip(&self.reference).enumerate() {
-            let d2 = (*x - *r).length_squared();
-            if d2 > slow2 {
-                if fast.len() == most {
-                    return false;
-                }
-                fast.push(i);
-                if d2 > reach2 {
-                    if escaped.len() == FAST_PAIRS {
-                        return false;
+        Some(Limits {
+            slow2,
+            reach2: reach * reach,
+            most: positions.len() / FAST_SHARE + 1,
+        })
+    }
+
+    /// The particles of the clusters `clusters` that moved further than
+    /// `slow2` since the build, and those past `reach2`, ascending, a
+    /// cluster's displacements compared at once; `None` as soon as either
+    /// count passes its limit (the lists are then rebuilt).
+    fn fast_in(
+        &self,
+        positions: &[Vec3],
+        clusters: std::ops::Range<usize>,
+        limits: Limits,
+    ) -> Option<Fast> {
+        let (n, reference) = (positions.len(), &self.reference);
+        let mut out = Fast::default();
+        let slow2 = Lanes::splat(limits.slow2);
+        for c in clusters {
+            let first = c * CLUSTER;
+            let mut d2 = [0.0f32; CLUSTER];
+            for (l, d) in d2.iter_mut().enumerate() {
+                let i = (first + l).min(n - 1);
+                *d = (positions[i] - reference[i]).length_squared();
+            }
+            let moved = Lanes::from(d2).simd_gt(slow2).to_bitmask();
+            if moved == 0 {
+                continue;
+            }
+            for (l, &d) in d2.iter().enumerate().take(n - first) {
+                if moved >> l & 1 == 1 {
+                    out.fast.push((first + l) as u32);
+                    if d > limits.reach2 {
+                        out.escaped.push((first + l) as u32);
                     }
-                    escaped.push(i);
                 }
             }
+            if !out.fits(limits) {
+                return None;
+            }
         }
-        let h2 = self.h * self.h;
+        Some(out)
+    }
+
+    /// Whether the pair `i, j` is fine: not within `h` now, or each listed
+    /// by the other's cluster.
+    fn pair_holds(&self, positions: &[Vec3], i: usize, j: usize) -> bool {
         let listed =
             |i: usize, j: usize| self.cluster(i / CLUSTER).binary_search(&(j as u32)).is_ok();
-        // A pair within `h` is fine if each lists the other.
-        let holds = |i: usize, j: usize| {
-            squared_distance(positions[i] - positions[j]) >= h2 || (listed(i, j) && listed(j, i))
-        };
-        let queried = fast.iter().all(|&i| {
-            let mut all = true;
-            s.for_each_neighbour_of_point(positions[i], |n| {
-                all = all && (n.index == i || holds(i, n.index));
-            });
-            all
+        squared_distance(positions[i] - positions[j]) >= self.h * self.h
+            || (listed(i, j) && listed(j, i))
+    }
+
+    /// Whether every particle the query of `s` at fast particle `i` finds
+    /// is listed both ways with it.
+    fn query_holds(&self, s: &impl NeighbourSearch, positions: &[Vec3], i: u32) -> bool {
+        let i = i as usize;
+        let mut all = true;
+        s.for_each_neighbour_of_point(positions[i], |n| {
+            all = all && (n.index == i || self.pair_holds(positions, i, n.index));
         });
-        queried
-            && escaped
+        all
+    }
+
+    /// Whether every pair among the escaped particles is fine.
+    fn escaped_hold(&self, positions: &[Vec3], escaped: &[u32]) -> bool {
+        escaped.iter().enumerate().all(|(k, &i)| {
+            escaped[k + 1..]
                 .iter()
-                .enumerate()
-                .all(|(k, &i)| escaped[k + 1..].iter().all(|&j| holds(i, j)))
+                .all(|&j| self.pair_holds(positions, i as usize, j as usize))
+        })
     }
 
     /// Whether the lists hold every neighbour within `h` of `positions`:

@@ -98,6 +98,13 @@ proptest! {
     }
 }
 
+/// `lists.holds_for_pairs`, which the parallel test must answer alike.
+fn holds(lists: &VerletLists, s: &AnyStructure, moved: &[Vec3], moved2: f32) -> bool {
+    let serial = lists.holds_for_pairs(s, moved, moved2);
+    assert_eq!(lists.par_holds_for_pairs(s, moved, moved2), serial);
+    serial
+}
+
 /// The largest squared displacement from `a` to `b`.
 fn moved2(a: &[Vec3], b: &[Vec3]) -> f32 {
     a.iter()
@@ -134,7 +141,7 @@ proptest! {
                     *p + m.clamp_length_max(1.0) * reach
                 })
                 .collect();
-            if lists.holds_for_pairs(&s, &moved, moved2(&moved, &points)) {
+            if holds(&lists, &s, &moved, moved2(&moved, &points)) {
                 let truth = naive_sets(&moved, h);
                 for (i, t) in truth.iter().enumerate() {
                     prop_assert_eq!(&query(&lists, &moved, i), t, "{} particle {}", kind, i);
@@ -154,27 +161,18 @@ fn the_pairwise_test_outlasts_the_displacement_test_and_catches_new_pairs() {
         let mut moved = x.clone();
         moved[62].x += 0.7 * skin;
         assert!(!lists.holds_for(&moved), "{kind}");
-        assert!(
-            lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
-            "{kind}"
-        );
+        assert!(holds(&lists, &s, &moved, moved2(&moved, &x)), "{kind}");
         // Past the skin, and past twice the skin, it still holds while the
         // particle meets nothing unlisted (it moved along x in a lattice of
         // spacing h/2 = 2.5 skins, from a site to within 0.5 skin of the
         // next: the same particles within h of it).
         moved[62].x += 0.8 * skin;
-        assert!(
-            lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
-            "{kind}"
-        );
+        assert!(holds(&lists, &s, &moved, moved2(&moved, &x)), "{kind}");
         // Not finite: rebuild (and so report the position).
-        assert!(!lists.holds_for_pairs(&s, &moved, f32::NAN), "{kind}");
-        assert!(!lists.holds_for_pairs(&s, &moved, f32::INFINITY), "{kind}");
+        assert!(!holds(&lists, &s, &moved, f32::NAN), "{kind}");
+        assert!(!holds(&lists, &s, &moved, f32::INFINITY), "{kind}");
         moved[62].x = f32::INFINITY;
-        assert!(
-            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
-            "{kind}"
-        );
+        assert!(!holds(&lists, &s, &moved, moved2(&moved, &x)), "{kind}");
     }
     // Two particles 2.5 skins beyond h, not listed; each moves 1.3 skins
     // towards the other: now within h, and neither is within h + skin of
@@ -192,16 +190,10 @@ fn the_pairwise_test_outlasts_the_displacement_test_and_catches_new_pairs() {
             Vec3::new(1.3 * skin, 0.0, 0.0),
             Vec3::new(h + 1.2 * skin, 0.0, 0.0),
         ]);
-        assert!(
-            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
-            "{kind}"
-        );
+        assert!(!holds(&lists, &s, &moved, moved2(&moved, &x)), "{kind}");
         // The same moves, both the same way: no new pair.
         moved[1].x = h + 3.8 * skin;
-        assert!(
-            lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
-            "{kind}"
-        );
+        assert!(holds(&lists, &s, &moved, moved2(&moved, &x)), "{kind}");
     }
     // FAST_PAIRS particles moved 1.1 skins together (no new pair): fine;
     // one more past the skin: rebuild (still fewer than one in FAST_SHARE).
@@ -213,12 +205,12 @@ fn the_pairwise_test_outlasts_the_displacement_test_and_catches_new_pairs() {
             p.x += 1.1 * skin;
         }
         assert!(
-            lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            holds(&lists, &s, &moved, moved2(&moved, &x)),
             "{kind}: {FAST_PAIRS} past the skin"
         );
         moved[FAST_PAIRS].x += 1.1 * skin;
         assert!(
-            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
+            !holds(&lists, &s, &moved, moved2(&moved, &x)),
             "{kind}: one more"
         );
     }
@@ -231,17 +223,14 @@ fn the_pairwise_test_outlasts_the_displacement_test_and_catches_new_pairs() {
             Vec3::new(0.95 * skin, 0.0, 0.0),
             Vec3::new(h + 0.8 * skin, 0.0, 0.0),
         ];
-        assert!(
-            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
-            "{kind}"
-        );
+        assert!(!holds(&lists, &s, &moved, moved2(&moved, &x)), "{kind}");
         // The same moves, sideways: no new pair.
         let sideways = vec![
             Vec3::new(0.0, 0.95 * skin, 0.0),
             Vec3::new(h + 1.1 * skin, -0.3 * skin, 0.0),
         ];
         assert!(
-            lists.holds_for_pairs(&s, &sideways, moved2(&sideways, &x)),
+            holds(&lists, &s, &sideways, moved2(&sideways, &x)),
             "{kind}"
         );
     }
@@ -258,10 +247,7 @@ fn the_pairwise_test_outlasts_the_displacement_test_and_catches_new_pairs() {
         let mut moved = x.clone();
         moved[0].x += 0.95 * skin;
         moved[CLUSTER].x -= 0.3 * skin;
-        assert!(
-            !lists.holds_for_pairs(&s, &moved, moved2(&moved, &x)),
-            "{kind}"
-        );
+        assert!(!holds(&lists, &s, &moved, moved2(&moved, &x)), "{kind}");
     }
 }
 
