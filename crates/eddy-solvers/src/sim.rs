@@ -232,8 +232,12 @@ impl<E: Executor> Simulation<E> {
                 // Reordered particles make new clusters: the lists are
                 // built again even where they would still hold.
                 self.particles.permute(&order);
-                self.exec
-                    .build(&mut self.structure, &self.particles.positions, h + skin)?;
+                if self.sorter.renumber_to_cell_order() {
+                    std::mem::swap(&mut self.structure, &mut self.sorter);
+                } else {
+                    self.exec
+                        .build(&mut self.structure, &self.particles.positions, h + skin)?;
+                }
             } else if hold {
                 return Ok(());
             } else {

@@ -118,4 +118,8 @@ impl NeighbourSearch for AnyStructure {
     fn cell_order(&self) -> Cow<'_, [u32]> {
         dispatch!(self, s => s.cell_order())
     }
+
+    fn renumber_to_cell_order(&mut self) -> bool {
+        dispatch!(self, s => s.renumber_to_cell_order())
+    }
 }

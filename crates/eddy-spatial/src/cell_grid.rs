@@ -424,4 +424,17 @@ impl<L: CellLayout> NeighbourSearch for CellGrid<L> {
     fn cell_order(&self) -> Cow<'_, [u32]> {
         Cow::Borrowed(&self.order)
     }
+
+    /// The positions reordered by cell are the sorted copy itself, their
+    /// bounding box (and so the layout) is the same, and their keys come
+    /// out ascending, so the stable sort keeps them in place: the same
+    /// cells, and the identity for the order.
+    fn renumber_to_cell_order(&mut self) -> bool {
+        let keys: Vec<u32> = self.order.iter().map(|&i| self.keys[i as usize]).collect();
+        self.keys = keys;
+        for (k, (o, r)) in self.order.iter_mut().zip(&mut self.rank).enumerate() {
+            (*o, *r) = (k as u32, k as u32);
+        }
+        true
+    }
 }

@@ -233,6 +233,15 @@ pub trait NeighbourSearch: Send + Sync {
     /// their relative order.
     fn cell_order(&self) -> Cow<'_, [u32]>;
 
+    /// Makes this structure the one a build on its positions reordered by
+    /// [`cell_order`](Self::cell_order) would give (the same particles,
+    /// renumbered into cell order: a sort step's structure), without the
+    /// build, and returns `true`; or returns `false`, unchanged, where the
+    /// structure has no such shortcut and the caller builds.
+    fn renumber_to_cell_order(&mut self) -> bool {
+        false
+    }
+
     /// [`neighbour_stats`](Self::neighbour_stats) summed over every particle.
     fn survey(&self) -> QueryStats {
         (0..self.len()).map(|i| self.neighbour_stats(i)).sum()

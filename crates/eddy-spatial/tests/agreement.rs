@@ -30,6 +30,7 @@ fn check_all(points: &[Vec3], h: f32, refusal_allowed: bool) {
             Ok(s) => {
                 check_structure(&s, points, h, &truth);
                 check_parallel_build_is_identical(&s, points, h);
+                check_renumbering(&s, points, h);
             }
             Err(e) => {
                 let dense = matches!(kind, StructureKind::Uniform | StructureKind::Buckets);
@@ -52,6 +53,32 @@ fn check_parallel_build_is_identical(serial: &AnyStructure, points: &[Vec3], h: 
         par.for_each_neighbour(i, |n| b.push((n.index, n.r2.to_bits())));
         assert_eq!(a, b, "{}: visit order of {i}", serial.kind());
     }
+}
+
+/// Renumbering into cell order gives, field for field, the structure a
+/// build on the positions reordered by cell gives (the grids); a
+/// structure without the shortcut says so and stays as it was.
+fn check_renumbering(built: &AnyStructure, points: &[Vec3], h: f32) {
+    let kind = built.kind();
+    let sorted = eddy_spatial::gather(&built.cell_order(), points);
+    let mut renumbered = built.clone();
+    if !renumbered.renumber_to_cell_order() {
+        assert!(matches!(
+            kind,
+            StructureKind::BruteForce | StructureKind::Buckets
+        ));
+        assert_eq!(format!("{renumbered:?}"), format!("{built:?}"), "{kind}");
+        return;
+    }
+    let mut rebuilt = AnyStructure::new(kind);
+    rebuilt.build(&sorted, h).unwrap();
+    assert_eq!(
+        format!("{renumbered:?}"),
+        format!("{rebuilt:?}"),
+        "{kind}: renumbered"
+    );
+    let identity: Vec<u32> = (0..points.len() as u32).collect();
+    assert_eq!(renumbered.cell_order().as_ref(), identity.as_slice());
 }
 
 fn clustered() -> impl Strategy<Value = (Vec<Vec3>, f32)> {
