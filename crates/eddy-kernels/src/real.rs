@@ -49,6 +49,12 @@ pub trait Real:
     /// `then` where `mask` holds, else `otherwise`, per lane.
     fn select(mask: Self::Mask, then: Self, otherwise: Self) -> Self;
 
+    /// `self × a + b` rounded once (fused), per lane: the bits of
+    /// `f32::mul_add` in every lane, on any target (where the build has no
+    /// FMA the vectors compute it lane by lane, as `f32::mul_add` then
+    /// does, in software: exact, but slow).
+    fn fused_mul_add(self, a: Self, b: Self) -> Self;
+
     /// Whether `mask` holds in any lane (so a caller can skip work whose
     /// every lane would be masked away).
     fn any(mask: Self::Mask) -> bool;
@@ -90,6 +96,11 @@ impl Real for f32 {
     #[inline(always)]
     fn select(mask: bool, then: Self, otherwise: Self) -> Self {
         if mask { then } else { otherwise }
+    }
+
+    #[inline(always)]
+    fn fused_mul_add(self, a: Self, b: Self) -> Self {
+        self.mul_add(a, b)
     }
 
     #[inline(always)]
@@ -138,6 +149,25 @@ macro_rules! real_vector {
             #[inline(always)]
             fn select(mask: $t, then: Self, otherwise: Self) -> Self {
                 mask.select(then, otherwise)
+            }
+
+            #[inline(always)]
+            fn fused_mul_add(self, a: Self, b: Self) -> Self {
+                // `wide` fuses only where the build has FMA, and otherwise
+                // multiplies and adds (two roundings).
+                #[cfg(target_feature = "fma")]
+                {
+                    $t::mul_add(self, a, b)
+                }
+                #[cfg(not(target_feature = "fma"))]
+                {
+                    let (x, a, b) = (self.to_array(), a.to_array(), b.to_array());
+                    let mut out = [0.0f32; $lanes];
+                    for (k, o) in out.iter_mut().enumerate() {
+                        *o = x[k].mul_add(a[k], b[k]);
+                    }
+                    $t::from(out)
+                }
             }
 
             #[inline(always)]

@@ -352,7 +352,14 @@ fn lanes_match_scalar<P: Profile, V: Real + From<[f32; N]> + Into<[f32; N]>, con
     let value: [f32; N] = k.value_r2_inside(V::from(r2)).into();
     let gradient: [f32; N] = k.gradient_factor_inside(V::from(r2)).into();
     let laplacian: [f32; N] = k.laplacian_inside(V::from(r)).into();
+    let fused: [f32; N] = V::from(r2)
+        .fused_mul_add(V::from(r), V::from(fractions))
+        .into();
     for l in 0..N {
+        assert_eq!(
+            fused[l].to_bits(),
+            r2[l].mul_add(r[l], fractions[l]).to_bits()
+        );
         if r2[l] < h * h {
             assert_eq!(
                 value[l].to_bits(),
@@ -372,6 +379,36 @@ fn lanes_match_scalar<P: Profile, V: Real + From<[f32; N]> + Into<[f32; N]>, con
             }
         }
     }
+}
+
+/// `fused_mul_add` rounds once, in every lane and at every width:
+/// `(1 + 2⁻¹²)² − (1 + 2⁻¹¹)` is 2⁻²⁴ fused, 0 with the product rounded.
+#[test]
+fn fused_mul_add_rounds_once() {
+    use eddy_kernels::{f32x4, f32x8, f32x16};
+    let a = 1.0 + 2f32.powi(-12);
+    let c = -(1.0 + 2f32.powi(-11));
+    assert_eq!(a * a + c, 0.0);
+    let exact = 2f32.powi(-24);
+    assert_eq!(a.fused_mul_add(a, c), exact);
+    assert!(
+        f32x4::splat(a)
+            .fused_mul_add(f32x4::splat(a), f32x4::splat(c))
+            .to_array()
+            == [exact; 4]
+    );
+    assert!(
+        f32x8::splat(a)
+            .fused_mul_add(f32x8::splat(a), f32x8::splat(c))
+            .to_array()
+            == [exact; 8]
+    );
+    assert!(
+        f32x16::splat(a)
+            .fused_mul_add(f32x16::splat(a), f32x16::splat(c))
+            .to_array()
+            == [exact; 16]
+    );
 }
 
 /// [`lanes_match_scalar`] for every profile, at 4, 8 and 16 lanes.

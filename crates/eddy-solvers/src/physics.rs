@@ -239,6 +239,19 @@ pub struct Fields<'a> {
     /// `1 / κ` per particle, for [`PressureForce::MonaghanRenormalised`]
     /// (empty otherwise).
     pub inverse_kappa: &'a [f32],
+    /// [`muller_terms`] per particle, for [`PressureForce::Muller`] (empty
+    /// otherwise).
+    pub muller_terms: &'a [[f32; 2]],
+}
+
+/// What Müller's pressure force needs of a neighbour `j`, computed once
+/// per particle: `a_j = −m_j / (2 ρ_j)` and `b_j = p_j a_j`, so that the
+/// pair's `−m_j (p_i + p_j) / (2 ρ_j)` is one fused `p_i a_j + b_j` (the
+/// force loop is bound by its arithmetic, not by memory).
+#[inline(always)]
+pub fn muller_terms<R: Real>(mass: R, density: R, pressure: R) -> [R; 2] {
+    let a = -mass / (R::splat(2.0) * density);
+    [a, pressure * a]
 }
 
 /// `ρ_i = Σ_j m_j W_poly6(r_ij)`, the particle itself included (Müller
@@ -370,8 +383,6 @@ fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool
     };
     let own = p_i / (rho_i * rho_i);
     g.for_each(|j, r, r2, inside| {
-        let rho_j = f.densities[j];
-        let p_j = f.pressures[j];
         // Both forms are summed as coefficient × ∇W, then scaled by m / ρ_i.
         let m_j = if SINGLE {
             phases.mass[0]
@@ -381,16 +392,20 @@ fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool
         // Masked here, not after `r ×`: an exact zero in every outside lane
         // (and at r = 0, where the gradient vanishes).
         let coefficient = match FORM {
-            // Müller's term divides by ρ_j and the spiky gradient by q:
-            // one division for both (the divider bounds this loop).
+            // Müller's term is `p_i a_j + b_j` (see `muller_terms`), the
+            // spiky gradient a fraction over q: one division, one fused
+            // multiply-add, and the sum below fused too. (Only here: the
+            // Monaghan forms keep the bits the hydrostatic test measured.)
             0 => {
                 let (slope, q) = kernels.spiky.gradient_factor_fraction_inside(r2);
+                let [a_j, b_j] = f.muller_terms[j];
                 keep(
                     inside & r2.gt(zero),
-                    splat(m_j) * (p_i + splat(p_j)) * slope / (splat(2.0 * rho_j) * q),
+                    p_i.fused_mul_add(splat(a_j), splat(b_j)) * slope / q,
                 )
             }
             _ => {
+                let (rho_j, p_j) = (f.densities[j], f.pressures[j]);
                 let shared = if FORM == 2 {
                     rho_i
                         * (own + splat(p_j / (rho_j * rho_j)))
@@ -403,9 +418,15 @@ fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool
             }
         };
         for k in 0..3 {
-            pressure[k] -= r[k] * coefficient;
+            if FORM == 0 {
+                // The coefficient carries the minus sign.
+                pressure[k] = r[k].fused_mul_add(coefficient, pressure[k]);
+            } else {
+                pressure[k] -= r[k] * coefficient;
+            }
         }
         if VISCOUS {
+            let rho_j = f.densities[j];
             let mu = if SINGLE {
                 mu_i
             } else {

@@ -48,6 +48,9 @@ pub struct Simulation<E: Executor> {
     rest_densities: Vec<f32>,
     /// `1 / κ` per particle (slot order), when the pressure force is renormalised.
     inverse_kappa: Vec<f32>,
+    /// [`physics::muller_terms`] per particle (slot order), for Müller's
+    /// pressure force.
+    muller_terms: Vec<[f32; 2]>,
     sound: f32,
     step: u64,
     time: f64,
@@ -95,6 +98,7 @@ impl<E: Executor> Simulation<E> {
             sound: setup.max_speed_of_sound(),
             rest_densities: fluids.iter().map(|f| f.rest_density).collect(),
             inverse_kappa: Vec::new(),
+            muller_terms: Vec::new(),
             fluids,
             masses,
             exec,
@@ -398,6 +402,22 @@ impl<E: Executor> Simulation<E> {
                         *pr = fluids[usize::from(of[i])].pressure(rho[i])
                     });
                 }
+                if fluids[0].pressure_force == crate::PressureForce::Muller {
+                    let (n, pr) = (rho.len(), &p.pressures);
+                    self.muller_terms.resize(n, [0.0; 2]);
+                    exec.for_each_chunk(&mut self.muller_terms, CLUSTER, |c, out| {
+                        let m = match masses.as_slice() {
+                            [m] => Lanes::splat(*m),
+                            _ => physics::cluster_lanes(n, c, |i| masses[usize::from(of[i])]),
+                        };
+                        let rho = physics::cluster_lanes(n, c, |i| rho[i]);
+                        let pr = physics::cluster_lanes(n, c, |i| pr[i]);
+                        let [a, b] = physics::muller_terms(m, rho, pr).map(|v| v.to_array());
+                        for (l, o) in out.iter_mut().enumerate() {
+                            *o = [a[l], b[l]];
+                        }
+                    });
+                }
             }
             Pass::Forces => {
                 let g = self.setup.gravity;
@@ -406,6 +426,7 @@ impl<E: Executor> Simulation<E> {
                     pressures: &p.pressures,
                     velocities: &p.velocities,
                     inverse_kappa: &self.inverse_kappa,
+                    muller_terms: &self.muller_terms,
                 };
                 let phases = Phases {
                     of: &p.phases,

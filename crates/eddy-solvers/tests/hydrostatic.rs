@@ -5,11 +5,12 @@
 //! layer-mean pressure is averaged over 0.5 s (the column keeps ringing in
 //! its lowest acoustic mode). The profile is linear in depth. Its slope is
 //! within 5 % of `ρ0 g` with the renormalised Monaghan force (measured:
-//! 2.4 % steeper; layer by layer within 10.6 % of `ρ0 g (H − y)`, the
-//! shallowest layers worst); 13.7 % steeper with plain Monaghan (the spiky gradient
+//! 2.6 % steeper; layer by layer within 10.6 % of `ρ0 g (H − y)`, the
+//! shallowest layers worst); 12.9 % steeper with plain Monaghan (the spiky gradient
 //! on ~30 settled neighbours underestimates ∇p: by 5.3 % on a perfect
 //! lattice, more off it); 2.2 times steeper with Müller's
-//! `(p_i + p_j)/2ρ_j` form, which estimates half the gradient.
+//! `(p_i + p_j)/2ρ_j` form, which estimates half the gradient (2.23; 2.20
+//! before its sum was fused).
 //!
 //! The renormalised slope depends on how the particles settle, and round-off
 //! decides that: re-sorting every 5, 20 or 40 steps instead of 10 (which
