@@ -97,6 +97,24 @@ impl Executor for Rayon {
         });
     }
 
+    fn for_each_chunk2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) + Sync + Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        len: usize,
+        f: F,
+    ) {
+        if a.len() < MIN_PARALLEL {
+            return eddy_solvers::Serial.for_each_chunk2(a, b, len, f);
+        }
+        self.install(|| {
+            a.par_chunks_mut(len)
+                .zip(b.par_chunks_mut(len))
+                .enumerate()
+                .for_each(|(c, (a, b))| f(c, a, b));
+        });
+    }
+
     fn for_each2<A: Send, B: Send, F: Fn(usize, &mut A, &mut B) + Sync + Send>(
         &self,
         a: &mut [A],

@@ -28,6 +28,19 @@ pub trait Executor: Send + Sync {
         f: F,
     );
 
+    /// [`for_each_chunk`](Self::for_each_chunk) over two outputs at once:
+    /// `f(c, a_chunk, b_chunk)` (the slices have equal length).
+    ///
+    /// # Panics
+    /// If `len` is zero.
+    fn for_each_chunk2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) + Sync + Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        len: usize,
+        f: F,
+    );
+
     /// `f(i, &mut a[i], &mut b[i])` for every `i` (the slices have equal length).
     fn for_each2<A: Send, B: Send, F: Fn(usize, &mut A, &mut B) + Sync + Send>(
         &self,
@@ -187,6 +200,18 @@ impl Executor for Serial {
     ) {
         for (c, chunk) in out.chunks_mut(len).enumerate() {
             f(c, chunk);
+        }
+    }
+
+    fn for_each_chunk2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) + Sync + Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        len: usize,
+        f: F,
+    ) {
+        for (c, (a, b)) in a.chunks_mut(len).zip(b.chunks_mut(len)).enumerate() {
+            f(c, a, b);
         }
     }
 

@@ -390,32 +390,35 @@ impl<E: Executor> Simulation<E> {
                 }
             }
             Pass::Pressure => {
-                let (rho, of) = (&p.densities, &p.phases);
-                if let [fluid] = fluids.as_slice() {
-                    // One fluid: a cluster's lanes at once, the same bits.
-                    exec.for_each_chunk(&mut p.pressures, CLUSTER, |c, out| {
-                        let lanes = physics::cluster_lanes(rho.len(), c, |i| rho[i]);
-                        store(out, fluid.pressure(lanes));
-                    });
-                } else {
-                    exec.for_each(&mut p.pressures, |i, pr| {
-                        *pr = fluids[usize::from(of[i])].pressure(rho[i])
-                    });
-                }
+                let (rho, of, n) = (&p.densities, &p.phases, p.len());
+                // A cluster's lanes at once where there is one fluid (the
+                // same bits), else particle by particle.
+                let pressure = |c: usize| match fluids.as_slice() {
+                    [fluid] => fluid.pressure(physics::cluster_lanes(n, c, |i| rho[i])),
+                    _ => physics::cluster_lanes(n, c, |i| {
+                        fluids[usize::from(of[i])].pressure(rho[i])
+                    }),
+                };
                 if fluids[0].pressure_force == crate::PressureForce::Muller {
-                    let (n, pr) = (rho.len(), &p.pressures);
+                    // Müller's per-particle terms with the pressures.
                     self.muller_terms.resize(n, [0.0; 2]);
-                    exec.for_each_chunk(&mut self.muller_terms, CLUSTER, |c, out| {
+                    let terms = &mut self.muller_terms;
+                    exec.for_each_chunk2(&mut p.pressures, terms, CLUSTER, |c, pr, terms| {
                         let m = match masses.as_slice() {
                             [m] => Lanes::splat(*m),
                             _ => physics::cluster_lanes(n, c, |i| masses[usize::from(of[i])]),
                         };
-                        let rho = physics::cluster_lanes(n, c, |i| rho[i]);
-                        let pr = physics::cluster_lanes(n, c, |i| pr[i]);
-                        let [a, b] = physics::muller_terms(m, rho, pr).map(|v| v.to_array());
-                        for (l, o) in out.iter_mut().enumerate() {
-                            *o = [a[l], b[l]];
+                        let (rho, pressure) =
+                            (physics::cluster_lanes(n, c, |i| rho[i]), pressure(c));
+                        store(pr, pressure);
+                        let [a, b] = physics::muller_terms(m, rho, pressure).map(|v| v.to_array());
+                        for (l, t) in terms.iter_mut().enumerate() {
+                            *t = [a[l], b[l]];
                         }
+                    });
+                } else {
+                    exec.for_each_chunk(&mut p.pressures, CLUSTER, |c, out| {
+                        store(out, pressure(c))
                     });
                 }
             }
