@@ -235,7 +235,7 @@ impl<E: Executor> Simulation<E> {
             if order.iter().enumerate().any(|(k, &o)| k as u32 != o) {
                 // Reordered particles make new clusters: the lists are
                 // built again even where they would still hold.
-                self.particles.permute(&order);
+                self.particles.permute_on(&order, &self.exec);
                 if self.sorter.renumber_to_cell_order() {
                     std::mem::swap(&mut self.structure, &mut self.sorter);
                 } else {

@@ -2,6 +2,8 @@
 
 use glam::Vec3;
 
+use crate::exec::Executor;
+
 /// The particles, one array per quantity, kept in cell order by the
 /// simulation (so array index is not identity: compare by [`ids`](Self::ids)).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -99,17 +101,28 @@ impl Particles {
 
     /// Reorders every array by `order` (`new[k] = old[order[k]]`).
     pub fn permute(&mut self, order: &[u32]) {
-        fn apply<T: Copy>(order: &[u32], v: &mut Vec<T>) {
-            *v = eddy_spatial::gather(order, v);
+        self.permute_on(order, &crate::Serial);
+    }
+
+    /// [`permute`](Self::permute), the gathers scheduled by `exec`.
+    pub fn permute_on(&mut self, order: &[u32], exec: &impl Executor) {
+        fn apply<T: Copy + Default + Send + Sync>(
+            exec: &impl Executor,
+            order: &[u32],
+            v: &mut Vec<T>,
+        ) {
+            let mut out = vec![T::default(); order.len()];
+            exec.for_each(&mut out, |k, o| *o = v[order[k] as usize]);
+            *v = out;
         }
-        apply(order, &mut self.positions);
-        apply(order, &mut self.velocities);
-        apply(order, &mut self.half_velocities);
-        apply(order, &mut self.densities);
-        apply(order, &mut self.pressures);
-        apply(order, &mut self.accelerations);
-        apply(order, &mut self.ids);
-        apply(order, &mut self.phases);
+        apply(exec, order, &mut self.positions);
+        apply(exec, order, &mut self.velocities);
+        apply(exec, order, &mut self.half_velocities);
+        apply(exec, order, &mut self.densities);
+        apply(exec, order, &mut self.pressures);
+        apply(exec, order, &mut self.accelerations);
+        apply(exec, order, &mut self.ids);
+        apply(exec, order, &mut self.phases);
     }
 
     /// Slot of each id: `slots[id] = k` (ids are `0..n`).
