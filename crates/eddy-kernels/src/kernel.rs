@@ -55,6 +55,18 @@ pub trait Profile: Copy + Send + Sync + 'static {
     /// `d²f/dq²` for `0 ≤ q < 1`.
     fn d2f<R: Real>(q: R) -> R;
 
+    /// The constant factor of `df/dq` that [`df_shape`](Self::df_shape)
+    /// leaves out: `f' = DF_FACTOR · df_shape` (1 unless a profile's
+    /// derivative is a constant times a simpler shape).
+    const DF_FACTOR: f32 = 1.0;
+
+    /// `df/dq` without its constant factor [`DF_FACTOR`](Self::DF_FACTOR),
+    /// for a caller that folds the constant into factors of its own.
+    #[inline(always)]
+    fn df_shape<R: Real>(q: R) -> R {
+        Self::df(q)
+    }
+
     /// `(df/dq) / q`, which the gradient needs. Zero at `q = 0` by
     /// convention (the gradient vanishes there); profiles with a closed form
     /// that avoids the division override it.
@@ -288,6 +300,24 @@ impl<P: Profile> SmoothingKernel<P> {
     pub fn gradient_factor_fraction_inside<R: Real>(&self, r2: R) -> (R, R) {
         let q = (r2 * R::splat(self.inv_h2)).sqrt();
         (R::splat(self.curvature_scale) * P::df(q), q)
+    }
+
+    /// [`gradient_factor_fraction_inside`](Self::gradient_factor_fraction_inside)
+    /// with the numerator's constant apart: `(s, q)` with the numerator
+    /// [`gradient_constant`](Self::gradient_constant)` · s`, `s = f'(q) /`
+    /// [`DF_FACTOR`](Profile::DF_FACTOR). A caller that multiplies by
+    /// per-particle factors anyway folds the constant into them (the
+    /// Müller pressure force: the spiky gradient's `−3 σ/h⁵` is then no
+    /// multiplication per pair).
+    #[inline(always)]
+    pub fn gradient_shape_fraction_inside<R: Real>(&self, r2: R) -> (R, R) {
+        let q = (r2 * R::splat(self.inv_h2)).sqrt();
+        (P::df_shape(q), q)
+    }
+
+    /// The constant of [`gradient_shape_fraction_inside`](Self::gradient_shape_fraction_inside).
+    pub fn gradient_constant(&self) -> f32 {
+        self.curvature_scale * P::DF_FACTOR
     }
 
     /// `∇²W` at distance `r ≥ 0`.

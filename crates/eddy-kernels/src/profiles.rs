@@ -84,6 +84,14 @@ impl Profile for SpikyProfile {
         R::splat(-3.0) * a * a
     }
 
+    const DF_FACTOR: f32 = -3.0;
+
+    #[inline(always)]
+    fn df_shape<R: Real>(q: R) -> R {
+        let a = R::splat(1.0) - q;
+        a * a
+    }
+
     #[inline]
     fn d2f<R: Real>(q: R) -> R {
         R::splat(6.0) * (R::splat(1.0) - q)

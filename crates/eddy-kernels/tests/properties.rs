@@ -433,6 +433,14 @@ fn fraction_is_the_factor<P: Profile>(h: f32, fraction: f32) {
     let (numerator, denominator) = k.gradient_factor_fraction_inside(r2);
     let factor = k.gradient_factor(r2);
     assert_relative_eq!(numerator / denominator, factor, max_relative = 2e-6);
+    // With the constant apart: the same fraction.
+    let (shape, q) = k.gradient_shape_fraction_inside(r2);
+    assert_eq!(q.to_bits(), denominator.to_bits());
+    assert_relative_eq!(
+        k.gradient_constant() * shape,
+        numerator,
+        max_relative = 2e-6
+    );
 }
 
 proptest! {

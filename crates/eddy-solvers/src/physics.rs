@@ -245,12 +245,15 @@ pub struct Fields<'a> {
 }
 
 /// What Müller's pressure force needs of a neighbour `j`, computed once
-/// per particle: `a_j = −m_j / (2 ρ_j)` and `b_j = p_j a_j`, so that the
-/// pair's `−m_j (p_i + p_j) / (2 ρ_j)` is one fused `p_i a_j + b_j` (the
-/// force loop is bound by its arithmetic, not by memory).
+/// per particle: `a_j = −c m_j / (2 ρ_j)` and `b_j = p_j a_j`, with `c`
+/// the spiky gradient's constant ([`Spiky::gradient_constant`]), so that
+/// the pair's `−m_j (p_i + p_j) / (2 ρ_j)` times that constant is one fused
+/// `p_i a_j + b_j` (the force loop is bound by its arithmetic, not by
+/// memory).
 #[inline(always)]
-pub fn muller_terms<R: Real>(mass: R, density: R, pressure: R) -> [R; 2] {
-    let a = -mass / (R::splat(2.0) * density);
+pub fn muller_terms<R: Real>(kernels: &Kernels, mass: R, density: R, pressure: R) -> [R; 2] {
+    let c = R::splat(-kernels.spiky.gradient_constant());
+    let a = c * mass / (R::splat(2.0) * density);
     [a, pressure * a]
 }
 
@@ -392,16 +395,17 @@ fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool
         // Masked here, not after `r ×`: an exact zero in every outside lane
         // (and at r = 0, where the gradient vanishes).
         let coefficient = match FORM {
-            // Müller's term is `p_i a_j + b_j` (see `muller_terms`), the
-            // spiky gradient a fraction over q: one division, one fused
+            // Müller's term is `p_i a_j + b_j` (see `muller_terms`, which
+            // holds the spiky gradient's constant too), the gradient's
+            // shape a fraction over q: one division, one fused
             // multiply-add, and the sum below fused too. (Only here: the
             // Monaghan forms keep the bits the hydrostatic test measured.)
             0 => {
-                let (slope, q) = kernels.spiky.gradient_factor_fraction_inside(r2);
+                let (shape, q) = kernels.spiky.gradient_shape_fraction_inside(r2);
                 let [a_j, b_j] = f.muller_terms[j];
                 keep(
                     inside & r2.gt(zero),
-                    p_i.fused_mul_add(splat(a_j), splat(b_j)) * slope / q,
+                    p_i.fused_mul_add(splat(a_j), splat(b_j)) * shape / q,
                 )
             }
             _ => {

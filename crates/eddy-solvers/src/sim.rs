@@ -411,7 +411,8 @@ impl<E: Executor> Simulation<E> {
                         let (rho, pressure) =
                             (physics::cluster_lanes(n, c, |i| rho[i]), pressure(c));
                         store(pr, pressure);
-                        let [a, b] = physics::muller_terms(m, rho, pressure).map(|v| v.to_array());
+                        let [a, b] =
+                            physics::muller_terms(k, m, rho, pressure).map(|v| v.to_array());
                         for (l, t) in terms.iter_mut().enumerate() {
                             *t = [a[l], b[l]];
                         }

@@ -650,7 +650,7 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
             .map(|i| physics::inverse_renormalisation_of(&one(i), &kernels, phases))
             .collect();
         let terms: Vec<[f32; 2]> = (0..n)
-            .map(|i| physics::muller_terms(phases.mass_of(i), rho[i], p[i]))
+            .map(|i| physics::muller_terms(&kernels, phases.mass_of(i), rho[i], p[i]))
             .collect();
         let f = Fields {
             densities: &rho,
