@@ -267,8 +267,9 @@ impl VerletLists {
         positions: &[Vec3],
         moved2: f32,
     ) -> bool {
-        let Some(limits) = self.pair_test(s, positions, moved2) else {
-            return moved2 <= self.tolerated_displacement2() && positions.len() == self.len();
+        let limits = match self.pair_test(s, positions, moved2) {
+            Ok(limits) => limits,
+            Err(answer) => return answer,
         };
         let Some(fast) = self.fast_in(positions, 0..self.clusters(), limits) else {
             return false;
@@ -288,8 +289,9 @@ impl VerletLists {
         moved2: f32,
     ) -> bool {
         use rayon::prelude::*;
-        let Some(limits) = self.pair_test(s, positions, moved2) else {
-            return moved2 <= self.tolerated_displacement2() && positions.len() == self.len();
+        let limits = match self.pair_test(s, positions, moved2) {
+            Ok(limits) => limits,
+            Err(answer) => return answer,
         };
         let clusters = self.clusters();
         let parts: Option<Vec<Fast>> = (0..clusters.div_ceil(BLOCK_CLUSTERS))
@@ -313,21 +315,23 @@ impl VerletLists {
             && self.escaped_hold(positions, &fast.escaped)
     }
 
-    /// Where the pairwise test decides: `None` where `moved2` alone does
-    /// (every particle slow, or the lists are for other particles), or
-    /// where the test cannot be made (a non-finite displacement, no skin
-    /// to spare, a structure that is not the lists' own or that dropped
-    /// particles) and the answer is "rebuild" — which `moved2 > slow2`
-    /// then gives.
+    /// The bounds of the pairwise test, or the answer without one: `true`
+    /// where every particle is slow, `false` where the lists are for other
+    /// particles or the test cannot be made (a non-finite displacement, no
+    /// skin to spare, a structure that is not the lists' own or that
+    /// dropped particles).
     fn pair_test(
         &self,
         s: &impl NeighbourSearch,
         positions: &[Vec3],
         moved2: f32,
-    ) -> Option<Limits> {
+    ) -> Result<Limits, bool> {
         let slow2 = self.tolerated_displacement2();
-        if positions.len() != self.reference.len() || moved2 <= slow2 {
-            return None;
+        if positions.len() != self.reference.len() {
+            return Err(false);
+        }
+        if moved2 <= slow2 {
+            return Err(true);
         }
         let reach = self.skin - 2.0 * self.margin();
         if !moved2.is_finite()
@@ -336,11 +340,11 @@ impl VerletLists {
             || s.support() < self.h + self.skin
             || !s.dropped().is_empty()
         {
-            return None;
+            return Err(false);
         }
         // A query at one particle past `reach` may miss another past it
         // that came towards it from beyond `h + skin`: those are `escaped`.
-        Some(Limits {
+        Ok(Limits {
             slow2,
             reach2: reach * reach,
             most: positions.len() / FAST_SHARE + 1,
