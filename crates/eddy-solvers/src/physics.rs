@@ -63,7 +63,7 @@ impl Phases<'_> {
 
 /// The particles one evaluation is for, one per lane of [`Group::R`]: a
 /// single particle (`R = f32`, any [`Neighbours`]) or a cluster of
-/// [`CLUSTER`](eddy_spatial::CLUSTER) (`R =` [`Lanes`], through [`ListQuery`]). The physics below is
+/// [`CLUSTER`] (`R =` [`Lanes`], through [`ListQuery`]). The physics below is
 /// written once against this trait, so both give the same bits per
 /// particle: a lane sums its own neighbours in ascending order and adds an
 /// exact zero for every candidate that is not one.
