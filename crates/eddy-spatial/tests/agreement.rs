@@ -117,7 +117,10 @@ proptest! {
 
     #[test]
     fn clustered_points((points, h) in clustered()) {
-        check_all(&points, h, false);
+        // Clusters up to 10 apart at h = 0.05 span 200 h: buckets' voxels
+        // of h/2 may then be over budget, which they must say (and only
+        // the dense structures may refuse).
+        check_all(&points, h, true);
     }
 
     #[test]
