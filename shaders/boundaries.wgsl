@@ -28,6 +28,41 @@ fn wall_density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
     rho[i] = rho[i] + scale * z;
 }
 
+// dZ/dd of wall_weight's interpolation (zero where it is flat), as
+// WallWeightTable::slope.
+fn wall_slope(d: f32) -> f32 {
+    if (d < 0.0 || d >= params.h) {
+        return 0.0;
+    }
+    let k = min(u32(d / params.table_step), params.table_len - 2u);
+    return (wall_table[k + 1u] - wall_table[k]) / params.table_step;
+}
+
+// The force the walls' density implies, a = −(p/ρ²) scale Σ Z'(d) n: the
+// GPU twin of WallWeightTable::pressure_acceleration.
+@compute @workgroup_size(256)
+fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    let x = pos[i].xyz;
+    var gradient = vec3<f32>(0.0);
+    for (var k = 0u; k < params.plane_count; k = k + 1u) {
+        let slope = wall_slope(wall_distance(k, x));
+        if (slope != 0.0) {
+            gradient = gradient + slope * planes[k].normal.xyz;
+        }
+    }
+    let p = prs[i];
+    if (p == 0.0 || all(gradient == vec3<f32>(0.0))) {
+        return;
+    }
+    let scale = fluids[phase[i]].mass / fluids[0].mass;
+    let r = rho[i];
+    acc[i] = acc[i] + vec4<f32>(gradient * (-scale * p / (r * r)), 0.0);
+}
+
 @compute @workgroup_size(256)
 fn push_back(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = thread_index(gid, nwg);

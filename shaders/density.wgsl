@@ -1,4 +1,5 @@
-// Density by poly6 summation (Müller 2003, eq. 3) and pressure from the
+// Density by kernel summation (Müller 2003, eq. 3, with the model's
+// density kernel) and pressure from the
 // equation of state: the GPU twin of eddy_solvers::physics::density and
 // FluidParams::pressure.
 
@@ -9,7 +10,7 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
         return;
     }
     let q = pos[i].xyz;
-    let w0 = poly6_r2(0.0);
+    let w0 = density_kernel_r2(0.0);
     let single = params.fluid_count == 1u;
     // One fluid: m (W(0) + Σ W); several: m_i W(0) + Σ m_j W, as on the CPU.
     var sum = w0;
@@ -19,9 +20,9 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
     var w = walk_begin(i, q);
     while (walk_next(&w)) {
         if (single) {
-            sum = sum + poly6_r2(w.r2);
+            sum = sum + density_kernel_r2(w.r2);
         } else {
-            sum = sum + fluids[phase[w.j]].mass * poly6_r2(w.r2);
+            sum = sum + fluids[phase[w.j]].mass * density_kernel_r2(w.r2);
         }
     }
     if (single) {
@@ -31,7 +32,7 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
     }
 }
 
-// 1/κ_i, κ_i = −⅓ Σ_j (m_j/ρ0_j) r_ij·∇W_spiky, floored at ½: the GPU
+// 1/κ_i, κ_i = −⅓ Σ_j (m_j/ρ0_j) r_ij·∇W (the gradient kernel), floored at ½: the GPU
 // twin of eddy_solvers::physics::inverse_renormalisation.
 @compute @workgroup_size(256)
 fn renormalisation(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -44,7 +45,7 @@ fn renormalisation(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     var w = walk_begin(i, q);
     while (walk_next(&w)) {
         let f = fluids[phase[w.j]];
-        sum = sum + (f.mass / f.rest_density) * w.r2 * spiky_gradient_factor(w.r2);
+        sum = sum + (f.mass / f.rest_density) * w.r2 * gradient_factor(w.r2);
     }
     inv_kappa[i] = 1.0 / max(-sum / 3.0, 0.5);
 }

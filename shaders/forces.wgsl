@@ -39,7 +39,7 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
         if (!single) {
             m_j = fluids[phase[j]].mass;
         }
-        pressure = pressure - w.r * (m_j * coef * spiky_gradient_factor(w.r2));
+        pressure = pressure - w.r * (m_j * coef * gradient_factor(w.r2));
         if (params.any_viscosity != 0u) {
             var mu = mu_i;
             if (!single) {

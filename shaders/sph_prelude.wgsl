@@ -27,7 +27,7 @@ struct Params {
     inv_h2: f32,
     poly6_value: f32,
     poly6_curvature: f32,
-    spiky_curvature: f32,
+    gradient_curvature: f32,
     viscosity_curvature: f32,
     dt: f32,
     integrator: u32,
@@ -39,6 +39,13 @@ struct Params {
     push_distance: f32,
     table_step: f32,
     table_len: u32,
+    // The density and pressure-gradient kernels (eddy_kernels::KernelKind
+    // codes: 0 poly6, 1 spiky, 2 cubic spline, 3 Wendland C2) and the
+    // density kernel's σ/h³ (the gradient's σ/h⁵ is gradient_curvature).
+    density_value: f32,
+    density_kernel: u32,
+    gradient_kernel: u32,
+    _pad: u32,
 }
 
 struct Fluid {
@@ -178,15 +185,8 @@ fn dense_row(b: DenseQuery, t: u32) -> vec2<u32> {
     return vec2<u32>(dense_index(vec3<i32>(b.lo.x, y, z)), dense_index(vec3<i32>(b.hi.x, y, z)));
 }
 
-// Kernels, as eddy_kernels evaluates them from the same f32 constants.
-fn poly6_r2(r2: f32) -> f32 {
-    if (r2 < params.h2) {
-        let a = 1.0 - r2 * params.inv_h2;
-        return params.poly6_value * (a * a * a);
-    }
-    return 0.0;
-}
-
+// Kernels, as eddy_kernels evaluates them from the same f32 constants
+// (poly6 for the colour field).
 fn poly6_gradient_factor(r2: f32) -> f32 {
     if (r2 < params.h2 && r2 > 0.0) {
         let q = sqrt(r2 * params.inv_h2);
@@ -211,11 +211,67 @@ fn poly6_laplacian(r: f32) -> f32 {
     return 0.0;
 }
 
-fn spiky_gradient_factor(r2: f32) -> f32 {
+// The profiles f(q) and f'(q)/q of eddy_kernels (0 ≤ q < 1), by
+// KernelKind code. The code is a uniform: every thread takes the same
+// branch for every pair.
+fn profile(kind: u32, q2: f32) -> f32 {
+    switch kind {
+        case 0u: {
+            let a = 1.0 - q2;
+            return a * a * a;
+        }
+        case 1u: {
+            let a = 1.0 - sqrt(q2);
+            return a * a * a;
+        }
+        case 2u: {
+            let q = sqrt(q2);
+            let a = 1.0 - q;
+            return select(2.0 * a * a * a, 6.0 * (q * q * q - q * q) + 1.0, q <= 0.5);
+        }
+        default: {
+            let q = sqrt(q2);
+            let a = 1.0 - q;
+            let a2 = a * a;
+            return a2 * a2 * (1.0 + 4.0 * q);
+        }
+    }
+}
+
+fn profile_df_over_q(kind: u32, q: f32) -> f32 {
+    switch kind {
+        case 0u: {
+            let a = 1.0 - q * q;
+            return -6.0 * a * a;
+        }
+        case 1u: {
+            let a = 1.0 - q;
+            return (-3.0 * a * a) / q;
+        }
+        case 2u: {
+            let a = 1.0 - q;
+            return select(-6.0 * a * a / q, 18.0 * q - 12.0, q <= 0.5);
+        }
+        default: {
+            let a = 1.0 - q;
+            return -20.0 * a * a * a;
+        }
+    }
+}
+
+// The density kernel W(r) from r², as SmoothingKernel::value_r2.
+fn density_kernel_r2(r2: f32) -> f32 {
+    if (r2 < params.h2) {
+        return params.density_value * profile(params.density_kernel, r2 * params.inv_h2);
+    }
+    return 0.0;
+}
+
+// The pressure-gradient kernel's (dW/dr)/r, as SmoothingKernel::gradient_factor.
+fn gradient_factor(r2: f32) -> f32 {
     if (r2 < params.h2 && r2 > 0.0) {
         let q = sqrt(r2 * params.inv_h2);
-        let a = 1.0 - q;
-        return params.spiky_curvature * ((-3.0 * a * a) / q);
+        return params.gradient_curvature * profile_df_over_q(params.gradient_kernel, q);
     }
     return 0.0;
 }

@@ -9,12 +9,16 @@
 //!   sets against brute force; physics against the uniform grid).
 //! - `cargo xtask bench [--quick] [--serial]`: the dam-break benchmark scene
 //!   on the CPU backends, the same table as `cargo bench -p eddy-rayon`.
+//! - `cargo xtask validate [--quick] [--markdown FILE]`: the dam-break front
+//!   against Martin & Moyce 1952 and Koshizuka & Oka 1996, a collision's
+//!   energy and a tank's hydrostatics, default model beside `muller2003`.
 
 mod bench;
 mod conformance;
 mod machine;
 mod neighbours;
 mod timing;
+mod validate;
 
 use std::process::ExitCode;
 
@@ -35,6 +39,8 @@ enum Command {
     Bench(bench::Args),
     /// Every built-in scene x backend x neighbour structure, compared.
     Conformance(conformance::Args),
+    /// The models against measured and analytic answers.
+    Validate(validate::Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +49,7 @@ fn main() -> ExitCode {
         Command::Neighbours(args) => neighbours::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Conformance(args) => conformance::run_all(&args),
+        Command::Validate(args) => validate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,7 +12,7 @@ use eddy_io::{
 };
 use eddy_rayon::Rayon;
 use eddy_scene::{Format, Scene};
-use eddy_solvers::{Backend, Serial, Simulation, StepReport};
+use eddy_solvers::{Backend, BoundaryModel, Energy, Serial, Simulation, StepReport};
 use eddy_wgpu::{GpuBackend, GpuContext};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -192,12 +192,19 @@ fn simulate(
     } else {
         Vec::new()
     };
-    let rest: Vec<f32> = scene
-        .setup
-        .fluids()
-        .iter()
-        .map(|f| f.rest_density)
-        .collect();
+    let fluids = scene.setup.fluids();
+    let gravity = scene.setup.gravity;
+    let mut budget = {
+        let masses = sim.particle_masses().to_vec();
+        let time = sim.time();
+        let state = sim.read_state().map_err(|e| e.to_string())?;
+        EnergyBudget::start(
+            scene,
+            &masses,
+            Energy::of(state, &masses, &fluids, gravity),
+            time,
+        )
+    };
     let bar = ProgressBar::new(u64::from(spec.frames));
     bar.set_style(
         ProgressStyle::with_template("{bar:30} frame {pos}/{len} {msg}")
@@ -235,9 +242,17 @@ fn simulate(
             write_ply(&out.join(format!("{name}.ply")), state).map_err(|e| e.to_string())?;
         }
         if formats.contains(&Format::Csv) {
-            let (dt, cfl) = last.map_or((0.0, 0.0), |r| (r.dt, r.cfl));
-            csv.push(FrameStats::of(state, &masses, &rest, time, dt, cfl, drops))
-                .map_err(|e| e.to_string())?;
+            let stats =
+                FrameStats::of(state, &masses, &fluids, gravity, time, last.as_ref(), drops);
+            budget.check(&stats.energy, written, time, &masses);
+            csv.push(stats).map_err(|e| e.to_string())?;
+        } else {
+            budget.check(
+                &Energy::of(state, &masses, &fluids, gravity),
+                written,
+                time,
+                &masses,
+            );
         }
         written += 1;
         let interrupted = stop.load(Ordering::SeqCst);
@@ -270,6 +285,7 @@ fn simulate(
         sim.name(),
         out.display()
     );
+    println!("{}", budget.summary());
     if formats.contains(&Format::Vtk) {
         println!(
             "open {} in ParaView",
@@ -277,4 +293,120 @@ fn simulate(
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Total energy over a run: the start, what emitters bring in, and a
+/// warning (once) the first frame the total rises more than
+/// [`ENERGY_TOLERANCE`] of its start beyond that.
+struct EnergyBudget<'a> {
+    scene: &'a Scene,
+    start: Energy,
+    start_time: f64,
+    /// What emitters had brought in by `start_time`.
+    start_income: f64,
+    last: Energy,
+    /// What emitters brought in since the start, at the last frame.
+    income: f64,
+    warned: bool,
+}
+
+/// The rise of total energy, as a fraction of its start, that `eddy run`
+/// warns about: physically it can only fall.
+const ENERGY_TOLERANCE: f64 = 0.01;
+
+impl<'a> EnergyBudget<'a> {
+    fn start(scene: &'a Scene, masses: &[f32], start: Energy, time: f64) -> Self {
+        let start_income = Self::income_by(scene, masses, time);
+        EnergyBudget {
+            scene,
+            start,
+            start_time: time,
+            start_income,
+            last: start,
+            income: 0.0,
+            warned: false,
+        }
+    }
+
+    fn income_by(scene: &Scene, masses: &[f32], t: f64) -> f64 {
+        let s = &scene.setup;
+        eddy_solvers::energy::emitted_energy(&s.emitters, s.fluid.spacing, masses, s.gravity, t)
+    }
+
+    /// The scale a change is measured against: the start's total, or the
+    /// sum of its parts' sizes where the total is near zero.
+    fn scale(&self) -> f64 {
+        let e = &self.start;
+        e.total()
+            .abs()
+            .max(e.kinetic + e.potential.abs() + e.internal)
+            .max(1e-30)
+    }
+
+    /// The change of total energy beyond what emitters brought in, as a
+    /// fraction of the start.
+    fn relative_change(&self) -> f64 {
+        (self.last.total() - self.start.total() - self.income) / self.scale()
+    }
+
+    fn check(&mut self, e: &Energy, frame: u32, time: f64, masses: &[f32]) {
+        self.last = *e;
+        self.income = Self::income_by(self.scene, masses, time) - self.start_income;
+        let change = self.relative_change();
+        // Force fields do work that no budget term counts (a vortex
+        // stirs energy in): nothing to warn about.
+        let fields = !self.scene.setup.fields.is_empty();
+        if change > ENERGY_TOLERANCE && !self.warned && !fields {
+            self.warned = true;
+            eprintln!(
+                "\nwarning: total energy has risen {:+.1} % since t = {:.3} s by frame {frame} (t = {time:.3} s), {}; physically it can only fall. {}",
+                100.0 * change,
+                self.start_time,
+                if self.income > 0.0 {
+                    "beyond what the emitters brought in"
+                } else {
+                    "with nothing adding energy"
+                },
+                self.likely_cause()
+            );
+        }
+    }
+
+    /// What most likely creates the energy, from what the scene uses.
+    fn likely_cause(&self) -> String {
+        let s = &self.scene.setup;
+        if !s.model.is_consistent()
+            || s.fluid.pressure_force != eddy_solvers::PressureForce::Monaghan
+        {
+            return format!(
+                "Likely cause: the model (density kernel {}, pressure gradient {}, {:?} pressure force) is not the gradient of an energy; `model = \"consistent\"` is",
+                s.model.density_kernel, s.model.gradient_kernel, s.fluid.pressure_force
+            );
+        }
+        if matches!(s.walls.model, BoundaryModel::Harada { .. }) && !s.walls.planes.is_empty() {
+            return "Likely cause: Harada's push-back force leaves particles with the velocity it gave them; `boundary = \"wall-pressure\"` does no work".to_owned();
+        }
+        "Likely cause: the time step is too long for the stiffness or the speeds: lower `cfl` or `max_dt`".to_owned()
+    }
+
+    fn summary(&self) -> String {
+        let mut income = if self.income != 0.0 {
+            format!(", emitters brought in {:.4} J", self.income)
+        } else {
+            String::new()
+        };
+        if !self.scene.setup.fields.is_empty() {
+            income.push_str(", force fields did work on the fluid (not counted)");
+        }
+        format!(
+            "total energy {:.4} J at t = {:.3} s, {:.4} J at the end (kinetic {:.4}, potential {:.4}, internal {:.4}){income}: {:+.2} %",
+            self.start.total(),
+            self.start_time,
+            self.last.total(),
+            self.last.kinetic,
+            self.last.potential,
+            self.last.internal,
+            100.0 * self.relative_change()
+        )
+    }
 }

@@ -10,8 +10,9 @@ pub struct StatsCsv {
     rows: Vec<String>,
 }
 
-const HEADER: &str =
-    "time,dt,cfl,kinetic_energy,mean_density_error,max_density_error,max_speed,particles,drops";
+/// The columns: energies in J (`total_energy` = kinetic + potential +
+/// internal), `dt_limit` the bound that decided the last step's `dt`.
+pub const HEADER: &str = "time,dt,cfl,dt_limit,kinetic_energy,potential_energy,internal_energy,total_energy,mean_density_error,max_density_error,max_speed,particles,drops";
 
 impl StatsCsv {
     /// A new, empty CSV at `path`.
@@ -45,12 +46,17 @@ impl StatsCsv {
     /// # Errors
     /// If the file cannot be written.
     pub fn push(&mut self, r: FrameStats) -> Result<(), IoError> {
+        let e = r.energy;
         self.rows.push(format!(
-            "{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.time,
             r.dt,
             r.cfl,
-            r.kinetic_energy,
+            r.dt_limit.map_or("none", |l| l.name()),
+            e.kinetic,
+            e.potential,
+            e.internal,
+            e.total(),
             r.mean_density_error,
             r.max_density_error,
             r.max_speed,

@@ -25,7 +25,8 @@
 //! write_vtp(&dir.join("frame.vtp"), &particles, 0.0)?;
 //! let text = std::fs::read_to_string(dir.join("frame.vtp"))?;
 //! assert!(text.contains("NumberOfPoints=\"2\""));
-//! let stats = FrameStats::of(&particles, &[0.001], &[1000.0], 0.0, 0.0, 0.0, 0);
+//! let water = eddy_solvers::FluidParams::water(0.02);
+//! let stats = FrameStats::of(&particles, &[0.001], &[water], Vec3::ZERO, 0.0, None, 0);
 //! assert_eq!(stats.particles, 2);
 //! # std::fs::remove_dir_all(&dir)?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -40,7 +41,7 @@ mod vtk;
 
 pub use atomic::write_atomic;
 pub use checkpoint::{Checkpoint, read_checkpoint, write_checkpoint};
-pub use csv::StatsCsv;
+pub use csv::{HEADER as STATS_HEADER, StatsCsv};
 pub use ply::write_ply;
 pub use stats::FrameStats;
 pub use vtk::{read_pvd, write_pvd, write_vtp};

@@ -1,4 +1,5 @@
-use eddy_solvers::Particles;
+use eddy_solvers::{DtLimit, Energy, FluidParams, Particles, StepReport};
+use glam::Vec3;
 
 /// The statistics of one frame (a row of the CSV).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -9,8 +10,11 @@ pub struct FrameStats {
     pub dt: f32,
     /// The last step's CFL number.
     pub cfl: f32,
-    /// Kinetic energy, J.
-    pub kinetic_energy: f64,
+    /// Which bound decided the last step's dt (`None` before any step).
+    pub dt_limit: Option<DtLimit>,
+    /// The energy budget: kinetic, potential, internal (their sum is
+    /// [`Energy::total`]).
+    pub energy: Energy,
     /// Mean `|ρ/ρ0 − 1|`.
     pub mean_density_error: f64,
     /// Largest `|ρ/ρ0 − 1|`.
@@ -24,30 +28,30 @@ pub struct FrameStats {
 }
 
 impl FrameStats {
-    /// Statistics of `particles` (particle mass and rest density of each
-    /// fluid in `masses` and `rest_densities`) at `time`, after a step of
-    /// `dt` with CFL number `cfl`.
-    #[allow(clippy::too_many_arguments)]
+    /// Statistics of `particles` (particle mass and parameters of each
+    /// fluid in `masses` and `fluids`, fluid 0 first) under `gravity` at
+    /// `time`, after the step `last` (`None` before the first).
     pub fn of(
         particles: &Particles,
         masses: &[f32],
-        rest_densities: &[f32],
+        fluids: &[FluidParams],
+        gravity: Vec3,
         time: f64,
-        dt: f32,
-        cfl: f32,
+        last: Option<&StepReport>,
         drops: usize,
     ) -> Self {
         let n = particles.len();
         let errors = (0..n).map(|k| {
-            let rho0 = rest_densities[usize::from(particles.phases[k])];
+            let rho0 = fluids[usize::from(particles.phases[k])].rest_density;
             f64::from((particles.densities[k] / rho0 - 1.0).abs())
         });
         let (sum, max) = errors.fold((0.0, 0.0f64), |(s, m), e| (s + e, m.max(e)));
         FrameStats {
             time,
-            dt,
-            cfl,
-            kinetic_energy: particles.kinetic_energy(masses),
+            dt: last.map_or(0.0, |r| r.dt),
+            cfl: last.map_or(0.0, |r| r.cfl),
+            dt_limit: last.map(|r| r.limit),
+            energy: Energy::of(particles, masses, fluids, gravity),
             mean_density_error: if n > 0 { sum / n as f64 } else { 0.0 },
             max_density_error: max,
             max_speed: particles

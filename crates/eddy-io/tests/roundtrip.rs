@@ -113,13 +113,24 @@ fn ply_and_csv() {
 
     let mut csv = StatsCsv::new(&dir.join("stats.csv"));
     for t in 0..3 {
+        let report = eddy_solvers::StepReport {
+            step: 1,
+            time: f64::from(t),
+            dt: 1e-3,
+            cfl: 0.3,
+            max_speed: 0.0,
+            max_acceleration: 0.0,
+            max_density_ratio: 1.0,
+            limit: eddy_solvers::DtLimit::Cfl,
+        };
+        let water = eddy_solvers::FluidParams::water(0.02);
         csv.push(FrameStats::of(
             &p,
             &[0.008],
-            &[1000.0],
+            &[water],
+            Vec3::new(0.0, -9.81, 0.0),
             f64::from(t),
-            1e-3,
-            0.3,
+            Some(&report),
             0,
         ))
         .unwrap();
@@ -127,8 +138,18 @@ fn ply_and_csv() {
     let text = std::fs::read_to_string(dir.join("stats.csv")).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 4);
-    assert!(lines[0].starts_with("time,dt,cfl,kinetic_energy"));
-    assert!(lines[3].starts_with("2,0.001,0.3,"));
+    assert!(lines[0].starts_with(
+        "time,dt,cfl,dt_limit,kinetic_energy,potential_energy,internal_energy,total_energy"
+    ));
+    assert!(lines[3].starts_with("2,0.001,0.3,cfl,"));
+    // total = kinetic + potential + internal, as written.
+    let v: Vec<f64> = lines[3]
+        .split(',')
+        .skip(4)
+        .take(4)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((v[0] + v[1] + v[2] - v[3]).abs() <= 1e-9 * v[3].abs().max(1.0));
     let resumed = StatsCsv::resume(&dir.join("stats.csv"), 2).unwrap();
     assert_eq!(resumed.len(), 2);
 }

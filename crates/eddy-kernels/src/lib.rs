@@ -53,11 +53,13 @@
 
 mod error;
 mod kernel;
+mod kind;
 mod profiles;
 mod real;
 
 pub use error::KernelError;
-pub use kernel::{Dimension, Profile, SmoothingKernel};
+pub use kernel::{Dimension, KernelScales, Profile, SmoothingKernel};
+pub use kind::KernelKind;
 pub use profiles::{
     CubicSpline, CubicSplineProfile, Poly6, Poly6Profile, Spiky, SpikyProfile, Viscosity,
     ViscosityProfile, WendlandC2, WendlandC2Profile,

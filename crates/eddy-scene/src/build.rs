@@ -2,9 +2,10 @@
 
 use std::ops::Range;
 
+use eddy_solvers::eddy_kernels::KernelKind;
 use eddy_solvers::{
-    BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Plane, PressureForce,
-    Setup, TimeStep, Walls, boundary,
+    BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Model, ModelPreset, Plane,
+    PressureForce, Setup, TimeStep, Walls, boundary,
 };
 use eddy_spatial::StructureKind;
 use glam::Vec3;
@@ -104,7 +105,12 @@ fn fill_sphere(sphere: &RawSphere, dx: f32) -> Vec<Vec3> {
 const MAX_PARTICLES: usize = 50_000_000;
 
 /// A fluid's parameters from its table.
-fn fluid_params(ctx: &Ctx<'_>, f: &RawFluid) -> Result<FluidParams, SceneError> {
+/// `preset` gives the pressure force where the table names none.
+fn fluid_params(
+    ctx: &Ctx<'_>,
+    f: &RawFluid,
+    preset: ModelPreset,
+) -> Result<FluidParams, SceneError> {
     let spacing = ctx.positive("spacing", &f.spacing)?;
     let h = match &f.h {
         Some(h) => {
@@ -181,7 +187,7 @@ fn fluid_params(ctx: &Ctx<'_>, f: &RawFluid) -> Result<FluidParams, SceneError> 
                 ("monaghan-renormalised", PressureForce::MonaghanRenormalised),
             ],
         )?,
-        None => PressureForce::Muller,
+        None => preset.pressure_force(),
     };
     let fluid = FluidParams {
         rest_density,
@@ -276,7 +282,28 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     let fluid_span = raw.fluid.span();
     let f = raw.fluid.into_inner();
 
-    let fluid = fluid_params(&ctx, &f)?;
+    let sim = &raw.simulation;
+    let preset = match &sim.model {
+        Some(v) => ctx.choice("model preset", v, &ModelPreset::ALL.map(|p| (p.name(), p)))?,
+        None => ModelPreset::default(),
+    };
+    let kernel = |v: &Option<Spanned<String>>, what: &str, default: KernelKind| match v {
+        Some(v) => ctx.choice(what, v, &KernelKind::ALL.map(|k| (k.name(), k))),
+        None => Ok(default),
+    };
+    let model = Model {
+        density_kernel: kernel(
+            &sim.density_kernel,
+            "density kernel",
+            preset.model().density_kernel,
+        )?,
+        gradient_kernel: kernel(
+            &sim.gradient_kernel,
+            "gradient kernel",
+            preset.model().gradient_kernel,
+        )?,
+    };
+    let fluid = fluid_params(&ctx, &f, preset)?;
     let spacing = fluid.spacing;
 
     // The tank, if any: blocks and spheres must lie inside it.
@@ -306,7 +333,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     let mut more_fluids = Vec::new();
     for (k, extra) in raw.fluids.iter().enumerate() {
         let e = extra.get_ref();
-        let params = fluid_params(&ctx, e)?;
+        let params = fluid_params(&ctx, e, preset)?;
         if params.spacing != spacing || params.h != fluid.h {
             return Err(ctx.error(
                 extra.span(),
@@ -395,9 +422,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
 
     // Walls: the tank's six, plus any planes.
     let mut planes = Vec::new();
-    let mut model = BoundaryModel::Harada {
-        push_distance: 0.5 * spacing,
-    };
+    let mut wall_model = BoundaryModel::WallPressure { restitution: 0.0 };
     if let Some((min, max, t)) = &tank {
         planes.extend(boundary::tank(*min, *max));
         let t = t.get_ref();
@@ -414,11 +439,13 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             }
             None => 0.0,
         };
+        wall_model = BoundaryModel::WallPressure { restitution };
         if let Some(b) = &t.boundary {
-            model = ctx.choice(
+            wall_model = ctx.choice(
                 "boundary model",
                 b,
                 &[
+                    ("wall-pressure", BoundaryModel::WallPressure { restitution }),
                     (
                         "harada",
                         BoundaryModel::Harada {
@@ -462,7 +489,6 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         });
     }
 
-    let sim = &raw.simulation;
     let integrator = match &sim.integrator {
         Some(v) => ctx.choice(
             "integrator",
@@ -523,7 +549,11 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     setup.more_fluids = more_fluids;
     setup.phases = phases;
     setup.gravity = gravity;
-    setup.walls = Walls { planes, model };
+    setup.walls = Walls {
+        planes,
+        model: wall_model,
+    };
+    setup.model = model;
     setup.fields = fields;
     setup.emitters = emitters;
     setup.integrator = integrator;

@@ -121,6 +121,9 @@ pub struct RawSimulation {
     pub neighbour_skin: Option<Spanned<f32>>,
     pub max_density_ratio: Option<Spanned<f32>>,
     pub max_cfl: Option<Spanned<f32>>,
+    pub model: Option<Spanned<String>>,
+    pub density_kernel: Option<Spanned<String>>,
+    pub gradient_kernel: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -23,6 +23,8 @@ pub struct StepReport {
     pub max_acceleration: f32,
     /// Largest `ρ / ρ0`.
     pub max_density_ratio: f32,
+    /// Which bound decided `dt`.
+    pub limit: crate::timestep::DtLimit,
 }
 
 /// Time spent per pass, summed over steps.

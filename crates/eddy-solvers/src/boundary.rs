@@ -2,7 +2,7 @@
 //! reflect the normal velocity) and Harada's (walls add density through a
 //! precomputed wall weight function and push particles back).
 
-use eddy_kernels::{Poly6, Real};
+use eddy_kernels::{KernelKind, Profile, Real, SmoothingKernel};
 use eddy_spatial::{CLUSTER, Lanes};
 use glam::Vec3;
 
@@ -76,6 +76,24 @@ pub enum BoundaryModel {
         /// particle spacing is the usual choice.
         push_distance: f32,
     },
+    /// Walls that do no work (the default of the built-in scenes): Harada's
+    /// wall density `Z_wall(d)`, and the force that density implies, `a_i
+    /// = −(p_i/ρ_i²) ∇Z_wall(d_i)` (see
+    /// [`WallWeightTable::pressure_acceleration`]). With a consistent model
+    /// this is `−∂E/∂x_i` of the internal energy `Σ m e(ρ)` whose
+    /// densities include the walls, so fluid and walls together conserve
+    /// energy: a particle that approaches a wall is slowed by the pressure
+    /// it builds, and gets back what it gave, no more. A particle that
+    /// still crosses a wall (a fast impact) is put back on it and its
+    /// velocity into the wall scaled by `−restitution`, as in Müller's
+    /// model, which only removes energy. Harada's push-back `m (d − |r_iw|)
+    /// n / dt²` applied as a force leaves the particle with the velocity it
+    /// was given once it is back at `d`, and adds energy at every contact.
+    WallPressure {
+        /// Restitution of the backstop in `[0, 1]` (0: the normal velocity
+        /// into the wall is removed).
+        restitution: f32,
+    },
 }
 
 /// The walls of a setup and their model.
@@ -111,7 +129,7 @@ impl Walls {
             }
         }
         match self.model {
-            BoundaryModel::Muller { restitution } => {
+            BoundaryModel::Muller { restitution } | BoundaryModel::WallPressure { restitution } => {
                 non_negative("restitution", restitution)?;
                 if restitution > 1.0 {
                     return Err(SolverError::InvalidParameter {
@@ -205,26 +223,44 @@ pub struct WallWeightTable {
 const TABLE_SIZE: usize = 128;
 
 impl WallWeightTable {
-    /// Sums `m W_poly6` over wall particles on the continuation of a
-    /// cell-centred lattice of `spacing` beyond a wall at `y = 0` (layers at
-    /// `y = −(k + ½) spacing`, columns at `(i + ½, k + ½) spacing` in x and
-    /// z), for a point at height `d` above the wall, averaged over the
-    /// point's lateral position within one lattice cell (4 × 4 samples), so
-    /// that `Z` depends on `d` alone.
+    /// Sums `m W` (the density kernel `kind`) over wall particles on the
+    /// continuation of a cell-centred lattice of `spacing` beyond a wall at
+    /// `y = 0` (layers at `y = −(k + ½) spacing`, columns at `(i + ½, k +
+    /// ½) spacing` in x and z), for a point at height `d` above the wall,
+    /// averaged over the point's lateral position within one lattice cell
+    /// (4 × 4 samples), so that `Z` depends on `d` alone.
     ///
     /// # Errors
     /// If the kernel cannot be built for `h`.
-    pub fn new(h: f32, spacing: f32, mass: f32) -> Result<Self, SolverError> {
-        let kernel = Poly6::new(h)?;
-        let step = h / (TABLE_SIZE - 1) as f32;
-        let values = (0..TABLE_SIZE)
-            .map(|k| Self::direct_sum(&kernel, spacing, mass, k as f32 * step))
-            .collect();
-        Ok(WallWeightTable { h, step, values })
+    pub fn new(kind: KernelKind, h: f32, spacing: f32, mass: f32) -> Result<Self, SolverError> {
+        fn table<P: Profile>(
+            h: f32,
+            spacing: f32,
+            mass: f32,
+        ) -> Result<WallWeightTable, SolverError> {
+            let kernel = SmoothingKernel::<P>::new(h)?;
+            let step = h / (TABLE_SIZE - 1) as f32;
+            let values = (0..TABLE_SIZE)
+                .map(|k| WallWeightTable::direct_sum(&kernel, spacing, mass, k as f32 * step))
+                .collect();
+            Ok(WallWeightTable { h, step, values })
+        }
+        use eddy_kernels::{CubicSplineProfile, Poly6Profile, SpikyProfile, WendlandC2Profile};
+        match kind {
+            KernelKind::Poly6 => table::<Poly6Profile>(h, spacing, mass),
+            KernelKind::Spiky => table::<SpikyProfile>(h, spacing, mass),
+            KernelKind::CubicSpline => table::<CubicSplineProfile>(h, spacing, mass),
+            KernelKind::WendlandC2 => table::<WendlandC2Profile>(h, spacing, mass),
+        }
     }
 
     /// The direct sum the table is built from (and tested against).
-    pub fn direct_sum(kernel: &Poly6, spacing: f32, mass: f32, d: f32) -> f32 {
+    pub fn direct_sum<P: Profile>(
+        kernel: &SmoothingKernel<P>,
+        spacing: f32,
+        mass: f32,
+        d: f32,
+    ) -> f32 {
         let h = f64::from(kernel.support());
         let dx = f64::from(spacing);
         let reach = (h / dx).ceil() as i64 + 1;
@@ -278,6 +314,48 @@ impl WallWeightTable {
         let k = (t as usize).min(TABLE_SIZE - 2);
         let f = t - k as f32;
         self.values[k] * (1.0 - f) + self.values[k + 1] * f
+    }
+
+    /// `dZ/dd`, the slope of [`value`](Self::value)'s interpolation at
+    /// `d` (zero where `value` is flat: from `h` on, and behind the wall),
+    /// so that a force from it is exactly the derivative of the energy the
+    /// interpolated `Z` defines.
+    #[inline]
+    pub fn slope(&self, d: f32) -> f32 {
+        if !(0.0..self.h).contains(&d) {
+            return 0.0;
+        }
+        let k = ((d / self.step) as usize).min(TABLE_SIZE - 2);
+        (self.values[k + 1] - self.values[k]) / self.step
+    }
+
+    /// The acceleration the walls' density contribution implies for a
+    /// particle at `x` with pressure `p` and density `rho`, its wall
+    /// density scaled by `scale` (its mass over the table's):
+    /// `a = −(p/ρ²) ∇(scale Σ_w Z(d_w)) = −(p/ρ²) scale Σ_w Z'(d_w) n_w`.
+    /// It is `−∂/∂x` of the particle's share of the internal energy
+    /// `m e(ρ)` through the wall term of its density, so walls do no net
+    /// work (see [`BoundaryModel::WallPressure`]).
+    #[inline]
+    pub fn pressure_acceleration(
+        &self,
+        planes: &[Plane],
+        x: Vec3,
+        p: f32,
+        rho: f32,
+        scale: f32,
+    ) -> Vec3 {
+        let mut gradient = Vec3::ZERO;
+        for w in planes {
+            let slope = self.slope(w.distance(x));
+            if slope != 0.0 {
+                gradient += slope * w.normal;
+            }
+        }
+        if gradient == Vec3::ZERO || p == 0.0 {
+            return Vec3::ZERO;
+        }
+        gradient * (-scale * p / (rho * rho))
     }
 
     /// The density all `planes` add at `x`: summed from `+0.0` in plane

@@ -64,7 +64,7 @@ impl Emitter {
     }
 
     /// Seconds between layers.
-    fn period(&self, spacing: f32) -> f64 {
+    pub fn period(&self, spacing: f32) -> f64 {
         f64::from(spacing) / f64::from(self.speed)
     }
 

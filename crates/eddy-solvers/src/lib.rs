@@ -36,10 +36,12 @@ pub mod backend;
 pub mod benchmark;
 pub mod boundary;
 pub mod emitter;
+pub mod energy;
 mod error;
 pub mod exec;
 pub mod fields;
 pub mod integrate;
+pub mod model;
 pub mod params;
 pub mod physics;
 pub mod pipeline;
@@ -51,16 +53,22 @@ pub mod timestep;
 pub use backend::{Backend, PassTimings, StepReport};
 pub use boundary::{BoundaryModel, Plane, WallWeightTable, Walls};
 pub use emitter::Emitter;
+pub use energy::Energy;
 pub use error::{Divergence, DivergenceReason, SolverError};
 pub use exec::{Executor, Serial};
 pub use fields::ForceField;
 pub use integrate::Integrator;
+pub use model::{Model, ModelPreset};
 pub use params::{EquationOfState, FluidParams, PressureForce};
 pub use pipeline::Pass;
 pub use setup::{Setup, dam_break_benchmark};
 pub use sim::Simulation;
 pub use state::{Aggregates, Particles, StateDifference};
-pub use timestep::{Limits, TimeStep};
+pub use timestep::{DtLimit, Limits, TimeStep};
+
+#[doc(hidden)]
+/// For [`with_kernel!`]: the kernels crate, at a path the macro can name.
+pub use eddy_kernels;
 
 /// The serial reference backend.
 pub type SerialBackend = Simulation<Serial>;

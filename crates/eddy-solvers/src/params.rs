@@ -128,7 +128,9 @@ pub struct FluidParams {
 
 impl FluidParams {
     /// Water-like defaults for a spacing `dx` and `h = 2 dx`: ρ0 = 1000,
-    /// Tait with c = 40 m/s, no viscosity or surface tension.
+    /// Tait with c = 40 m/s, no viscosity or surface tension, Monaghan's
+    /// pressure force (the [`ModelPreset::Consistent`](crate::ModelPreset)
+    /// default).
     pub fn water(spacing: f32) -> Self {
         FluidParams {
             rest_density: 1000.0,
@@ -142,11 +144,13 @@ impl FluidParams {
             h: 2.0 * spacing,
             spacing,
             clamp_negative_pressure: true,
-            pressure_force: PressureForce::Muller,
+            pressure_force: PressureForce::Monaghan,
         }
     }
 
-    /// The mass of one particle: `ρ0` divided by the poly6 sum
+    /// The mass of one particle for a **poly6** density sum (see
+    /// [`physics::particle_mass`](crate::physics::particle_mass) for any
+    /// kernel): `ρ0` divided by the poly6 sum
     /// `Σ_k W(|k| dx)` over a cubic lattice of spacing `dx`, so that a
     /// particle inside a lattice at rest has exactly the rest density (with
     /// `m = ρ0 dx³` it would be a few percent off for `h = 2 dx`, and the

@@ -4,35 +4,122 @@
 //! neighbours of one particle and writes nothing else, so any schedule
 //! gives the same bits.
 
-use eddy_kernels::{Poly6, Real, Spiky, Viscosity};
+use eddy_kernels::{
+    CubicSpline, KernelKind, Poly6, Profile, Real, SmoothingKernel, Spiky, Viscosity, WendlandC2,
+};
 use eddy_spatial::{CLUSTER, Lanes, ListQuery, Neighbours};
 use glam::Vec3;
 
 use crate::SolverError;
+use crate::model::Model;
 use crate::params::{FluidParams, PressureForce};
 
-/// The three kernels of Müller 2003, built once for `h`.
+/// The kernels of a simulation, built once for `h`: every kernel a
+/// [`Model`] can choose, plus poly6 for the colour field and Müller's
+/// viscosity Laplacian. The passes dispatch once per call on the model's
+/// choice ([`with_kernel!`](crate::with_kernel)) into code monomorphised
+/// for that kernel, so nothing is chosen per pair.
 #[derive(Debug, Clone, Copy)]
 pub struct Kernels {
-    /// Density and colour field.
+    /// Which kernels the density sum and the pressure gradient use.
+    pub model: Model,
+    /// Poly6: the colour field, and density where the model says so.
     pub poly6: Poly6,
-    /// Pressure gradient.
+    /// Spiky.
     pub spiky: Spiky,
+    /// The cubic spline.
+    pub cubic_spline: CubicSpline,
+    /// Wendland C2.
+    pub wendland_c2: WendlandC2,
     /// Viscosity Laplacian.
     pub viscosity: Viscosity,
 }
 
+/// Runs `$body` with `$k` bound to the kernel of `$kind` among
+/// `$kernels` (a [`Kernels`]): one arm per kernel, each monomorphised.
+#[macro_export]
+macro_rules! with_kernel {
+    ($kernels:expr, $kind:expr, $k:ident => $body:expr) => {
+        match $kind {
+            $crate::eddy_kernels::KernelKind::Poly6 => {
+                let $k = &$kernels.poly6;
+                $body
+            }
+            $crate::eddy_kernels::KernelKind::Spiky => {
+                let $k = &$kernels.spiky;
+                $body
+            }
+            $crate::eddy_kernels::KernelKind::CubicSpline => {
+                let $k = &$kernels.cubic_spline;
+                $body
+            }
+            $crate::eddy_kernels::KernelKind::WendlandC2 => {
+                let $k = &$kernels.wendland_c2;
+                $body
+            }
+        }
+    };
+}
+
 impl Kernels {
-    /// The kernels for support radius `h`.
+    /// The kernels for support radius `h` and `model`.
     ///
     /// # Errors
     /// If `h` is out of range for `f32` constants.
-    pub fn new(h: f32) -> Result<Self, SolverError> {
+    pub fn new(h: f32, model: Model) -> Result<Self, SolverError> {
         Ok(Kernels {
+            model,
             poly6: Poly6::new(h)?,
             spiky: Spiky::new(h)?,
+            cubic_spline: CubicSpline::new(h)?,
+            wendland_c2: WendlandC2::new(h)?,
             viscosity: Viscosity::new(h)?,
         })
+    }
+
+    /// The pressure-gradient kernel's
+    /// [`gradient_constant`](SmoothingKernel::gradient_constant).
+    pub fn gradient_constant(&self) -> f32 {
+        with_kernel!(self, self.model.gradient_kernel, k => k.gradient_constant())
+    }
+
+    /// `W(0)` of the density kernel.
+    pub fn density_self(&self) -> f32 {
+        with_kernel!(self, self.model.density_kernel, k => k.value_r2(0.0))
+    }
+}
+
+/// The particle mass that gives a particle inside a cubic lattice of
+/// `fluid.spacing` exactly `fluid.rest_density` through the density sum of
+/// `kind`: `ρ0 / Σ_k W(|k| dx)`, summed in f64 (with `m = ρ0 dx³` a
+/// lattice would be a few percent off for `h = 2 dx`, and the fluid would
+/// start under tension or compression).
+pub fn particle_mass(fluid: &FluidParams, kind: KernelKind) -> f32 {
+    fn sum<P: Profile>(k: &SmoothingKernel<P>, fluid: &FluidParams) -> f64 {
+        let (h, dx) = (f64::from(fluid.h), f64::from(fluid.spacing));
+        let reach = (h / dx).ceil() as i64;
+        let mut sum = 0.0;
+        for i in -reach..=reach {
+            for j in -reach..=reach {
+                for l in -reach..=reach {
+                    let r2 = (i * i + j * j + l * l) as f64 * dx * dx;
+                    sum += f64::from(k.value_r2(r2 as f32));
+                }
+            }
+        }
+        sum
+    }
+    let total = match kind {
+        // Poly6 in closed form in f64, as before kernels were a choice
+        // (the `muller2003` preset keeps its bits).
+        KernelKind::Poly6 => return fluid.particle_mass(),
+        KernelKind::Spiky => Spiky::new(fluid.h).map(|k| sum(&k, fluid)),
+        KernelKind::CubicSpline => CubicSpline::new(fluid.h).map(|k| sum(&k, fluid)),
+        KernelKind::WendlandC2 => WendlandC2::new(fluid.h).map(|k| sum(&k, fluid)),
+    };
+    match total {
+        Ok(s) if s > 0.0 => (f64::from(fluid.rest_density) / s) as f32,
+        _ => fluid.particle_mass(),
     }
 }
 
@@ -205,15 +292,22 @@ pub fn inverse_renormalisation(
 /// [`inverse_renormalisation`] for every particle of a [`Group`].
 #[inline(always)]
 pub fn inverse_renormalisation_of<G: Group>(g: &G, kernels: &Kernels, phases: Phases<'_>) -> G::R {
+    with_kernel!(kernels, kernels.model.gradient_kernel, k => renormalisation_with(g, k, phases))
+}
+
+/// [`inverse_renormalisation_of`] for one gradient kernel.
+#[inline(always)]
+fn renormalisation_with<G: Group, P: Profile>(
+    g: &G,
+    kernel: &SmoothingKernel<P>,
+    phases: Phases<'_>,
+) -> G::R {
     let mut sum = G::R::splat(0.0);
     g.for_each(|j, _, r2, inside| {
         let fluid = phases.fluid_of(j);
         let volume = G::R::splat(phases.mass_of(j) / fluid.rest_density);
         // (The sum below masks by `inside`.)
-        let gradient = keep(
-            r2.gt(G::R::splat(0.0)),
-            kernels.spiky.gradient_factor_inside(r2),
-        );
+        let gradient = keep(r2.gt(G::R::splat(0.0)), kernel.gradient_factor_inside(r2));
         sum += keep(inside, volume * r2 * gradient);
     });
     G::R::splat(1.0) / max(-sum / G::R::splat(3.0), MIN_RENORMALISATION)
@@ -252,7 +346,7 @@ pub struct Fields<'a> {
 /// memory).
 #[inline(always)]
 pub fn muller_terms<R: Real>(kernels: &Kernels, mass: R, density: R, pressure: R) -> [R; 2] {
-    let c = R::splat(-kernels.spiky.gradient_constant());
+    let c = R::splat(-kernels.gradient_constant());
     let a = c * mass / (R::splat(2.0) * density);
     [a, pressure * a]
 }
@@ -267,18 +361,27 @@ pub fn density(s: &impl Neighbours, kernels: &Kernels, phases: Phases<'_>, i: us
 /// [`density`] for every particle of a [`Group`].
 #[inline(always)]
 pub fn density_of<G: Group>(g: &G, kernels: &Kernels, phases: Phases<'_>) -> G::R {
-    let w0 = G::R::splat(kernels.poly6.value_r2(0.0));
-    let poly6 = &kernels.poly6;
+    with_kernel!(kernels, kernels.model.density_kernel, k => density_with(g, k, phases))
+}
+
+/// [`density_of`] for one density kernel.
+#[inline(always)]
+fn density_with<G: Group, P: Profile>(
+    g: &G,
+    kernel: &SmoothingKernel<P>,
+    phases: Phases<'_>,
+) -> G::R {
+    let w0 = G::R::splat(kernel.value_r2(0.0));
     if phases.mass.len() == 1 {
         let mut sum = w0;
-        g.for_each(|_, _, r2, inside| sum += keep(inside, poly6.value_r2_inside(r2)));
+        g.for_each(|_, _, r2, inside| sum += keep(inside, kernel.value_r2_inside(r2)));
         return G::R::splat(phases.mass[0]) * sum;
     }
     let mut rho = g.load(|i| phases.mass_of(i)) * w0;
     g.for_each(|j, _, r2, inside| {
         rho += keep(
             inside,
-            G::R::splat(phases.mass_of(j)) * poly6.value_r2_inside(r2),
+            G::R::splat(phases.mass_of(j)) * kernel.value_r2_inside(r2),
         );
     });
     rho
@@ -320,12 +423,16 @@ pub fn forces_of<G: Group>(
     const MULLER: u8 = 0;
     const MONAGHAN: u8 = 1;
     const RENORMALISED: u8 = 2;
-    fn by_viscosity<G: Group, const FORM: u8>(a: ForceArgs<'_, '_, G>, viscous: bool) -> [G::R; 3] {
+    fn by_viscosity<G: Group, P: Profile, const FORM: u8>(
+        a: ForceArgs<'_, '_, G>,
+        w: &SmoothingKernel<P>,
+        viscous: bool,
+    ) -> [G::R; 3] {
         match (viscous, a.phases.mass.len() == 1) {
-            (false, true) => forces_with::<G, FORM, false, true>(a),
-            (false, false) => forces_with::<G, FORM, false, false>(a),
-            (true, true) => forces_with::<G, FORM, true, true>(a),
-            (true, false) => forces_with::<G, FORM, true, false>(a),
+            (false, true) => forces_with::<G, P, FORM, false, true>(a, w),
+            (false, false) => forces_with::<G, P, FORM, false, false>(a, w),
+            (true, true) => forces_with::<G, P, FORM, true, true>(a, w),
+            (true, false) => forces_with::<G, P, FORM, true, false>(a, w),
         }
     }
     let a = ForceArgs {
@@ -336,11 +443,12 @@ pub fn forces_of<G: Group>(
         f,
     };
     let viscous = phases.fluids.iter().any(|f| f.viscosity > 0.0);
-    match phases.fluids[0].pressure_force {
-        PressureForce::Muller => by_viscosity::<G, MULLER>(a, viscous),
-        PressureForce::Monaghan => by_viscosity::<G, MONAGHAN>(a, viscous),
-        PressureForce::MonaghanRenormalised => by_viscosity::<G, RENORMALISED>(a, viscous),
-    }
+    let form = phases.fluids[0].pressure_force;
+    with_kernel!(kernels, kernels.model.gradient_kernel, w => match form {
+        PressureForce::Muller => by_viscosity::<G, _, MULLER>(a, w, viscous),
+        PressureForce::Monaghan => by_viscosity::<G, _, MONAGHAN>(a, w, viscous),
+        PressureForce::MonaghanRenormalised => by_viscosity::<G, _, RENORMALISED>(a, w, viscous),
+    })
 }
 
 /// The inputs of [`forces_of`].
@@ -355,8 +463,9 @@ struct ForceArgs<'g, 'a, G> {
 /// [`forces_of`] for one pressure form (0 Müller, 1 Monaghan, 2
 /// renormalised), with or without viscosity, for one fluid or several.
 #[inline(always)]
-fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool>(
+fn forces_with<G: Group, P: Profile, const FORM: u8, const VISCOUS: bool, const SINGLE: bool>(
     a: ForceArgs<'_, '_, G>,
+    w: &SmoothingKernel<P>,
 ) -> [G::R; 3] {
     let ForceArgs {
         g,
@@ -401,7 +510,7 @@ fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool
             // multiply-add, and the sum below fused too. (Only here: the
             // Monaghan forms keep the bits the hydrostatic test measured.)
             0 => {
-                let (shape, q) = kernels.spiky.gradient_shape_fraction_inside(r2);
+                let (shape, q) = w.gradient_shape_fraction_inside(r2);
                 let [a_j, b_j] = f.muller_terms[j];
                 keep(
                     inside & r2.gt(zero),
@@ -417,7 +526,7 @@ fn forces_with<G: Group, const FORM: u8, const VISCOUS: bool, const SINGLE: bool
                 } else {
                     rho_i * (own + splat(p_j / (rho_j * rho_j)))
                 };
-                let gradient = keep(r2.gt(zero), kernels.spiky.gradient_factor_inside(r2));
+                let gradient = keep(r2.gt(zero), w.gradient_factor_inside(r2));
                 keep(inside, splat(m_j) * shared * gradient)
             }
         };

@@ -18,6 +18,8 @@ pub enum Pass {
     Pressure,
     /// Pressure and viscosity forces, plus gravity.
     Forces,
+    /// Wall-pressure walls: the force the walls' density implies.
+    WallPressure,
     /// Colour-field surface tension.
     SurfaceTension,
     /// External force fields.
@@ -43,6 +45,7 @@ impl Pass {
             Pass::WallDensity => "wall density",
             Pass::Pressure => "pressure",
             Pass::Forces => "forces",
+            Pass::WallPressure => "wall pressure",
             Pass::SurfaceTension => "surface tension",
             Pass::ExternalFields => "external fields",
             Pass::TimeStep => "time step",
@@ -54,12 +57,13 @@ impl Pass {
     }
 
     /// Every pass, in pipeline order.
-    pub const ALL: [Pass; 12] = [
+    pub const ALL: [Pass; 13] = [
         Pass::Neighbours,
         Pass::Density,
         Pass::WallDensity,
         Pass::Pressure,
         Pass::Forces,
+        Pass::WallPressure,
         Pass::SurfaceTension,
         Pass::ExternalFields,
         Pass::TimeStep,
@@ -70,18 +74,24 @@ impl Pass {
     ];
 }
 
-/// The passes a setup needs, in order: no walls, no wall passes; zero
+/// The passes a setup needs, in order: no walls, no wall passes (Harada
+/// walls: wall density and push-back; wall-pressure walls: wall density,
+/// wall pressure and the collision backstop; Müller walls: collision); zero
 /// surface tension, no colour-field pass; no fields, no field pass; no
 /// emitters, no emission pass.
 pub fn plan(setup: &Setup) -> Vec<Pass> {
     let walls = !setup.walls.planes.is_empty();
-    let harada = walls && matches!(setup.walls.model, BoundaryModel::Harada { .. });
-    let muller = walls && matches!(setup.walls.model, BoundaryModel::Muller { .. });
+    let model = setup.walls.model;
+    let harada = walls && matches!(model, BoundaryModel::Harada { .. });
+    let pressure = walls && matches!(model, BoundaryModel::WallPressure { .. });
+    let muller = walls && matches!(model, BoundaryModel::Muller { .. });
     Pass::ALL
         .into_iter()
         .filter(|pass| match pass {
-            Pass::WallDensity | Pass::WallPushBack => harada,
-            Pass::WallCollision => muller,
+            Pass::WallDensity => harada || pressure,
+            Pass::WallPushBack => harada,
+            Pass::WallPressure => pressure,
+            Pass::WallCollision => muller || pressure,
             Pass::SurfaceTension => setup.fluid.surface_tension > 0.0,
             Pass::ExternalFields => !setup.fields.is_empty(),
             Pass::Emit => !setup.emitters.is_empty(),

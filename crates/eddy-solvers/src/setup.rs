@@ -40,6 +40,9 @@ pub struct Setup {
     pub neighbours: StructureKind,
     /// Divergence bounds.
     pub limits: Limits,
+    /// The kernels of the density sum and the pressure gradient (one
+    /// choice for every fluid: they share one `h`).
+    pub model: crate::Model,
     /// Re-sort particles by cell every this many steps (0 = never).
     pub sort_every: u32,
     /// The skin of the Verlet neighbour lists, as a fraction of `h`: the
@@ -87,8 +90,18 @@ impl Setup {
             .fold(0.0, f32::max)
     }
 
+    /// The largest kinematic viscosity `μ / ρ0` over every fluid, m²/s:
+    /// what the viscous time-step limit uses.
+    pub fn max_kinematic_viscosity(&self) -> f32 {
+        std::iter::once(&self.fluid)
+            .chain(&self.more_fluids)
+            .map(|f| f.viscosity / f.rest_density)
+            .fold(0.0, f32::max)
+    }
+
     /// A setup with these particles at rest and everything else default:
-    /// gravity −9.81 y, no walls, symplectic Euler, adaptive dt, uniform grid.
+    /// gravity −9.81 y, no walls, symplectic Euler, adaptive dt, uniform
+    /// grid, the [`ModelPreset::Consistent`](crate::ModelPreset) kernels.
     pub fn new(fluid: FluidParams, positions: Vec<Vec3>) -> Self {
         let velocities = vec![Vec3::ZERO; positions.len()];
         Setup {
@@ -108,9 +121,29 @@ impl Setup {
             },
             neighbours: StructureKind::Uniform,
             limits: Limits::default(),
+            model: crate::Model::default(),
             sort_every: 10,
             neighbour_skin: DEFAULT_NEIGHBOUR_SKIN,
         }
+    }
+
+    /// Applies a model preset: its kernels, and its pressure force to every
+    /// fluid.
+    pub fn apply_preset(&mut self, preset: crate::ModelPreset) {
+        self.model = preset.model();
+        self.fluid.pressure_force = preset.pressure_force();
+        for f in &mut self.more_fluids {
+            f.pressure_force = preset.pressure_force();
+        }
+    }
+
+    /// The particle mass of each fluid, fluid 0 first: what makes a
+    /// lattice at rest exactly `ρ0` through the model's density kernel.
+    pub fn particle_masses(&self) -> Vec<f32> {
+        self.fluids()
+            .iter()
+            .map(|f| crate::physics::particle_mass(f, self.model.density_kernel))
+            .collect()
     }
 
     /// Every fluid, fluid 0 first.

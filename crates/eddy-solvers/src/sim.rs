@@ -69,11 +69,18 @@ impl<E: Executor> Simulation<E> {
         setup.validate()?;
         let fluid = setup.fluid;
         let fluids = setup.fluids();
-        let masses: Vec<f32> = fluids.iter().map(|f| f.particle_mass()).collect();
+        let masses = setup.particle_masses();
         let mass = masses[0];
         let wall_table = match setup.walls.model {
-            BoundaryModel::Harada { .. } if !setup.walls.planes.is_empty() => {
-                Some(WallWeightTable::new(fluid.h, fluid.spacing, mass)?)
+            BoundaryModel::Harada { .. } | BoundaryModel::WallPressure { .. }
+                if !setup.walls.planes.is_empty() =>
+            {
+                Some(WallWeightTable::new(
+                    setup.model.density_kernel,
+                    fluid.h,
+                    fluid.spacing,
+                    mass,
+                )?)
             }
             _ => None,
         };
@@ -94,7 +101,7 @@ impl<E: Executor> Simulation<E> {
         )?;
         Ok(Simulation {
             passes: pipeline::plan(&setup),
-            kernels: Kernels::new(fluid.h)?,
+            kernels: Kernels::new(fluid.h, setup.model)?,
             sound: setup.max_speed_of_sound(),
             rest_densities: fluids.iter().map(|f| f.rest_density).collect(),
             inverse_kappa: Vec::new(),
@@ -444,6 +451,16 @@ impl<E: Executor> Simulation<E> {
                     )
                 });
             }
+            Pass::WallPressure => {
+                if let Some(table) = &self.wall_table {
+                    let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
+                    let (rho, pr) = (&p.densities, &p.pressures);
+                    exec.for_each(&mut p.accelerations, |i, a| {
+                        let scale = masses[usize::from(of[i])] / masses[0];
+                        *a += table.pressure_acceleration(planes, x[i], pr[i], rho[i], scale);
+                    });
+                }
+            }
             Pass::SurfaceTension => {
                 let rho = &p.densities;
                 let phases = Phases {
@@ -524,7 +541,9 @@ impl<E: Executor> Simulation<E> {
                 }
             }
             Pass::WallCollision => {
-                if let BoundaryModel::Muller { restitution } = self.setup.walls.model {
+                if let BoundaryModel::Muller { restitution }
+                | BoundaryModel::WallPressure { restitution } = self.setup.walls.model
+                {
                     let planes = &self.setup.walls.planes;
                     exec.for_each2(&mut p.positions, &mut p.velocities, |_, x, v| {
                         boundary::collide(planes, restitution, x, v);

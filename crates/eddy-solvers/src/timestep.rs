@@ -8,14 +8,44 @@ use crate::params::positive;
 pub enum TimeStep {
     /// The same `dt` every step, in seconds.
     Fixed(f32),
-    /// `dt = min(max_dt, λ h / (c + |v|max), 0.25 √(h / |a|max))`: the CFL
-    /// condition with the speed of sound `c`, and the force criterion.
+    /// `dt = min(max_dt, λ h / (c + |v|max), 0.25 √(h / |a|max), 0.125 h²
+    /// / ν)`: the CFL condition with the speed of sound `c`, the force
+    /// criterion, and the viscous limit (Monaghan 1992; Morris et al.
+    /// 1997) with the largest kinematic viscosity `ν = μ / ρ0`.
     Adaptive {
         /// The CFL factor `λ` (0.4 is usual).
         cfl: f32,
         /// The largest step allowed, in seconds.
         max_dt: f32,
     },
+}
+
+/// Which bound decided a step's `dt`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DtLimit {
+    /// A fixed time step.
+    Fixed,
+    /// The adaptive policy's `max_dt`.
+    MaxDt,
+    /// The CFL condition on `c + |v|max`.
+    Cfl,
+    /// The force criterion `0.25 √(h / |a|max)`.
+    Force,
+    /// The viscous limit `0.125 h² ρ0 / μ`.
+    Viscous,
+}
+
+impl DtLimit {
+    /// A short name, as `stats.csv` writes it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            DtLimit::Fixed => "fixed",
+            DtLimit::MaxDt => "max_dt",
+            DtLimit::Cfl => "cfl",
+            DtLimit::Force => "force",
+            DtLimit::Viscous => "viscous",
+        }
+    }
 }
 
 impl TimeStep {
@@ -33,11 +63,25 @@ impl TimeStep {
         }
     }
 
-    /// This step's `dt` from the support radius, speed of sound and the
-    /// largest speed and acceleration now.
-    pub fn choose(&self, h: f32, c: f32, max_speed: f32, max_accel: f32) -> f32 {
+    /// This step's `dt` from the support radius, speed of sound, the
+    /// largest speed and acceleration now and the largest kinematic
+    /// viscosity `ν` (m²/s, 0 for none).
+    pub fn choose(&self, h: f32, c: f32, max_speed: f32, max_accel: f32, nu: f32) -> f32 {
+        self.choose_with_limit(h, c, max_speed, max_accel, nu).0
+    }
+
+    /// [`choose`](Self::choose), and which bound decided (ties go to the
+    /// first of max_dt, CFL, force, viscous).
+    pub fn choose_with_limit(
+        &self,
+        h: f32,
+        c: f32,
+        max_speed: f32,
+        max_accel: f32,
+        nu: f32,
+    ) -> (f32, DtLimit) {
         match *self {
-            TimeStep::Fixed(dt) => dt,
+            TimeStep::Fixed(dt) => (dt, DtLimit::Fixed),
             TimeStep::Adaptive { cfl, max_dt } => {
                 let courant = cfl * h / (c + max_speed);
                 let force = if max_accel > 0.0 {
@@ -45,7 +89,23 @@ impl TimeStep {
                 } else {
                     f32::INFINITY
                 };
-                max_dt.min(courant).min(force)
+                let viscous = if nu > 0.0 {
+                    0.125 * h * h / nu
+                } else {
+                    f32::INFINITY
+                };
+                let mut best = (max_dt, DtLimit::MaxDt);
+                for (dt, limit) in [
+                    (courant, DtLimit::Cfl),
+                    (force, DtLimit::Force),
+                    (viscous, DtLimit::Viscous),
+                ] {
+                    // `min` as before: NaN never wins.
+                    if dt < best.0 {
+                        best = (dt, limit);
+                    }
+                }
+                best
             }
         }
     }
@@ -105,6 +165,7 @@ pub fn assess(
 ) -> Result<crate::StepReport, SolverError> {
     use crate::{Divergence, DivergenceReason};
     let h = setup.fluid.h;
+    let nu = setup.max_kinematic_viscosity();
     let diverged = |particle: u32, reason: DivergenceReason| {
         SolverError::Diverged(Box::new(Divergence {
             step: step + 1,
@@ -115,8 +176,9 @@ pub fn assess(
     };
     let Some(m) = maxima else {
         // Nothing to move yet (emitters not started): the policy's dt.
-        let dt = setup.time_step.choose(h, sound, 0.0, 0.0);
+        let (dt, limit) = setup.time_step.choose_with_limit(h, sound, 0.0, 0.0, nu);
         return Ok(crate::StepReport {
+            limit,
             step: step + 1,
             time: time + f64::from(dt),
             dt,
@@ -138,7 +200,9 @@ pub fn assess(
             return Err(diverged(id, DivergenceReason::NonFinite { quantity }));
         }
     }
-    let dt = setup.time_step.choose(h, sound, speed, accel);
+    let (dt, limit) = setup
+        .time_step
+        .choose_with_limit(h, sound, speed, accel, nu);
     let cfl = cfl_number(dt, h, sound, speed);
     let limits = setup.limits;
     if cfl > limits.max_cfl {
@@ -153,6 +217,7 @@ pub fn assess(
         ));
     }
     Ok(crate::StepReport {
+        limit,
         step: step + 1,
         time: time + f64::from(dt),
         dt,

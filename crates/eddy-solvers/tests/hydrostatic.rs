@@ -22,8 +22,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, BoundaryModel, EquationOfState, FluidParams, PressureForce, Serial, SerialBackend,
-    Setup, TimeStep, Walls, boundary,
+    Backend, BoundaryModel, EquationOfState, FluidParams, ModelPreset, PressureForce, Serial,
+    SerialBackend, Setup, TimeStep, Walls, boundary,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -44,8 +44,19 @@ struct Settled {
     worst_layer: f64,
 }
 
+/// Harada's walls as published and `preset`'s kernels with pressure `form`.
+fn paper_walls(preset: ModelPreset, form: PressureForce) -> impl FnOnce(&mut Setup) {
+    move |s| {
+        s.apply_preset(preset);
+        s.fluid.pressure_force = form;
+        s.walls.model = BoundaryModel::Harada {
+            push_distance: 0.5 * s.fluid.spacing,
+        };
+    }
+}
+
 /// Settles the tank and measures its pressure profile.
-fn settled_pressure_slope(form: PressureForce) -> Settled {
+fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
     let (dx, g) = (0.02f32, 9.81f32);
     let [nx, ny, nz] = [12usize, 16, 12];
     let depth = ny as f32 * dx;
@@ -56,7 +67,6 @@ fn settled_pressure_slope(form: PressureForce) -> Settled {
         gamma: 7.0,
     };
     fluid.viscosity = 20.0;
-    fluid.pressure_force = form;
     let h = fluid.h;
     let mut setup = Setup::new(fluid, samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO));
     setup.walls = Walls {
@@ -69,6 +79,7 @@ fn settled_pressure_slope(form: PressureForce) -> Settled {
         cfl: 0.4,
         max_dt: 1e-3,
     };
+    configure(&mut setup);
     let mut sim = SerialBackend::new(setup, Serial).unwrap();
     while sim.time() < SETTLE {
         sim.step().unwrap();
@@ -144,7 +155,10 @@ fn tank_at_rest_settles_towards_hydrostatic_pressure() {
         slope: monaghan,
         fluctuation,
         ..
-    } = settled_pressure_slope(PressureForce::Monaghan);
+    } = settled_pressure_slope(paper_walls(
+        ModelPreset::Muller2003,
+        PressureForce::Monaghan,
+    ));
     eprintln!(
         "Monaghan: dp/dy = {monaghan:.0} Pa/m ({:.1} % off ρ0 g), mean |ρ/ρ0 − 1| = {fluctuation:.4}",
         100.0 * (monaghan / hydrostatic - 1.0)
@@ -159,7 +173,10 @@ fn tank_at_rest_settles_towards_hydrostatic_pressure() {
         slope: renormalised,
         fluctuation,
         worst_layer,
-    } = settled_pressure_slope(PressureForce::MonaghanRenormalised);
+    } = settled_pressure_slope(paper_walls(
+        ModelPreset::Muller2003,
+        PressureForce::MonaghanRenormalised,
+    ));
     let off = renormalised / hydrostatic - 1.0;
     eprintln!(
         "renormalised: dp/dy = {renormalised:.0} Pa/m ({:.1} % off ρ0 g), mean |ρ/ρ0 − 1| = {fluctuation:.4}, \
@@ -178,11 +195,42 @@ fn tank_at_rest_settles_towards_hydrostatic_pressure() {
     assert!(worst_layer < 0.15, "worst layer {worst_layer}");
     assert!(fluctuation < 0.01, "density fluctuation {fluctuation}");
 
-    let muller = settled_pressure_slope(PressureForce::Muller).slope;
+    let muller =
+        settled_pressure_slope(paper_walls(ModelPreset::Muller2003, PressureForce::Muller)).slope;
     let ratio = muller / hydrostatic;
     eprintln!("Müller: dp/dy = {muller:.0} Pa/m ({ratio:.2} × ρ0 g)");
     assert!(
         (1.7..2.7).contains(&ratio),
         "Müller's slope is {ratio} × ρ0 g"
+    );
+}
+
+/// The default model (the consistent preset: cubic spline density and
+/// gradient, Monaghan's force; wall-pressure walls). Measured: slope 2.9 %
+/// steeper than `ρ0 g`, worst layer 7.5 % off `ρ0 g (H − y)` (the
+/// shallowest), mean `|ρ/ρ0 − 1|` 0.0027. Tried and worse: the
+/// renormalised form with the cubic spline (3.9 %, 6.4 %), Wendland C2
+/// (4.7 %, 10.3 %). The issue's goal of 2 % in every layer is not met;
+/// these are regression bounds.
+#[test]
+fn default_model_settles_towards_hydrostatic_pressure() {
+    let hydrostatic = -1000.0 * 9.81;
+    let s = settled_pressure_slope(|s| {
+        s.walls.model = BoundaryModel::WallPressure { restitution: 0.0 };
+    });
+    let off = s.slope / hydrostatic - 1.0;
+    eprintln!(
+        "default: dp/dy = {:.0} Pa/m ({:.1} % off ρ0 g), mean |ρ/ρ0 − 1| = {:.4}, worst layer {:.1} %",
+        s.slope,
+        100.0 * off,
+        s.fluctuation,
+        100.0 * s.worst_layer
+    );
+    assert!(off.abs() < 0.05, "slope {:.1} % off", 100.0 * off);
+    assert!(s.worst_layer < 0.10, "worst layer {}", s.worst_layer);
+    assert!(
+        s.fluctuation < 0.01,
+        "density fluctuation {}",
+        s.fluctuation
     );
 }

@@ -169,10 +169,27 @@ fn free_fall_matches_kinematics() {
 fn wall_weight_table_matches_direct_sum() {
     let (h, dx) = (0.04f32, 0.02f32);
     let mass = 1000.0 * dx * dx * dx;
-    let table = WallWeightTable::new(h, dx, mass).unwrap();
+    let table = WallWeightTable::new(eddy_kernels::KernelKind::Poly6, h, dx, mass).unwrap();
     let kernel = eddy_kernels::Poly6::new(h).unwrap();
+    let cubic = WallWeightTable::new(eddy_kernels::KernelKind::CubicSpline, h, dx, mass).unwrap();
+    let cubic_kernel = eddy_kernels::CubicSpline::new(h).unwrap();
     for k in 0..40 {
         let d = k as f32 * 0.001 + 0.0003;
+        let direct = WallWeightTable::direct_sum(&cubic_kernel, dx, mass, d);
+        let got = cubic.value(d);
+        assert!(
+            (got - direct).abs() <= 2e-3 * cubic.value(0.0),
+            "cubic spline, d = {d}: {got} vs {direct}"
+        );
+        // The slope is the interpolation's: a central difference of it.
+        if d + 1e-4 < h && d > 1e-4 {
+            let fd = (cubic.value(d + 1e-5) - cubic.value(d - 1e-5)) / 2e-5;
+            let slope = cubic.slope(d);
+            assert!(
+                (fd - slope).abs() <= 0.02 * slope.abs() + 1e-3 * cubic.value(0.0) / h,
+                "slope at {d}: {slope} vs {fd}"
+            );
+        }
         let direct = WallWeightTable::direct_sum(&kernel, dx, mass, d);
         let got = table.value(d);
         assert!(
@@ -617,18 +634,27 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
     oil.rest_density = 800.0;
     oil.viscosity = 0.5;
     let h = water.h;
-    let kernels = Kernels::new(h).unwrap();
     let skin = 0.1 * h;
     let mut grid = UniformGrid::default();
     grid.build(&x, h + skin).unwrap();
     let mut lists = VerletLists::default();
     lists.build(&grid, &x, h, skin);
     let q = lists.query(&x);
-    for form in [
+    let models = [
+        eddy_solvers::ModelPreset::Muller2003.model(),
+        eddy_solvers::ModelPreset::Consistent.model(),
+        eddy_solvers::Model {
+            density_kernel: eddy_kernels::KernelKind::WendlandC2,
+            gradient_kernel: eddy_kernels::KernelKind::Spiky,
+        },
+    ];
+    let forms = [
         PressureForce::Muller,
         PressureForce::Monaghan,
         PressureForce::MonaghanRenormalised,
-    ] {
+    ];
+    for (model, form) in models.iter().flat_map(|&m| forms.map(|f| (m, f))) {
+        let kernels = Kernels::new(h, model).unwrap();
         water.pressure_force = form;
         let fluids = [water, oil];
         let masses = [water.particle_mass(), oil.particle_mass()];
@@ -733,7 +759,7 @@ proptest::proptest! {
         let xl = [lanes(0), lanes(1), lanes(2)];
         let push = boundary::push_back_of(&planes, 0.5 * dx, dt, xl).map(|v| v.to_array());
         let fluid = FluidParams::water(dx);
-        let table = WallWeightTable::new(fluid.h, dx, 1.0).unwrap();
+        let table = WallWeightTable::new(eddy_kernels::KernelKind::Poly6, fluid.h, dx, 1.0).unwrap();
         let beyond = boundary::beyond_of(&planes, table.support(), xl).to_array();
         for l in 0..CLUSTER {
             let scalar = boundary::push_back(&planes, 0.5 * dx, dt, x[l]);

@@ -45,6 +45,7 @@ struct Pipelines {
     external_fields: wgpu::ComputePipeline,
     wall_density: wgpu::ComputePipeline,
     push_back: wgpu::ComputePipeline,
+    wall_pressure: wgpu::ComputePipeline,
     collide: wgpu::ComputePipeline,
     integrate: wgpu::ComputePipeline,
     maxima: wgpu::ComputePipeline,
@@ -91,6 +92,7 @@ impl Pipelines {
             external_fields: p(&forces, "external_fields"),
             wall_density: p(&walls, "wall_density"),
             push_back: p(&walls, "push_back"),
+            wall_pressure: p(&walls, "wall_pressure"),
             collide: p(&walls, "collide"),
             integrate: p(&integration, "integrate"),
             maxima: p(&statistics, "maxima"),
@@ -310,24 +312,32 @@ impl GpuBackend {
         }
         let fluid = setup.fluid;
         let fluids = setup.fluids();
-        let masses: Vec<f32> = fluids.iter().map(|f| f.particle_mass()).collect();
+        let masses = setup.particle_masses();
         let kind = setup.neighbours;
         let sound = setup.max_speed_of_sound();
-        let kernels = eddy_solvers::physics::Kernels::new(fluid.h)?;
-        let (poly6, spiky, viscosity) = (
-            kernels.poly6.scales(),
-            kernels.spiky.scales(),
-            kernels.viscosity.scales(),
-        );
-        let harada = matches!(setup.walls.model, BoundaryModel::Harada { .. })
-            && !setup.walls.planes.is_empty();
-        let table = if harada {
-            Some(WallWeightTable::new(fluid.h, fluid.spacing, masses[0])?)
+        let model = setup.model;
+        let kernels = eddy_solvers::physics::Kernels::new(fluid.h, model)?;
+        let (poly6, viscosity) = (kernels.poly6.scales(), kernels.viscosity.scales());
+        let density = eddy_solvers::with_kernel!(kernels, model.density_kernel, k => k.scales());
+        let gradient = eddy_solvers::with_kernel!(kernels, model.gradient_kernel, k => k.scales());
+        let wall_density = matches!(
+            setup.walls.model,
+            BoundaryModel::Harada { .. } | BoundaryModel::WallPressure { .. }
+        ) && !setup.walls.planes.is_empty();
+        let table = if wall_density {
+            Some(WallWeightTable::new(
+                model.density_kernel,
+                fluid.h,
+                fluid.spacing,
+                masses[0],
+            )?)
         } else {
             None
         };
         let (restitution, push_distance) = match setup.walls.model {
-            BoundaryModel::Muller { restitution } => (restitution, 0.0),
+            BoundaryModel::Muller { restitution } | BoundaryModel::WallPressure { restitution } => {
+                (restitution, 0.0)
+            }
             BoundaryModel::Harada { push_distance } => (0.0, push_distance),
         };
         let table_values = table.as_ref().map_or(&[][..], |t| t.values());
@@ -355,7 +365,7 @@ impl GpuBackend {
             inv_h2: poly6.inv_h2,
             poly6_value: poly6.value,
             poly6_curvature: poly6.curvature,
-            spiky_curvature: spiky.curvature,
+            gradient_curvature: gradient.curvature,
             viscosity_curvature: viscosity.curvature,
             dt: 0.0,
             integrator: match setup.integrator {
@@ -374,6 +384,10 @@ impl GpuBackend {
             push_distance,
             table_step: table.as_ref().map_or(1.0, |t| t.step()),
             table_len: table_values.len() as u32,
+            density_value: density.value,
+            density_kernel: model.density_kernel.code(),
+            gradient_kernel: model.gradient_kernel.code(),
+            pad: 0,
         };
         let fluid_data: Vec<layout::Fluid> = fluids
             .iter()
@@ -939,6 +953,7 @@ impl GpuBackend {
             Pass::ExternalFields => self.run(&[&p.external_fields], n)?,
             Pass::TimeStep => *report = Some(self.time_step()?),
             Pass::WallPushBack => self.run(&[&p.push_back], n)?,
+            Pass::WallPressure => self.run(&[&p.wall_pressure], n)?,
             Pass::Integrate | Pass::WallCollision => {
                 let pipeline = if pass == Pass::Integrate {
                     &p.integrate

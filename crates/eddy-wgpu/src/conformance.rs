@@ -138,8 +138,11 @@ pub fn aggregates(reference: &Aggregates, gpu: &Aggregates, drops: (usize, usize
 
 /// Setups for what the built-in scenes do not cover: leap-frog and
 /// explicit Euler, the linear equation of state, Monaghan's plain form, a
-/// uniform field, Müller walls with leap-frog, and two fluids (different
-/// density, viscosity and surface tension) at once. Compared like the
+/// uniform field, Müller walls with leap-frog, two fluids (different
+/// density, viscosity and surface tension) at once, and the kernels and
+/// walls the default (consistent preset, cubic spline, wall-pressure
+/// walls) does not use: the `muller2003` preset with Harada's push-back,
+/// Wendland C2, and spiky density with a poly6 gradient. Compared like the
 /// built-in scenes, by the tests and by `cargo xtask conformance`.
 pub fn variants() -> Vec<(&'static str, Setup)> {
     use eddy_solvers::{
@@ -194,5 +197,29 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
         push_distance: 0.5 * dx,
     });
     out.push(("two fluids, surface tension, renormalised", s));
+
+    let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
+    s.apply_preset(eddy_solvers::ModelPreset::Muller2003);
+    s.walls = tank(BoundaryModel::Harada {
+        push_distance: 0.5 * dx,
+    });
+    out.push(("muller2003 preset, Harada push-back", s));
+
+    let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
+    s.model = eddy_solvers::Model {
+        density_kernel: eddy_solvers::eddy_kernels::KernelKind::WendlandC2,
+        gradient_kernel: eddy_solvers::eddy_kernels::KernelKind::WendlandC2,
+    };
+    s.fluid.viscosity = 0.05;
+    s.walls = tank(BoundaryModel::WallPressure { restitution: 0.3 });
+    out.push(("Wendland C2, wall-pressure walls", s));
+
+    let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
+    s.model = eddy_solvers::Model {
+        density_kernel: eddy_solvers::eddy_kernels::KernelKind::Spiky,
+        gradient_kernel: eddy_solvers::eddy_kernels::KernelKind::Poly6,
+    };
+    s.walls = tank(BoundaryModel::WallPressure { restitution: 0.0 });
+    out.push(("spiky density, poly6 gradient", s));
     out
 }

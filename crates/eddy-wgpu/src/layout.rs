@@ -47,8 +47,8 @@ pub struct Params {
     pub poly6_value: f32,
     /// Poly6 `σ / h⁵`.
     pub poly6_curvature: f32,
-    /// Spiky `σ / h⁵`.
-    pub spiky_curvature: f32,
+    /// The pressure-gradient kernel's `σ / h⁵`.
+    pub gradient_curvature: f32,
     /// Viscosity-kernel `σ / h⁵`.
     pub viscosity_curvature: f32,
     /// This step's `dt`.
@@ -69,6 +69,14 @@ pub struct Params {
     pub table_step: f32,
     /// Entries in the wall-weight table.
     pub table_len: u32,
+    /// The density kernel's `σ / h³`.
+    pub density_value: f32,
+    /// The density kernel, as `eddy_kernels::KernelKind::code`.
+    pub density_kernel: u32,
+    /// The pressure-gradient kernel, as `eddy_kernels::KernelKind::code`.
+    pub gradient_kernel: u32,
+    /// Keeps the struct a multiple of 16 bytes, as WGSL's is.
+    pub pad: u32,
 }
 
 /// Mirrors WGSL `Fluid`: one fluid's parameters and particle mass.

@@ -64,8 +64,9 @@ fn params_matches_its_wgsl_struct() {
         size_of::<Params>(),
         fields!(Params: n, fluid_count, plane_count, field_count, cells, slice_count, slots, axis,
             origin, cell, dims, inv_cell, gravity, h, h2, inv_h, inv_h2, poly6_value,
-            poly6_curvature, spiky_curvature, viscosity_curvature, dt, integrator, started,
-            pressure_form, any_viscosity, restitution, push_distance, table_step, table_len),
+            poly6_curvature, gradient_curvature, viscosity_curvature, dt, integrator, started,
+            pressure_form, any_viscosity, restitution, push_distance, table_step, table_len,
+            density_value, density_kernel, gradient_kernel, pad),
     );
 }
 

@@ -1,0 +1,130 @@
+//! The energy budget of a state: kinetic, gravitational potential and the
+//! equation of state's internal energy. Their sum is the first diagnostic
+//! of every run: without emitters, and with walls that do no work, it may
+//! fall (viscosity, wall restitution), never rise.
+
+use glam::Vec3;
+
+use crate::params::{EquationOfState, FluidParams};
+use crate::state::Particles;
+
+/// The energy of a state, J, summed in f64.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Energy {
+    /// `Σ ½ m |v|²`.
+    pub kinetic: f64,
+    /// `Σ −m g·x`: gravitational potential energy relative to the origin.
+    pub potential: f64,
+    /// `Σ m e(ρ)`, with `e(ρ) = ∫_{ρ0}^{ρ} p(ρ')/ρ'² dρ'` the specific
+    /// internal energy of the equation of state
+    /// ([`FluidParams::internal_energy`]).
+    pub internal: f64,
+}
+
+impl Energy {
+    /// The energy of `particles`: each fluid's particle mass in `masses`
+    /// and parameters in `fluids` (fluid 0 first), under `gravity`. The
+    /// densities are those of the state's last step (what its pressures
+    /// were computed from).
+    pub fn of(
+        particles: &Particles,
+        masses: &[f32],
+        fluids: &[FluidParams],
+        gravity: Vec3,
+    ) -> Self {
+        let g = gravity.as_dvec3();
+        let mut e = Energy::default();
+        for k in 0..particles.len() {
+            let phase = usize::from(particles.phases[k]);
+            let m = f64::from(masses[phase]);
+            let x = particles.positions[k].as_dvec3();
+            e.kinetic += 0.5 * m * particles.velocities[k].as_dvec3().length_squared();
+            e.potential -= m * g.dot(x);
+            e.internal += m * fluids[phase].internal_energy(particles.densities[k]);
+        }
+        e
+    }
+
+    /// Kinetic + potential + internal.
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.potential + self.internal
+    }
+}
+
+impl EquationOfState {
+    /// The specific internal energy `e(ρ) = ∫_{ρ0}^{ρ} p(ρ')/ρ'² dρ'`, J/kg,
+    /// in closed form in f64: the work done compressing a unit mass from
+    /// rest density to `ρ` (never negative: `p` has the sign of `ρ − ρ0`).
+    /// Linear, `p = k (ρ − ρ0)`: `k (ln(ρ/ρ0) + ρ0/ρ − 1)`. Tait, `p = B
+    /// ((ρ/ρ0)^γ − 1)`: `B (((ρ/ρ0)^(γ−1) − 1) / ((γ−1) ρ0) + 1/ρ − 1/ρ0)`
+    /// (`γ = 1`: `B (ln(ρ/ρ0)/ρ0 + 1/ρ − 1/ρ0)`).
+    pub fn internal_energy(&self, rho: f64, rho0: f64) -> f64 {
+        if rho.is_nan() || rho <= 0.0 {
+            return 0.0;
+        }
+        let ratio = rho / rho0;
+        match *self {
+            EquationOfState::Linear { stiffness } => {
+                f64::from(stiffness) * (ratio.ln() + 1.0 / ratio - 1.0)
+            }
+            EquationOfState::Tait {
+                speed_of_sound,
+                gamma,
+            } => {
+                let (c, gamma) = (f64::from(speed_of_sound), f64::from(gamma));
+                let b = rho0 * c * c / gamma;
+                let compression = if (gamma - 1.0).abs() < 1e-9 {
+                    ratio.ln() / rho0
+                } else {
+                    (ratio.powf(gamma - 1.0) - 1.0) / ((gamma - 1.0) * rho0)
+                };
+                b * (compression + 1.0 / rho - 1.0 / rho0)
+            }
+        }
+    }
+}
+
+impl FluidParams {
+    /// The specific internal energy at density `rho`, J/kg, of the pressure
+    /// this fluid actually applies: [`EquationOfState::internal_energy`],
+    /// and zero below rest density where negative pressure is clamped
+    /// (the clamped pressure does no work there).
+    pub fn internal_energy(&self, rho: f32) -> f64 {
+        if self.clamp_negative_pressure && rho <= self.rest_density {
+            return 0.0;
+        }
+        self.eos
+            .internal_energy(f64::from(rho), f64::from(self.rest_density))
+    }
+}
+
+/// The energy emitters have brought in by time `t`, J: each particle's
+/// `½ m |v|² − m g·x` as its layer leaves the nozzle (emission depends on
+/// time alone, so this is a function of `t`). What a run's total energy
+/// may gain from emitters.
+pub fn emitted_energy(
+    emitters: &[crate::Emitter],
+    spacing: f32,
+    masses: &[f32],
+    gravity: Vec3,
+    t: f64,
+) -> f64 {
+    let g = gravity.as_dvec3();
+    emitters
+        .iter()
+        .map(|e| {
+            let m = f64::from(masses.get(usize::from(e.phase)).copied().unwrap_or(0.0));
+            let speed = f64::from(e.speed);
+            let layer = e.layer(spacing);
+            (0..e.layers_due(spacing, t))
+                .map(|k| {
+                    let born = f64::from(e.start) + k as f64 * e.period(spacing);
+                    e.layer_positions(spacing, k, born, &layer)
+                        .iter()
+                        .map(|x| m * (0.5 * speed * speed - g.dot(x.as_dvec3())))
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+        })
+        .sum()
+}

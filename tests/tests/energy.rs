@@ -1,0 +1,245 @@
+//! The energy budget: total energy (kinetic + gravitational + the equation
+//! of state's internal energy) may fall, never rise, with the default
+//! model; the paper's model is measured, not excused.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use eddy_rayon::{Rayon, RayonBackend};
+use eddy_scene::{BUILTINS, Scene};
+use eddy_solvers::energy::emitted_energy;
+use eddy_solvers::{
+    Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Setup, Walls,
+    boundary,
+};
+use eddy_spatial::samples;
+use glam::Vec3;
+
+/// Runs `setup` to `until` seconds, returning the total energy after
+/// every `every` seconds (the first at t = 0) and the setup's masses.
+fn totals(setup: Setup, until: f64, every: f64) -> Vec<f64> {
+    let (fluids, gravity) = (setup.fluids(), setup.gravity);
+    let mut sim = RayonBackend::new(setup, Rayon::global()).unwrap();
+    let masses = sim.particle_masses().to_vec();
+    let mut out = Vec::new();
+    let mut next = 0.0;
+    loop {
+        if sim.time() >= next {
+            let e = Energy::of(sim.read_state().unwrap(), &masses, &fluids, gravity);
+            out.push(e.total());
+            next += every;
+        }
+        if sim.time() >= until {
+            return out;
+        }
+        sim.step().unwrap();
+    }
+}
+
+/// Two 10³ blocks at ±2 m/s along x in free space (Tait, c = 25 m/s).
+fn collision(viscosity: f32) -> Setup {
+    let dx = 0.02;
+    let mut fluid = FluidParams::water(dx);
+    fluid.eos = EquationOfState::Tait {
+        speed_of_sound: 25.0,
+        gamma: 7.0,
+    };
+    fluid.viscosity = viscosity;
+    let mut x = samples::lattice_block([10, 10, 10], dx, Vec3::ZERO);
+    let n = x.len();
+    x.extend(samples::lattice_block(
+        [10, 10, 10],
+        dx,
+        Vec3::new(0.24, 0.0, 0.0),
+    ));
+    let mut setup = Setup::new(fluid, x);
+    setup.gravity = Vec3::ZERO;
+    setup.velocities = (0..2 * n)
+        .map(|k| Vec3::new(if k < n { 2.0 } else { -2.0 }, 0.0, 0.0))
+        .collect();
+    setup
+}
+
+fn rise(totals: &[f64]) -> f64 {
+    let max = totals.iter().copied().fold(f64::MIN, f64::max);
+    (max - totals[0]) / totals[0].abs()
+}
+
+#[test]
+fn colliding_blocks_conserve_energy_with_the_default_model() {
+    let e = totals(collision(0.0), 0.3, 0.01);
+    let drift: Vec<f64> = e.iter().map(|t| (t - e[0]) / e[0]).collect();
+    let worst = drift.iter().copied().map(f64::abs).fold(0.0, f64::max);
+    eprintln!("default, μ = 0: largest |ΔE|/E = {worst:.4}");
+    // Measured: +0.17 % at most.
+    assert!(worst < 0.01, "total energy drifts {worst}");
+}
+
+#[test]
+fn viscosity_only_removes_energy() {
+    let e = totals(collision(0.05), 0.3, 0.01);
+    for (k, w) in e.windows(2).enumerate() {
+        assert!(
+            w[1] <= w[0] * (1.0 + 1e-3),
+            "frame {k}: total energy rose from {} to {}",
+            w[0],
+            w[1]
+        );
+    }
+    assert!(e[e.len() - 1] < e[0], "viscosity removed nothing");
+}
+
+#[test]
+fn the_paper_model_gains_energy_and_that_is_recorded() {
+    // Müller 2003 exactly: poly6 density, spiky gradient, (p_i + p_j)/2ρ_j.
+    // Not asserted small: it is what the paper's model does. Measured
+    // before kernels were a choice: kinetic energy +34 %.
+    let mut setup = collision(0.0);
+    setup.apply_preset(ModelPreset::Muller2003);
+    let gain = rise(&totals(setup, 0.3, 0.01));
+    eprintln!(
+        "muller2003, μ = 0: total energy rises {:.1} %",
+        100.0 * gain
+    );
+    assert!(gain > 0.05, "the paper model's gain changed: {gain}");
+}
+
+/// A 10 × 6 × 10 block 0.2 m above the floor of a closed tank.
+fn drop_onto_floor(model: BoundaryModel) -> Setup {
+    let dx = 0.02;
+    let mut fluid = FluidParams::water(dx);
+    fluid.eos = EquationOfState::Tait {
+        speed_of_sound: 25.0,
+        gamma: 7.0,
+    };
+    fluid.viscosity = 0.05;
+    let x = samples::lattice_block([10, 6, 10], dx, Vec3::new(0.1, 0.2, 0.1));
+    let mut setup = Setup::new(fluid, x);
+    setup.walls = Walls {
+        planes: boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.6, 0.4)),
+        model,
+    };
+    setup
+}
+
+/// Total energies every 10 ms over 0.6 s, and whether any particle was
+/// ever behind a wall.
+fn settle(model: BoundaryModel) -> (Vec<f64>, bool) {
+    let setup = drop_onto_floor(model);
+    let (fluids, gravity, planes) = (setup.fluids(), setup.gravity, setup.walls.planes.clone());
+    let mut sim = RayonBackend::new(setup, Rayon::global()).unwrap();
+    let masses = sim.particle_masses().to_vec();
+    let (mut out, mut behind, mut next) = (Vec::new(), false, 0.0);
+    while sim.time() < 0.6 {
+        let time = sim.time();
+        let state = sim.read_state().unwrap();
+        behind |= state
+            .positions
+            .iter()
+            .any(|&x| planes.iter().any(|p| p.distance(x) < 0.0));
+        if time >= next {
+            out.push(Energy::of(state, &masses, &fluids, gravity).total());
+            next += 0.01;
+        }
+        sim.step().unwrap();
+    }
+    (out, behind)
+}
+
+#[test]
+fn walls_that_do_no_work_take_a_dropped_block_without_gaining_energy() {
+    for model in [
+        BoundaryModel::WallPressure { restitution: 0.0 },
+        BoundaryModel::Muller { restitution: 0.0 },
+    ] {
+        let (e, behind) = settle(model);
+        let gain = rise(&e);
+        eprintln!(
+            "{model:?}: largest rise {:.2} %, end {:+.1} %",
+            100.0 * gain,
+            100.0 * (e[e.len() - 1] / e[0] - 1.0)
+        );
+        assert!(gain < 0.01, "{model:?}: total energy rose {gain}");
+        assert!(!behind, "{model:?}: a particle got behind a wall");
+    }
+}
+
+#[test]
+fn every_builtin_scene_keeps_its_energy_over_its_whole_run() {
+    let mut checked = 0;
+    for (name, _) in BUILTINS {
+        let scene = Scene::load(name).unwrap();
+        if !scene.setup.fields.is_empty() {
+            // A force field (swirl's vortex) does work on the fluid that
+            // no budget term counts: its energy may rise.
+            continue;
+        }
+        checked += 1;
+        let setup = scene.setup.clone();
+        let (fluids, gravity) = (setup.fluids(), setup.gravity);
+        let (emitters, spacing) = (setup.emitters.clone(), setup.fluid.spacing);
+        let mut sim = RayonBackend::new(setup, Rayon::global()).unwrap();
+        let masses = sim.particle_masses().to_vec();
+        let energy = |sim: &mut RayonBackend| {
+            Energy::of(sim.read_state().unwrap(), &masses, &fluids, gravity).total()
+        };
+        let start = energy(&mut sim);
+        let mut scale = start.abs();
+        let frame = f64::from(scene.output.frame_time);
+        for k in 1..=scene.output.frames {
+            let t = f64::from(k) * frame;
+            while sim.time() < t {
+                sim.step().unwrap();
+            }
+            let income = emitted_energy(&emitters, spacing, &masses, gravity, sim.time());
+            let now = energy(&mut sim);
+            scale = scale.max(start.abs() + income.abs());
+            let rise = (now - start - income) / scale;
+            assert!(
+                rise <= 0.01,
+                "{name}: frame {k} (t = {:.3} s): total energy {now:.4} J, start {start:.4} J + emitted {income:.4} J: {:+.2} %",
+                sim.time(),
+                100.0 * rise
+            );
+        }
+    }
+    assert!(checked >= 4, "only {checked} scenes checked");
+}
+
+#[test]
+fn internal_energy_is_the_integral_of_p_over_rho_squared() {
+    // Against a midpoint quadrature of ∫ p/ρ² dρ from ρ0.
+    for eos in [
+        EquationOfState::Tait {
+            speed_of_sound: 25.0,
+            gamma: 7.0,
+        },
+        EquationOfState::Tait {
+            speed_of_sound: 10.0,
+            gamma: 1.0,
+        },
+        EquationOfState::Linear { stiffness: 400.0 },
+    ] {
+        let mut fluid = FluidParams::water(0.02);
+        fluid.eos = eos;
+        fluid.clamp_negative_pressure = false;
+        for rho in [900.0f32, 990.0, 1000.0, 1010.0, 1100.0] {
+            let n = 20_000;
+            let (a, b) = (1000.0f64, f64::from(rho));
+            let step = (b - a) / f64::from(n);
+            let quadrature: f64 = (0..n)
+                .map(|k| {
+                    let r = a + (f64::from(k) + 0.5) * step;
+                    f64::from(fluid.eos.pressure(r as f32, 1000.0)) / (r * r) * step
+                })
+                .sum();
+            let closed = fluid.internal_energy(rho);
+            assert!(
+                (closed - quadrature).abs() <= 1e-4 * closed.abs() + 1e-9,
+                "{eos:?} at {rho}: {closed} vs {quadrature}"
+            );
+            assert!(closed >= 0.0);
+        }
+        fluid.clamp_negative_pressure = true;
+        assert_eq!(fluid.internal_energy(900.0), 0.0);
+    }
+}

@@ -1,0 +1,338 @@
+//! `cargo xtask validate`: the default model against answers known
+//! independently of Eddy, beside the paper's model (`muller2003` with
+//! Harada's push-back walls):
+//!
+//! - the dam-break surge front `Z = x/a` against `T = t √(2g/a)` for a
+//!   column `a` wide and `2a` high, against the measurements of Martin &
+//!   Moyce 1952 and Koshizuka & Oka 1996, with Ritter's inviscid front
+//!   `Z = 1 + 2T` as the bound no real front reaches;
+//! - two blocks colliding in free space: total energy (kinetic + internal)
+//!   can only fall;
+//! - the built-in `tank-at-rest`: the settled pressure gradient against
+//!   `ρ0 g`.
+
+use std::time::Instant;
+
+use eddy_rayon::{Rayon, RayonBackend};
+use eddy_scene::Scene;
+use eddy_solvers::{
+    Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Setup, TimeStep,
+    Walls, boundary,
+};
+use eddy_spatial::samples;
+use glam::Vec3;
+
+/// Options of `cargo xtask validate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Coarse resolution and short runs (CI).
+    #[arg(long)]
+    quick: bool,
+    /// Also write the report as Markdown to this file.
+    #[arg(long)]
+    markdown: Option<std::path::PathBuf>,
+}
+
+/// Martin & Moyce 1952, "An experimental study of the collapse of liquid
+/// columns on a rigid horizontal plane", Phil. Trans. R. Soc. A 244,
+/// 312–324: the surge front of the column with `n² = 2` (height 2a) and
+/// `a = 2.25 in`, `(T, Z)`, as digitised in PySPH's dam-break example data
+/// (`pysph/examples/db_exp_data.py`).
+const MARTIN_MOYCE: [(f64, f64); 6] = [
+    (0.832, 1.217),
+    (1.219, 1.474),
+    (1.997, 2.292),
+    (2.547, 2.995),
+    (3.345, 4.134),
+    (4.034, 4.944),
+];
+
+/// Koshizuka & Oka 1996, "Moving-particle semi-implicit method for
+/// fragmentation of incompressible fluid", Nucl. Sci. Eng. 123, 421–434:
+/// their experiment's surge front, `(T, Z)`, from the same source.
+const KOSHIZUKA_OKA: [(f64, f64); 9] = [
+    (0.0, 1.000),
+    (0.381, 1.111),
+    (0.769, 1.252),
+    (1.153, 1.505),
+    (1.537, 1.892),
+    (1.935, 2.241),
+    (2.323, 2.615),
+    (2.719, 3.003),
+    (3.096, 3.624),
+];
+
+/// The largest `T` the front error is measured over.
+const T_MAX: f64 = 3.0;
+
+/// A model to validate: a name and how it changes a setup.
+struct Variant {
+    name: &'static str,
+    apply: fn(&mut Setup),
+}
+
+const VARIANTS: [Variant; 2] = [
+    Variant {
+        name: "default (consistent, wall-pressure walls)",
+        apply: |_| {},
+    },
+    Variant {
+        name: "muller2003, Harada push-back",
+        apply: |s| {
+            s.apply_preset(ModelPreset::Muller2003);
+            if !s.walls.planes.is_empty() {
+                s.walls.model = BoundaryModel::Harada {
+                    push_distance: 0.5 * s.fluid.spacing,
+                };
+            }
+        },
+    },
+];
+
+/// The front, `(T, Z)` samples, of a dam-break column `a` wide, `2a` high
+/// and `depth` deep between walls, at spacing `dx`.
+struct Front {
+    samples: Vec<(f64, f64)>,
+    particles: usize,
+    steps: u64,
+    seconds: f64,
+    energy_rise: f64,
+}
+
+fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
+    let g = 9.81f32;
+    let (nx, ny, nz) = (
+        (a / dx).round() as usize,
+        (2.0 * a / dx).round() as usize,
+        4usize,
+    );
+    let depth = nz as f32 * dx;
+    let mut fluid = FluidParams::water(dx);
+    // Ten times Ritter's largest speed 2 √(g 2a).
+    fluid.eos = EquationOfState::Tait {
+        speed_of_sound: 20.0 * (2.0 * g * a).sqrt(),
+        gamma: 7.0,
+    };
+    fluid.viscosity = 0.05;
+    let mut setup = Setup::new(fluid, samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO));
+    setup.walls = Walls {
+        planes: boundary::tank(Vec3::ZERO, Vec3::new(6.0 * a, 3.0 * a, depth)),
+        model: BoundaryModel::WallPressure { restitution: 0.0 },
+    };
+    setup.time_step = TimeStep::Adaptive {
+        cfl: 0.4,
+        max_dt: 1e-3,
+    };
+    (variant.apply)(&mut setup);
+    let (fluids, gravity) = (setup.fluids(), setup.gravity);
+    let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
+    let masses = sim.particle_masses().to_vec();
+    let scale = (2.0 * f64::from(g) / f64::from(a)).sqrt();
+    let start = Instant::now();
+    let mut samples = Vec::new();
+    let (mut e0, mut e_max) = (None, f64::MIN);
+    let mut next = 0.0;
+    while sim.time() * scale <= T_MAX + 1e-9 {
+        if sim.time() * scale >= next {
+            let (time, started) = (sim.time(), sim.steps() > 0);
+            let state = sim.read_state().map_err(|e| e.to_string())?;
+            // The front: the farthest particle that is part of the fluid
+            // (at least half the rest density: not a lone drop), plus
+            // half a spacing.
+            let front = state
+                .positions
+                .iter()
+                .zip(&state.densities)
+                .filter(|(_, rho)| !started || **rho >= 500.0)
+                .map(|(x, _)| x.x)
+                .fold(0.0f32, f32::max)
+                + 0.5 * dx;
+            samples.push((time * scale, f64::from(front / a)));
+            let e = Energy::of(state, &masses, &fluids, gravity).total();
+            e0.get_or_insert(e);
+            e_max = e_max.max(e);
+            next += 0.05;
+        }
+        sim.step().map_err(|e| format!("{}: {e}", variant.name))?;
+    }
+    let e0 = e0.unwrap_or(1.0);
+    Ok(Front {
+        particles: nx * ny * nz,
+        steps: sim.steps(),
+        seconds: start.elapsed().as_secs_f64(),
+        energy_rise: (e_max - e0) / e0.abs(),
+        samples,
+    })
+}
+
+/// `Z` at `t` by linear interpolation of the samples.
+fn at(samples: &[(f64, f64)], t: f64) -> f64 {
+    for w in samples.windows(2) {
+        let ((t0, z0), (t1, z1)) = (w[0], w[1]);
+        if t >= t0 && t <= t1 {
+            return z0 + (z1 - z0) * (t - t0) / (t1 - t0).max(1e-12);
+        }
+    }
+    samples.last().map_or(f64::NAN, |s| s.1)
+}
+
+/// Mean relative front error against `data` over `T ≤ T_MAX`.
+fn front_error(samples: &[(f64, f64)], data: &[(f64, f64)]) -> f64 {
+    let points: Vec<f64> = data
+        .iter()
+        .filter(|(t, _)| *t > 0.0 && *t <= T_MAX)
+        .map(|&(t, z)| (at(samples, t) - z).abs() / z)
+        .collect();
+    points.iter().sum::<f64>() / points.len().max(1) as f64
+}
+
+/// Largest rise of total energy of two blocks colliding at ±2 m/s.
+fn collision(variant: &Variant, quick: bool) -> Result<(f64, f64), String> {
+    let dx = 0.02;
+    let n = if quick { 8 } else { 10 };
+    let mut fluid = FluidParams::water(dx);
+    fluid.eos = EquationOfState::Tait {
+        speed_of_sound: 25.0,
+        gamma: 7.0,
+    };
+    let mut x = samples::lattice_block([n, n, n], dx, Vec3::ZERO);
+    let half = x.len();
+    let gap = (n as f32 + 2.0) * dx;
+    x.extend(samples::lattice_block(
+        [n, n, n],
+        dx,
+        Vec3::new(gap, 0.0, 0.0),
+    ));
+    let mut setup = Setup::new(fluid, x);
+    setup.gravity = Vec3::ZERO;
+    setup.velocities = (0..2 * half)
+        .map(|k| Vec3::new(if k < half { 2.0 } else { -2.0 }, 0.0, 0.0))
+        .collect();
+    (variant.apply)(&mut setup);
+    let fluids = setup.fluids();
+    let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
+    let masses = sim.particle_masses().to_vec();
+    let (mut e0, mut max, mut kinetic0, mut kinetic_max) = (None, f64::MIN, None, f64::MIN);
+    while sim.time() < 0.3 {
+        let state = sim.read_state().map_err(|e| e.to_string())?;
+        let e = Energy::of(state, &masses, &fluids, Vec3::ZERO);
+        e0.get_or_insert(e.total());
+        kinetic0.get_or_insert(e.kinetic);
+        max = max.max(e.total());
+        kinetic_max = kinetic_max.max(e.kinetic);
+        sim.step().map_err(|e| e.to_string())?;
+    }
+    let (e0, k0) = (e0.unwrap_or(1.0), kinetic0.unwrap_or(1.0));
+    Ok(((max - e0) / e0, (kinetic_max - k0) / k0))
+}
+
+/// The settled pressure slope of the built-in `tank-at-rest`, over its
+/// last tenth, in units of `ρ0 g`.
+fn tank(variant: &Variant, quick: bool) -> Result<f64, String> {
+    let scene = Scene::load("tank-at-rest").map_err(|e| e.to_string())?;
+    let mut setup = scene.setup.clone();
+    (variant.apply)(&mut setup);
+    let (dx, rho0) = (setup.fluid.spacing, setup.fluid.rest_density);
+    let g = -setup.gravity.y;
+    let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
+    let end = if quick { 1.0 } else { 2.5 };
+    let (mut cov, mut var) = (0.0f64, 0.0f64);
+    while sim.time() < end {
+        sim.step().map_err(|e| e.to_string())?;
+        if sim.time() < 0.9 * end || sim.steps() % 10 != 0 {
+            continue;
+        }
+        let s = sim.read_state().map_err(|e| e.to_string())?;
+        // Interior particles only: two spacings off the floor and walls.
+        let inner: Vec<(f64, f64)> = s
+            .positions
+            .iter()
+            .zip(&s.pressures)
+            .filter(|(x, _)| x.y > 2.0 * dx && x.x > 2.0 * dx && x.z > 2.0 * dx)
+            .filter(|(x, _)| x.x < 0.24 - 2.0 * dx && x.z < 0.24 - 2.0 * dx)
+            .map(|(x, p)| (f64::from(x.y), f64::from(*p)))
+            .filter(|(_, p)| *p > 0.0)
+            .collect();
+        let n = inner.len().max(1) as f64;
+        let my = inner.iter().map(|v| v.0).sum::<f64>() / n;
+        let mp = inner.iter().map(|v| v.1).sum::<f64>() / n;
+        cov += inner.iter().map(|(y, p)| (y - my) * (p - mp)).sum::<f64>();
+        var += inner.iter().map(|(y, _)| (y - my) * (y - my)).sum::<f64>();
+    }
+    Ok(-(cov / var.max(1e-30)) / f64::from(rho0 * g))
+}
+
+/// Runs the report.
+pub fn run(args: &Args) -> Result<(), String> {
+    let a = 0.2f32;
+    let dx = if args.quick { 0.02 } else { 0.01 };
+    let mut md = String::new();
+    let mut line = |s: String| {
+        println!("{s}");
+        md.push_str(&s);
+        md.push('\n');
+    };
+    line(format!(
+        "# Validation\n\nMachine: {}. `cargo xtask validate{}`.\n",
+        crate::machine::describe(),
+        if args.quick { " --quick" } else { "" }
+    ));
+    line(format!(
+        "## Dam break: surge front, column a = {a} m wide, 2a high, {} spacings deep between walls\n",
+        4
+    ));
+    line("Front `Z = x/a` at `T = t √(2g/a)`; error = mean relative error over the data with `T ≤ 3`. Ritter's inviscid front `Z = 1 + 2T` bounds any real one.\n".to_owned());
+    line("| model | particles | steps | run time, s | error vs Martin & Moyce 1952 | error vs Koshizuka & Oka 1996 | Z at T = 2 (M&M: 2.29, Ritter: 5) | Z at T = 3 | largest rise of total energy |".to_owned());
+    line("|---|---|---|---|---|---|---|---|---|".to_owned());
+    let mut default_error = f64::NAN;
+    for v in &VARIANTS {
+        let f = dam_break(a, dx, v)?;
+        let (mm, ko) = (
+            front_error(&f.samples, &MARTIN_MOYCE),
+            front_error(&f.samples, &KOSHIZUKA_OKA),
+        );
+        if default_error.is_nan() {
+            default_error = mm;
+        }
+        line(format!(
+            "| {} | {} | {} | {:.1} | {:.1} % | {:.1} % | {:.2} | {:.2} | {:+.1} % |",
+            v.name,
+            f.particles,
+            f.steps,
+            f.seconds,
+            100.0 * mm,
+            100.0 * ko,
+            at(&f.samples, 2.0),
+            at(&f.samples, 3.0),
+            100.0 * f.energy_rise
+        ));
+    }
+    line(
+        "\n## Two blocks colliding in free space (±2 m/s, Tait c = 25 m/s, μ = 0, 0.3 s)\n"
+            .to_owned(),
+    );
+    line("| model | largest rise of total energy | largest rise of kinetic energy |".to_owned());
+    line("|---|---|---|".to_owned());
+    for v in &VARIANTS {
+        let (total, kinetic) = collision(v, args.quick)?;
+        line(format!(
+            "| {} | {:+.2} % | {:+.1} % |",
+            v.name,
+            100.0 * total,
+            100.0 * kinetic
+        ));
+    }
+    line("\n## tank-at-rest: settled pressure gradient (interior particles, last tenth of the run)\n".to_owned());
+    line("| model | dp/dy, × ρ0 g |".to_owned());
+    line("|---|---|".to_owned());
+    for v in &VARIANTS {
+        line(format!("| {} | {:.3} |", v.name, tank(v, args.quick)?));
+    }
+    if let Some(path) = &args.markdown {
+        std::fs::write(path, &md).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    if !default_error.is_finite() {
+        return Err("the default model's front error is not a number".to_owned());
+    }
+    Ok(())
+}
