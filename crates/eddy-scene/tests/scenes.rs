@@ -111,3 +111,47 @@ fn several_fluids_each_with_their_own_parameters() {
     assert_eq!(s.phases.iter().filter(|&&p| p == 1).count(), 1000);
     assert_eq!(s.emitters[0].phase, 1);
 }
+
+#[test]
+fn model_presets_and_kernel_keys() {
+    use eddy_solvers::eddy_kernels::KernelKind;
+    use eddy_solvers::{BoundaryModel, ModelPreset, PressureForce};
+    let scene = |simulation: &str, fluid: &str, tank: &str| {
+        Scene::parse(
+            &format!(
+                "[fluid]\nspacing = 0.02\n{fluid}\nblocks = [{{ min = [0, 0, 0], max = [0.2, 0.2, 0.2] }}]\n\
+                 [tank]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n{tank}\n[simulation]\n{simulation}\n"
+            ),
+            "model.toml",
+        )
+        .unwrap()
+        .setup
+    };
+    // Nothing said: the consistent preset and walls that do no work.
+    let s = scene("", "", "");
+    assert_eq!(s.model, ModelPreset::Consistent.model());
+    assert_eq!(s.fluid.pressure_force, PressureForce::Monaghan);
+    assert_eq!(
+        s.walls.model,
+        BoundaryModel::WallPressure { restitution: 0.0 }
+    );
+    // The paper, exactly.
+    let s = scene("model = \"muller2003\"", "", "boundary = \"harada\"");
+    assert_eq!(s.model.density_kernel, KernelKind::Poly6);
+    assert_eq!(s.model.gradient_kernel, KernelKind::Spiky);
+    assert_eq!(s.fluid.pressure_force, PressureForce::Muller);
+    assert!(matches!(s.walls.model, BoundaryModel::Harada { .. }));
+    // Keys override the preset, kernel by kernel and force by force.
+    let s = scene(
+        "model = \"muller2003\"\ngradient_kernel = \"wendland-c2\"",
+        "pressure_force = \"monaghan\"",
+        "boundary = \"wall-pressure\"\nrestitution = 0.5",
+    );
+    assert_eq!(s.model.density_kernel, KernelKind::Poly6);
+    assert_eq!(s.model.gradient_kernel, KernelKind::WendlandC2);
+    assert_eq!(s.fluid.pressure_force, PressureForce::Monaghan);
+    assert_eq!(
+        s.walls.model,
+        BoundaryModel::WallPressure { restitution: 0.5 }
+    );
+}

@@ -242,7 +242,8 @@ impl Setup {
 /// a cell-centred lattice of spacing `dx = 0.02 m` in the corner of the
 /// closed tank `[0, 4W] × [0, 1.5H] × [0, W]` (`W = nx dx`, `H = 2 nx dx`),
 /// `h = 2 dx`, `ρ0 = 1000`, gravity `−9.81 y`, no viscosity or surface
-/// tension, fixed `dt = 0.5 ms`, Harada walls. The speed of sound is chosen
+/// tension, fixed `dt = 0.5 ms`, the default model and wall-pressure walls
+/// (Harada's wall density with the force it implies). The speed of sound is chosen
 /// so that the CFL number at rest is 0.4 (32 m/s). `nx = 20, 32, 51, 80`
 /// give 16,000 to 1,024,000 particles.
 pub fn dam_break_benchmark(nx: usize) -> Setup {
@@ -258,9 +259,7 @@ pub fn dam_break_benchmark(nx: usize) -> Setup {
     let mut setup = Setup::new(fluid, eddy_spatial::samples::dam_break_block(nx, dx));
     setup.walls = Walls {
         planes: crate::boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 1.5 * h_col, w)),
-        model: crate::BoundaryModel::Harada {
-            push_distance: 0.5 * dx,
-        },
+        model: crate::BoundaryModel::WallPressure { restitution: 0.0 },
     };
     setup.time_step = TimeStep::Fixed(dt);
     setup
