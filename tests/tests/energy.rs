@@ -35,15 +35,21 @@ fn totals(setup: Setup, until: f64, every: f64) -> Vec<f64> {
     }
 }
 
-/// Two 10³ blocks at ±2 m/s along x in free space (Tait, c = 25 m/s).
-fn collision(viscosity: f32) -> Setup {
-    let dx = 0.02;
-    let mut fluid = FluidParams::water(dx);
+/// Water at spacing 0.02 m with Tait c = 25 m/s and viscosity `mu`.
+fn water(mu: f32) -> FluidParams {
+    let mut fluid = FluidParams::water(0.02);
     fluid.eos = EquationOfState::Tait {
         speed_of_sound: 25.0,
         gamma: 7.0,
     };
-    fluid.viscosity = viscosity;
+    fluid.viscosity = mu;
+    fluid
+}
+
+/// Two 10³ blocks at ±2 m/s along x in free space.
+fn collision(viscosity: f32) -> Setup {
+    let dx = 0.02;
+    let fluid = water(viscosity);
     let mut x = samples::lattice_block([10, 10, 10], dx, Vec3::ZERO);
     let n = x.len();
     x.extend(samples::lattice_block(
@@ -105,15 +111,8 @@ fn the_paper_model_gains_energy_and_that_is_recorded() {
 
 /// A 10 × 6 × 10 block 0.2 m above the floor of a closed tank.
 fn drop_onto_floor(model: BoundaryModel) -> Setup {
-    let dx = 0.02;
-    let mut fluid = FluidParams::water(dx);
-    fluid.eos = EquationOfState::Tait {
-        speed_of_sound: 25.0,
-        gamma: 7.0,
-    };
-    fluid.viscosity = 0.05;
-    let x = samples::lattice_block([10, 6, 10], dx, Vec3::new(0.1, 0.2, 0.1));
-    let mut setup = Setup::new(fluid, x);
+    let x = samples::lattice_block([10, 6, 10], 0.02, Vec3::new(0.1, 0.2, 0.1));
+    let mut setup = Setup::new(water(0.05), x);
     setup.walls = Walls {
         planes: boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.6, 0.4)),
         model,

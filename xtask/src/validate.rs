@@ -31,6 +31,9 @@ pub struct Args {
     /// Also write the report as Markdown to this file.
     #[arg(long)]
     markdown: Option<std::path::PathBuf>,
+    /// The dam break's particle spacing, m (default 0.01; --quick 0.02).
+    #[arg(long)]
+    dx: Option<f32>,
 }
 
 /// Martin & Moyce 1952, "An experimental study of the collapse of liquid
@@ -265,7 +268,7 @@ fn tank(variant: &Variant, quick: bool) -> Result<f64, String> {
 /// Runs the report.
 pub fn run(args: &Args) -> Result<(), String> {
     let a = 0.2f32;
-    let dx = if args.quick { 0.02 } else { 0.01 };
+    let dx = args.dx.unwrap_or(if args.quick { 0.02 } else { 0.01 });
     let mut md = String::new();
     let mut line = |s: String| {
         println!("{s}");

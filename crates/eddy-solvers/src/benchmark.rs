@@ -48,11 +48,26 @@ impl BenchRow {
 /// # Errors
 /// If a step fails.
 pub fn run(backend: &mut dyn Backend, particles: usize) -> Result<BenchRow, SolverError> {
+    run_steps(backend, particles, TIMED_STEPS)
+}
+
+/// [`run`] with `timed` steps after the warm-up: a whole run (1,000 steps
+/// is half a second of the dam break, past the impact on the far wall)
+/// rather than its first, easiest steps.
+///
+/// # Errors
+/// If a step fails.
+pub fn run_steps(
+    backend: &mut dyn Backend,
+    particles: usize,
+    timed: u64,
+) -> Result<BenchRow, SolverError> {
     for _ in 0..WARM_UP_STEPS {
         backend.step()?;
     }
     backend.reset_timings();
-    let mut steps: Vec<f64> = (0..TIMED_STEPS)
+    let timed = timed.max(1);
+    let mut steps: Vec<f64> = (0..timed)
         .map(|_| {
             let start = Instant::now();
             backend.step().map(|_| start.elapsed().as_secs_f64() * 1e3)
@@ -61,7 +76,7 @@ pub fn run(backend: &mut dyn Backend, particles: usize) -> Result<BenchRow, Solv
     let mean = steps.iter().sum::<f64>() / steps.len() as f64;
     steps.sort_by(f64::total_cmp);
     let timings = backend.timings();
-    let per_step = |d: std::time::Duration| d.as_secs_f64() * 1e3 / TIMED_STEPS as f64;
+    let per_step = |d: std::time::Duration| d.as_secs_f64() * 1e3 / timed as f64;
     Ok(BenchRow {
         backend: backend.name().to_owned(),
         particles,

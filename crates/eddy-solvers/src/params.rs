@@ -156,21 +156,33 @@ impl FluidParams {
     /// `m = ρ0 dx³` it would be a few percent off for `h = 2 dx`, and the
     /// fluid would start under tension). Summed in f64.
     pub fn particle_mass(&self) -> f32 {
-        let (h, dx) = (f64::from(self.h), f64::from(self.spacing));
+        let h = f64::from(self.h);
         let c = 315.0 / (64.0 * std::f64::consts::PI * h.powi(9));
+        let sum = self.lattice_sum(|r2| {
+            if r2 < h * h {
+                c * (h * h - r2).powi(3)
+            } else {
+                0.0
+            }
+        });
+        (f64::from(self.rest_density) / sum) as f32
+    }
+
+    /// `Σ_k w(|k|² dx²)` over the cubic lattice of spacing `dx` within
+    /// `h` of a particle (itself included), in f64: what the particle
+    /// mass of a density kernel `w` (of `r²`) is calibrated by.
+    pub(crate) fn lattice_sum(&self, w: impl Fn(f64) -> f64) -> f64 {
+        let (h, dx) = (f64::from(self.h), f64::from(self.spacing));
         let reach = (h / dx).ceil() as i64;
         let mut sum = 0.0;
         for i in -reach..=reach {
             for j in -reach..=reach {
                 for k in -reach..=reach {
-                    let r2 = (i * i + j * j + k * k) as f64 * dx * dx;
-                    if r2 < h * h {
-                        sum += c * (h * h - r2).powi(3);
-                    }
+                    sum += w((i * i + j * j + k * k) as f64 * dx * dx);
                 }
             }
         }
-        (f64::from(self.rest_density) / sum) as f32
+        sum
     }
 
     /// Pressure at density `rho`, with the clamp applied; per lane for a

@@ -96,18 +96,7 @@ impl Kernels {
 /// start under tension or compression).
 pub fn particle_mass(fluid: &FluidParams, kind: KernelKind) -> f32 {
     fn sum<P: Profile>(k: &SmoothingKernel<P>, fluid: &FluidParams) -> f64 {
-        let (h, dx) = (f64::from(fluid.h), f64::from(fluid.spacing));
-        let reach = (h / dx).ceil() as i64;
-        let mut sum = 0.0;
-        for i in -reach..=reach {
-            for j in -reach..=reach {
-                for l in -reach..=reach {
-                    let r2 = (i * i + j * j + l * l) as f64 * dx * dx;
-                    sum += f64::from(k.value_r2(r2 as f32));
-                }
-            }
-        }
-        sum
+        fluid.lattice_sum(|r2| f64::from(k.value_r2(r2 as f32)))
     }
     let total = match kind {
         // Poly6 in closed form in f64, as before kernels were a choice

@@ -455,9 +455,19 @@ impl<E: Executor> Simulation<E> {
                 if let Some(table) = &self.wall_table {
                     let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
                     let (rho, pr) = (&p.densities, &p.pressures);
-                    exec.for_each(&mut p.accelerations, |i, a| {
-                        let scale = masses[usize::from(of[i])] / masses[0];
-                        *a += table.pressure_acceleration(planes, x[i], pr[i], rho[i], scale);
+                    let reach = table.support();
+                    exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
+                        // A cluster whose lanes are all `h` from every wall
+                        // has no wall term: skipped.
+                        let lanes = physics::cluster_positions(x, c);
+                        if !Lanes::any(!boundary::beyond_of(planes, reach, lanes)) {
+                            return;
+                        }
+                        for (l, a) in out.iter_mut().enumerate() {
+                            let i = c * CLUSTER + l;
+                            let scale = masses[usize::from(of[i])] / masses[0];
+                            *a += table.pressure_acceleration(planes, x[i], pr[i], rho[i], scale);
+                        }
                     });
                 }
             }
