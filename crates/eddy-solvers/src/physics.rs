@@ -325,6 +325,8 @@ pub struct Fields<'a> {
     /// [`muller_terms`] per particle, for [`PressureForce::Muller`] (empty
     /// otherwise).
     pub muller_terms: &'a [[f32; 2]],
+    /// `p / ρ²` per particle, for the Monaghan forms (empty for Müller's).
+    pub pressure_terms: &'a [f32],
 }
 
 /// What Müller's pressure force needs of a neighbour `j`, computed once
@@ -484,7 +486,11 @@ fn forces_with<G: Group, P: Profile, const FORM: u8, const VISCOUS: bool, const 
     };
     let own = p_i / (rho_i * rho_i);
     g.for_each(|j, r, r2, inside| {
-        // Both forms are summed as coefficient × ∇W, then scaled by m / ρ_i.
+        // Every form is summed as coefficient × r (the coefficient carrying
+        // the minus sign): Müller's as a force density (divided by ρ_i
+        // below), Monaghan's as the acceleration `−Σ m_j (p_i/ρ_i² +
+        // p_j/ρ_j²) ∇W_ij` itself (its ρ_i factor and the division by it
+        // cancel).
         let m_j = if SINGLE {
             phases.mass[0]
         } else {
@@ -496,8 +502,7 @@ fn forces_with<G: Group, P: Profile, const FORM: u8, const VISCOUS: bool, const 
             // Müller's term is `p_i a_j + b_j` (see `muller_terms`, which
             // holds the spiky gradient's constant too), the gradient's
             // shape a fraction over q: one division, one fused
-            // multiply-add, and the sum below fused too. (Only here: the
-            // Monaghan forms keep the bits the hydrostatic test measured.)
+            // multiply-add, and the sum below fused too.
             0 => {
                 let (shape, q) = w.gradient_shape_fraction_inside(r2);
                 let [a_j, b_j] = f.muller_terms[j];
@@ -507,25 +512,19 @@ fn forces_with<G: Group, P: Profile, const FORM: u8, const VISCOUS: bool, const 
                 )
             }
             _ => {
-                let (rho_j, p_j) = (f.densities[j], f.pressures[j]);
+                // `p_j / ρ_j²` from the pressure pass: no division per pair.
+                let p_j = splat(f.pressure_terms[j]);
                 let shared = if FORM == 2 {
-                    rho_i
-                        * (own + splat(p_j / (rho_j * rho_j)))
-                        * (splat(0.5) * (inv_kappa_i + splat(f.inverse_kappa[j])))
+                    (own + p_j) * (splat(0.5) * (inv_kappa_i + splat(f.inverse_kappa[j])))
                 } else {
-                    rho_i * (own + splat(p_j / (rho_j * rho_j)))
+                    own + p_j
                 };
                 let gradient = keep(r2.gt(zero), w.gradient_factor_inside(r2));
-                keep(inside, splat(m_j) * shared * gradient)
+                keep(inside, splat(-m_j) * shared * gradient)
             }
         };
         for k in 0..3 {
-            if FORM == 0 {
-                // The coefficient carries the minus sign.
-                pressure[k] = r[k].fused_mul_add(coefficient, pressure[k]);
-            } else {
-                pressure[k] -= r[k] * coefficient;
-            }
+            pressure[k] = r[k].fused_mul_add(coefficient, pressure[k]);
         }
         if VISCOUS {
             let rho_j = f.densities[j];
@@ -543,7 +542,11 @@ fn forces_with<G: Group, P: Profile, const FORM: u8, const VISCOUS: bool, const 
         }
     });
     let g_ = gravity.to_array();
-    [0, 1, 2].map(|k| (pressure[k] + viscous[k]) / rho_i + splat(g_[k]))
+    if FORM == 0 {
+        [0, 1, 2].map(|k| (pressure[k] + viscous[k]) / rho_i + splat(g_[k]))
+    } else {
+        [0, 1, 2].map(|k| pressure[k] + viscous[k] / rho_i + splat(g_[k]))
+    }
 }
 
 /// Colour-field surface tension (Müller §4.4): `c = Σ_j m/ρ_j W_poly6`,

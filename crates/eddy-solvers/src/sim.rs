@@ -51,6 +51,8 @@ pub struct Simulation<E: Executor> {
     /// [`physics::muller_terms`] per particle (slot order), for Müller's
     /// pressure force.
     muller_terms: Vec<[f32; 2]>,
+    /// `p / ρ²` per particle (slot order), for the Monaghan forms.
+    pressure_terms: Vec<f32>,
     sound: f32,
     step: u64,
     time: f64,
@@ -106,6 +108,7 @@ impl<E: Executor> Simulation<E> {
             rest_densities: fluids.iter().map(|f| f.rest_density).collect(),
             inverse_kappa: Vec::new(),
             muller_terms: Vec::new(),
+            pressure_terms: Vec::new(),
             fluids,
             masses,
             exec,
@@ -425,8 +428,14 @@ impl<E: Executor> Simulation<E> {
                         }
                     });
                 } else {
-                    exec.for_each_chunk(&mut p.pressures, CLUSTER, |c, out| {
-                        store(out, pressure(c))
+                    // Monaghan's per-particle `p / ρ²` with the pressures.
+                    self.pressure_terms.resize(n, 0.0);
+                    let terms = &mut self.pressure_terms;
+                    exec.for_each_chunk2(&mut p.pressures, terms, CLUSTER, |c, pr, terms| {
+                        let (rho, pressure) =
+                            (physics::cluster_lanes(n, c, |i| rho[i]), pressure(c));
+                        store(pr, pressure);
+                        store(terms, pressure / (rho * rho));
                     });
                 }
             }
@@ -438,6 +447,7 @@ impl<E: Executor> Simulation<E> {
                     velocities: &p.velocities,
                     inverse_kappa: &self.inverse_kappa,
                     muller_terms: &self.muller_terms,
+                    pressure_terms: &self.pressure_terms,
                 };
                 let phases = Phases {
                     of: &p.phases,

@@ -675,6 +675,7 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
         let kappa: Vec<f32> = (0..n)
             .map(|i| physics::inverse_renormalisation_of(&one(i), &kernels, phases))
             .collect();
+        let pressure_terms: Vec<f32> = (0..n).map(|i| p[i] / (rho[i] * rho[i])).collect();
         let terms: Vec<[f32; 2]> = (0..n)
             .map(|i| physics::muller_terms(&kernels, phases.mass_of(i), rho[i], p[i]))
             .collect();
@@ -684,6 +685,7 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
             velocities: &v,
             inverse_kappa: &kappa,
             muller_terms: &terms,
+            pressure_terms: &pressure_terms,
         };
         let g = Vec3::new(0.0, -9.81, 0.0);
         for c in 0..lists.clusters() {
