@@ -179,6 +179,24 @@ fn at(samples: &[(f64, f64)], t: f64) -> f64 {
     samples.last().map_or(f64::NAN, |s| s.1)
 }
 
+/// The least-squares slope `dZ/dT` of `(T, Z)` points with `T` in
+/// `[2, 3]`: how fast the front moves once the column has collapsed
+/// (Ritter's inviscid front: 2).
+fn late_speed(points: &[(f64, f64)]) -> f64 {
+    let late: Vec<&(f64, f64)> = points
+        .iter()
+        .filter(|(t, _)| (1.9..=3.1).contains(t))
+        .collect();
+    let n = late.len().max(1) as f64;
+    let (mt, mz) = (
+        late.iter().map(|p| p.0).sum::<f64>() / n,
+        late.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let cov: f64 = late.iter().map(|(t, z)| (t - mt) * (z - mz)).sum();
+    let var: f64 = late.iter().map(|(t, _)| (t - mt) * (t - mt)).sum();
+    cov / var.max(1e-30)
+}
+
 /// Mean relative front error against `data` over `T ≤ T_MAX`.
 fn front_error(samples: &[(f64, f64)], data: &[(f64, f64)]) -> f64 {
     let points: Vec<f64> = data
@@ -285,8 +303,13 @@ pub fn run(args: &Args) -> Result<(), String> {
         4
     ));
     line("Front `Z = x/a` at `T = t √(2g/a)`; error = mean relative error over the data with `T ≤ 3`. Ritter's inviscid front `Z = 1 + 2T` bounds any real one.\n".to_owned());
-    line("| model | particles | steps | run time, s | error vs Martin & Moyce 1952 | error vs Koshizuka & Oka 1996 | Z at T = 2 (M&M: 2.29, Ritter: 5) | Z at T = 3 | largest rise of total energy |".to_owned());
-    line("|---|---|---|---|---|---|---|---|---|".to_owned());
+    line(format!(
+        "Late front speed dZ/dT over 2 ≤ T ≤ 3: Martin & Moyce {:.2}, Koshizuka & Oka {:.2}, Ritter 2.\n",
+        late_speed(&MARTIN_MOYCE),
+        late_speed(&KOSHIZUKA_OKA)
+    ));
+    line("| model | particles | steps | run time, s | error vs Martin & Moyce 1952 | error vs Koshizuka & Oka 1996 | Z at T = 2 (M&M: 2.29, Ritter: 5) | Z at T = 3 | dZ/dT, 2 ≤ T ≤ 3 | largest rise of total energy |".to_owned());
+    line("|---|---|---|---|---|---|---|---|---|---|".to_owned());
     let mut default_error = f64::NAN;
     for v in &VARIANTS {
         let f = dam_break(a, dx, v)?;
@@ -298,7 +321,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             default_error = mm;
         }
         line(format!(
-            "| {} | {} | {} | {:.1} | {:.1} % | {:.1} % | {:.2} | {:.2} | {:+.1} % |",
+            "| {} | {} | {} | {:.1} | {:.1} % | {:.1} % | {:.2} | {:.2} | {:.2} | {:+.1} % |",
             v.name,
             f.particles,
             f.steps,
@@ -307,6 +330,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             100.0 * ko,
             at(&f.samples, 2.0),
             at(&f.samples, 3.0),
+            late_speed(&f.samples),
             100.0 * f.energy_rise
         ));
     }

@@ -87,3 +87,35 @@ fn every_structure_is_bitwise_identical_across_backends() {
         assert_bitwise(&serial, &parallel, kind.name());
     }
 }
+
+#[test]
+fn every_kernel_and_pressure_form_is_bitwise_identical_across_backends() {
+    use eddy_solvers::eddy_kernels::KernelKind;
+    use eddy_solvers::{BoundaryModel, Model, PressureForce};
+    let forms = [
+        PressureForce::Muller,
+        PressureForce::Monaghan,
+        PressureForce::MonaghanRenormalised,
+    ];
+    for (k, kernel) in KernelKind::ALL.into_iter().enumerate() {
+        let mut setup = scene(StructureKind::Uniform);
+        // Each kernel for density and (the next one) for the gradient, each
+        // pressure form and wall model in turn.
+        setup.model = Model {
+            density_kernel: kernel,
+            gradient_kernel: KernelKind::ALL[(k + 1) % KernelKind::ALL.len()],
+        };
+        setup.fluid.pressure_force = forms[k % forms.len()];
+        if k % 2 == 1 {
+            setup.walls.model = BoundaryModel::Harada {
+                push_distance: 0.5 * setup.fluid.spacing,
+            };
+        }
+        let serial = run(SerialBackend::new(setup.clone(), Serial).unwrap(), 10);
+        let parallel = run(
+            RayonBackend::new(setup, Rayon::with_threads(3).unwrap()).unwrap(),
+            10,
+        );
+        assert_bitwise(&serial, &parallel, kernel.name());
+    }
+}
