@@ -233,25 +233,16 @@ impl WallWeightTable {
     /// # Errors
     /// If the kernel cannot be built for `h`.
     pub fn new(kind: KernelKind, h: f32, spacing: f32, mass: f32) -> Result<Self, SolverError> {
-        fn table<P: Profile>(
-            h: f32,
-            spacing: f32,
-            mass: f32,
-        ) -> Result<WallWeightTable, SolverError> {
-            let kernel = SmoothingKernel::<P>::new(h)?;
-            let step = h / (TABLE_SIZE - 1) as f32;
-            let values = (0..TABLE_SIZE)
-                .map(|k| WallWeightTable::direct_sum(&kernel, spacing, mass, k as f32 * step))
-                .collect();
-            Ok(WallWeightTable { h, step, values })
-        }
-        use eddy_kernels::{CubicSplineProfile, Poly6Profile, SpikyProfile, WendlandC2Profile};
-        match kind {
-            KernelKind::Poly6 => table::<Poly6Profile>(h, spacing, mass),
-            KernelKind::Spiky => table::<SpikyProfile>(h, spacing, mass),
-            KernelKind::CubicSpline => table::<CubicSplineProfile>(h, spacing, mass),
-            KernelKind::WendlandC2 => table::<WendlandC2Profile>(h, spacing, mass),
-        }
+        let model = crate::Model {
+            density_kernel: kind,
+            gradient_kernel: kind,
+        };
+        let kernels = crate::physics::Kernels::new(h, model)?;
+        let step = h / (TABLE_SIZE - 1) as f32;
+        let values = crate::with_kernel!(kernels, kind, w => (0..TABLE_SIZE)
+            .map(|k| WallWeightTable::direct_sum(w, spacing, mass, k as f32 * step))
+            .collect());
+        Ok(WallWeightTable { h, step, values })
     }
 
     /// The direct sum the table is built from (and tested against).

@@ -82,11 +82,6 @@ impl Kernels {
     pub fn gradient_constant(&self) -> f32 {
         with_kernel!(self, self.model.gradient_kernel, k => k.gradient_constant())
     }
-
-    /// `W(0)` of the density kernel.
-    pub fn density_self(&self) -> f32 {
-        with_kernel!(self, self.model.density_kernel, k => k.value_r2(0.0))
-    }
 }
 
 /// The particle mass that gives a particle inside a cubic lattice of
@@ -95,20 +90,22 @@ impl Kernels {
 /// lattice would be a few percent off for `h = 2 dx`, and the fluid would
 /// start under tension or compression).
 pub fn particle_mass(fluid: &FluidParams, kind: KernelKind) -> f32 {
-    fn sum<P: Profile>(k: &SmoothingKernel<P>, fluid: &FluidParams) -> f64 {
-        fluid.lattice_sum(|r2| f64::from(k.value_r2(r2 as f32)))
-    }
-    let total = match kind {
-        // Poly6 in closed form in f64, as before kernels were a choice
-        // (the `muller2003` preset keeps its bits).
-        KernelKind::Poly6 => return fluid.particle_mass(),
-        KernelKind::Spiky => Spiky::new(fluid.h).map(|k| sum(&k, fluid)),
-        KernelKind::CubicSpline => CubicSpline::new(fluid.h).map(|k| sum(&k, fluid)),
-        KernelKind::WendlandC2 => WendlandC2::new(fluid.h).map(|k| sum(&k, fluid)),
+    // Poly6 in closed form in f64, as before kernels were a choice (the
+    // `muller2003` preset keeps its bits); the others by their own values.
+    let model = Model {
+        density_kernel: kind,
+        gradient_kernel: kind,
     };
-    match total {
-        Ok(s) if s > 0.0 => (f64::from(fluid.rest_density) / s) as f32,
-        _ => fluid.particle_mass(),
+    let total = match Kernels::new(fluid.h, model) {
+        Ok(k) if kind != KernelKind::Poly6 => {
+            with_kernel!(k, kind, w => fluid.lattice_sum(|r2| f64::from(w.value_r2(r2 as f32))))
+        }
+        _ => 0.0,
+    };
+    if total > 0.0 {
+        (f64::from(fluid.rest_density) / total) as f32
+    } else {
+        fluid.particle_mass()
     }
 }
 
