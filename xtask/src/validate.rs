@@ -207,8 +207,10 @@ fn front_error(samples: &[(f64, f64)], data: &[(f64, f64)]) -> f64 {
     points.iter().sum::<f64>() / points.len().max(1) as f64
 }
 
-/// Largest rise of total energy of two blocks colliding at ±2 m/s.
-fn collision(variant: &Variant, quick: bool) -> Result<(f64, f64), String> {
+/// Largest rise of total energy of two blocks colliding at ±2 m/s:
+/// sampled every step, every 10 ms (as `stats.csv` frames would be), and
+/// of the kinetic energy alone.
+fn collision(variant: &Variant, quick: bool) -> Result<(f64, f64, f64), String> {
     let dx = 0.02;
     let n = if quick { 8 } else { 10 };
     let mut fluid = FluidParams::water(dx);
@@ -234,17 +236,27 @@ fn collision(variant: &Variant, quick: bool) -> Result<(f64, f64), String> {
     let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
     let masses = sim.particle_masses().to_vec();
     let (mut e0, mut max, mut kinetic0, mut kinetic_max) = (None, f64::MIN, None, f64::MIN);
+    let (mut framed_max, mut next) = (f64::MIN, 0.0);
     while sim.time() < 0.3 {
+        let time = sim.time();
         let state = sim.read_state().map_err(|e| e.to_string())?;
         let e = Energy::of(state, &masses, &fluids, Vec3::ZERO);
         e0.get_or_insert(e.total());
         kinetic0.get_or_insert(e.kinetic);
         max = max.max(e.total());
         kinetic_max = kinetic_max.max(e.kinetic);
+        if time >= next {
+            framed_max = framed_max.max(e.total());
+            next += 0.01;
+        }
         sim.step().map_err(|e| e.to_string())?;
     }
     let (e0, k0) = (e0.unwrap_or(1.0), kinetic0.unwrap_or(1.0));
-    Ok(((max - e0) / e0, (kinetic_max - k0) / k0))
+    Ok((
+        (max - e0) / e0,
+        (framed_max - e0) / e0,
+        (kinetic_max - k0) / k0,
+    ))
 }
 
 /// The settled pressure slope of the built-in `tank-at-rest`, over its
@@ -338,14 +350,16 @@ pub fn run(args: &Args) -> Result<(), String> {
         "\n## Two blocks colliding in free space (±2 m/s, Tait c = 25 m/s, μ = 0, 0.3 s)\n"
             .to_owned(),
     );
-    line("| model | largest rise of total energy | largest rise of kinetic energy |".to_owned());
-    line("|---|---|---|".to_owned());
+    line("Total energy is measured with each step's densities, one step behind its velocities: sampled every step it wobbles most where the fluid rebounds; sampled every 10 ms (as frames are) far less.\n".to_owned());
+    line("| model | largest rise of total energy, every step | every 10 ms | largest rise of kinetic energy |".to_owned());
+    line("|---|---|---|---|".to_owned());
     for v in &VARIANTS {
-        let (total, kinetic) = collision(v, args.quick)?;
+        let (total, framed, kinetic) = collision(v, args.quick)?;
         line(format!(
-            "| {} | {:+.2} % | {:+.1} % |",
+            "| {} | {:+.2} % | {:+.2} % | {:+.1} % |",
             v.name,
             100.0 * total,
+            100.0 * framed,
             100.0 * kinetic
         ));
     }
