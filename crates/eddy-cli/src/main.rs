@@ -123,6 +123,19 @@ fn check(name: &str) -> ExitCode {
         setup.walls.planes.len(),
         setup.walls.model
     );
+    println!(
+        "  model       density {}, pressure gradient {}, {:?} pressure force{}",
+        setup.model.density_kernel,
+        setup.model.gradient_kernel,
+        setup.fluid.pressure_force,
+        if setup.model.is_consistent()
+            && setup.fluid.pressure_force == eddy_solvers::PressureForce::Monaghan
+        {
+            " (conserves energy)"
+        } else {
+            " (not the gradient of an energy)"
+        }
+    );
     println!("  integrator  {:?}", setup.integrator);
     println!("  time step   {:?}", setup.time_step);
     println!("  neighbours  {}", setup.neighbours);

@@ -315,3 +315,87 @@ fn ctrl_c_stops_after_a_whole_frame_and_the_run_resumes() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(frames(&out).len(), written + 1);
 }
+
+/// Two blocks colliding in free space, with the given `[simulation]` lines.
+fn collision_scene(dir: &Path, simulation: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("collision.toml");
+    std::fs::write(
+        &path,
+        format!(
+            r#"name = "collision"
+[fluid]
+spacing = 0.02
+eos = {{ kind = "tait", speed_of_sound = 25.0, gamma = 7.0 }}
+blocks = [{{ min = [0.0, 0.0, 0.0], max = [0.16, 0.16, 0.16], velocity = [2.0, 0.0, 0.0] }},
+          {{ min = [0.2, 0.0, 0.0], max = [0.36, 0.16, 0.16], velocity = [-2.0, 0.0, 0.0] }}]
+[simulation]
+gravity = [0.0, 0.0, 0.0]
+{simulation}
+[output]
+frames = 10
+frame_time = 0.01
+formats = ["csv"]
+"#
+        ),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn a_run_reports_its_energy_budget_and_warns_when_it_rises() {
+    let dir = temp("energy");
+    // The default model: the summary's change is within a percent, no warning.
+    let scene = collision_scene(&dir, "");
+    let out = dir.join("default");
+    let o = eddy(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    );
+    assert!(o.status.success(), "{stderr}");
+    let summary = stdout
+        .lines()
+        .find(|l| l.starts_with("total energy"))
+        .unwrap_or_else(|| panic!("no energy summary in {stdout}"));
+    let change: f64 = summary
+        .rsplit(": ")
+        .next()
+        .and_then(|c| c.trim_end_matches(" %").parse().ok())
+        .unwrap_or_else(|| panic!("no change in {summary}"));
+    assert!(change.abs() < 1.0, "{summary}");
+    assert!(!stderr.contains("warning: total energy"), "{stderr}");
+    // stats.csv: the budget's columns, total = kinetic + potential + internal.
+    let csv = std::fs::read_to_string(out.join("stats.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let row: Vec<&str> = csv.lines().nth(3).unwrap().split(',').collect();
+    let value = |name: &str| row[col(name)].parse::<f64>().unwrap();
+    let parts = value("kinetic_energy") + value("potential_energy") + value("internal_energy");
+    assert!((parts - value("total_energy")).abs() < 1e-9 * parts.abs().max(1.0));
+    assert_eq!(row[col("dt_limit")], "cfl");
+
+    // The paper's model gains energy: a warning naming the frame and the cause.
+    let scene = collision_scene(&dir, "model = \"muller2003\"");
+    let out = dir.join("paper");
+    let o = eddy(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning: total energy has risen"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("by frame"), "{stderr}");
+    assert!(stderr.contains("model = \"consistent\""), "{stderr}");
+}

@@ -47,6 +47,18 @@ fn pipeline_runs_only_what_the_setup_needs() {
     let plan = eddy_solvers::pipeline::plan(&muller);
     assert!(plan.contains(&Pass::WallCollision) && !plan.contains(&Pass::WallDensity));
 
+    let mut pressure = harada.clone();
+    pressure.walls.model = BoundaryModel::WallPressure { restitution: 0.0 };
+    let plan = eddy_solvers::pipeline::plan(&pressure);
+    for pass in [Pass::WallDensity, Pass::WallPressure, Pass::WallCollision] {
+        assert!(plan.contains(&pass), "{pass:?}");
+    }
+    assert!(!plan.contains(&Pass::WallPushBack));
+    let mut sim = SerialBackend::new(pressure, Serial).unwrap();
+    sim.step().unwrap();
+    let ran: Vec<Pass> = sim.timings().entries().iter().map(|(p, ..)| *p).collect();
+    assert_eq!(ran, plan);
+
     let mut everything = harada.clone();
     everything.fluid.surface_tension = 0.07;
     everything.fields.push(ForceField::Uniform {
@@ -54,7 +66,8 @@ fn pipeline_runs_only_what_the_setup_needs() {
     });
     let plan = eddy_solvers::pipeline::plan(&everything);
     assert!(plan.contains(&Pass::SurfaceTension) && plan.contains(&Pass::ExternalFields));
-    assert_eq!(plan.len(), 11 - 1); // all but Müller's collision pass
+    // All but Müller's collision pass, the wall-pressure pass and emission.
+    assert_eq!(plan.len(), Pass::ALL.len() - 3);
 
     // The simulation runs exactly the planned passes.
     let mut sim = SerialBackend::new(everything, Serial).unwrap();
@@ -807,4 +820,50 @@ proptest::proptest! {
             }
         }
     }
+}
+
+#[test]
+fn the_time_step_says_which_bound_decided_it() {
+    use eddy_solvers::DtLimit;
+    let adaptive = TimeStep::Adaptive {
+        cfl: 0.4,
+        max_dt: 1e-3,
+    };
+    let h = 0.04;
+    // (c, |v|, |a|, ν) → the bound that must decide.
+    for (c, v, a, nu, limit) in [
+        (25.0, 0.0, 0.0, 0.0, DtLimit::Cfl),
+        (1.0, 0.0, 0.0, 0.0, DtLimit::MaxDt),
+        (25.0, 0.0, 1e5, 0.0, DtLimit::Force),
+        (25.0, 0.0, 0.0, 10.0, DtLimit::Viscous),
+        (25.0, 0.0, 0.0, 0.1, DtLimit::Cfl),
+    ] {
+        let (dt, got) = adaptive.choose_with_limit(h, c, v, a, nu);
+        assert_eq!(got, limit, "c {c}, a {a}, ν {nu}: dt {dt}");
+        let expected = match limit {
+            DtLimit::Cfl => 0.4 * h / (c + v),
+            DtLimit::MaxDt => 1e-3,
+            DtLimit::Force => 0.25 * (h / a).sqrt(),
+            DtLimit::Viscous => 0.125 * h * h / nu,
+            DtLimit::Fixed => unreachable!(),
+        };
+        assert_eq!(dt, expected);
+    }
+    assert_eq!(
+        TimeStep::Fixed(1e-4).choose_with_limit(h, 25.0, 3.0, 1e6, 10.0),
+        (1e-4, DtLimit::Fixed)
+    );
+
+    // Through a simulation: honey-like viscosity sets dt.
+    let dx = 0.02;
+    let mut fluid = FluidParams::water(dx);
+    fluid.viscosity = 2000.0;
+    let mut sim = SerialBackend::new(
+        Setup::new(fluid, samples::lattice_block([4, 4, 4], dx, Vec3::ZERO)),
+        Serial,
+    )
+    .unwrap();
+    let report = sim.step().unwrap();
+    assert_eq!(report.limit, DtLimit::Viscous);
+    assert_eq!(report.dt, 0.125 * fluid.h * fluid.h / (2000.0 / 1000.0));
 }
