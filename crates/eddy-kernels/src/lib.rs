@@ -22,6 +22,9 @@
 //! formula would cancel catastrophically (the viscosity Laplacian in 3-D is
 //! Müller's `45/(π h⁶) (h − r)`).
 //!
+//! [`KernelKind`] names the four that a density sum or a pressure gradient
+//! can use, for code that lets its user choose at run time.
+//!
 //! Singular points follow the papers: the viscosity kernel's value is
 //! infinite at `r = 0`, and the spiky and viscosity Laplacians are infinite
 //! there. Every gradient is defined as zero at `r = 0`, where its direction

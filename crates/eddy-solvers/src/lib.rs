@@ -11,6 +11,13 @@
 //! results. Divergence (NaN, density ratio, CFL number) is an error value
 //! naming the step, the particle and what to change.
 //!
+//! The model is a choice ([`Model`], set by a [`ModelPreset`]): by default
+//! one kernel (the cubic spline) for density and pressure gradient with
+//! Monaghan's symmetric force, whose pressure does no net work, and walls
+//! that do no work ([`BoundaryModel::WallPressure`]); `Muller2003` is the
+//! paper exactly. [`Energy`] is the budget every run is judged by:
+//! kinetic, gravitational and the equation of state's internal energy.
+//!
 //! # Example
 //!
 //! ```
