@@ -39,14 +39,20 @@ struct Params {
     push_distance: f32,
     table_step: f32,
     table_len: u32,
-    // The density and pressure-gradient kernels (eddy_kernels::KernelKind
-    // codes: 0 poly6, 1 spiky, 2 cubic spline, 3 Wendland C2) and the
-    // density kernel's σ/h³ (the gradient's σ/h⁵ is gradient_curvature).
+    // The density kernel's σ/h³ (the gradient's σ/h⁵ is gradient_curvature).
     density_value: f32,
-    density_kernel: u32,
-    gradient_kernel: u32,
-    _pad: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
+
+// The model's density and pressure-gradient kernels, as
+// eddy_kernels::KernelKind codes (0 poly6, 1 spiky, 2 cubic spline, 3
+// Wendland C2): pipeline-overridable constants, set when the backend
+// compiles its pipelines, so every pass is specialised for its kernels and
+// no pair tests the choice (the defaults are the consistent preset's).
+override DENSITY_KERNEL: u32 = 2u;
+override GRADIENT_KERNEL: u32 = 2u;
 
 struct Fluid {
     mass: f32,
@@ -212,8 +218,7 @@ fn poly6_laplacian(r: f32) -> f32 {
 }
 
 // The profiles f(q) and f'(q)/q of eddy_kernels (0 ≤ q < 1), by
-// KernelKind code. The code is a uniform: every thread takes the same
-// branch for every pair.
+// KernelKind code (an override constant: the branch folds at compile time).
 fn profile(kind: u32, q2: f32) -> f32 {
     switch kind {
         case 0u: {
@@ -262,7 +267,7 @@ fn profile_df_over_q(kind: u32, q: f32) -> f32 {
 // The density kernel W(r) from r², as SmoothingKernel::value_r2.
 fn density_kernel_r2(r2: f32) -> f32 {
     if (r2 < params.h2) {
-        return params.density_value * profile(params.density_kernel, r2 * params.inv_h2);
+        return params.density_value * profile(DENSITY_KERNEL, r2 * params.inv_h2);
     }
     return 0.0;
 }
@@ -271,7 +276,7 @@ fn density_kernel_r2(r2: f32) -> f32 {
 fn gradient_factor(r2: f32) -> f32 {
     if (r2 < params.h2 && r2 > 0.0) {
         let q = sqrt(r2 * params.inv_h2);
-        return params.gradient_curvature * profile_df_over_q(params.gradient_kernel, q);
+        return params.gradient_curvature * profile_df_over_q(GRADIENT_KERNEL, q);
     }
     return 0.0;
 }

@@ -53,7 +53,14 @@ struct Pipelines {
 }
 
 impl Pipelines {
-    fn new(gpu: &GpuContext, layout: &wgpu::PipelineLayout, structure: &str) -> Self {
+    /// Every pipeline for `structure`, specialised for `model`'s kernels
+    /// (the prelude's `DENSITY_KERNEL` and `GRADIENT_KERNEL`).
+    fn new(
+        gpu: &GpuContext,
+        layout: &wgpu::PipelineLayout,
+        structure: &str,
+        model: eddy_solvers::Model,
+    ) -> Self {
         let module = |pass: &str| {
             let source = crate::compose::compose(
                 |name| crate::shader(name).map(str::to_owned),
@@ -70,7 +77,13 @@ impl Pipelines {
         let (grid, density, forces) = (module("grid_build"), module("density"), module("forces"));
         let (walls, integration) = (module("boundaries"), module("integration"));
         let statistics = module("statistics");
-        let p = |m: &wgpu::ShaderModule, entry: &str| gpu.pipeline(m, entry, Some(layout));
+        let constants = [
+            ("DENSITY_KERNEL", f64::from(model.density_kernel.code())),
+            ("GRADIENT_KERNEL", f64::from(model.gradient_kernel.code())),
+        ];
+        let p = |m: &wgpu::ShaderModule, entry: &str| {
+            gpu.pipeline_with(m, entry, Some(layout), &constants)
+        };
         Pipelines {
             bounds: p(&grid, "bounds"),
             slice_bounds: p(&grid, "slice_bounds_of"),
@@ -385,9 +398,7 @@ impl GpuBackend {
             table_step: table.as_ref().map_or(1.0, |t| t.step()),
             table_len: table_values.len() as u32,
             density_value: density.value,
-            density_kernel: model.density_kernel.code(),
-            gradient_kernel: model.gradient_kernel.code(),
-            pad: 0,
+            pad: [0; 3],
         };
         let fluid_data: Vec<layout::Fluid> = fluids
             .iter()
@@ -462,7 +473,7 @@ impl GpuBackend {
         kinds.extend([read; 4]);
         kinds.extend([write; 8]);
         let (group, pipeline_layout) = gpu.layout(&kinds);
-        let pipelines = Pipelines::new(&gpu, &pipeline_layout, kind.name());
+        let pipelines = Pipelines::new(&gpu, &pipeline_layout, kind.name(), model);
         let params_buffer = gpu
             .device()
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {

@@ -71,12 +71,8 @@ pub struct Params {
     pub table_len: u32,
     /// The density kernel's `σ / h³`.
     pub density_value: f32,
-    /// The density kernel, as `eddy_kernels::KernelKind::code`.
-    pub density_kernel: u32,
-    /// The pressure-gradient kernel, as `eddy_kernels::KernelKind::code`.
-    pub gradient_kernel: u32,
     /// Keeps the struct a multiple of 16 bytes, as WGSL's is.
-    pub pad: u32,
+    pub pad: [u32; 3],
 }
 
 /// Mirrors WGSL `Fluid`: one fluid's parameters and particle mass.

@@ -66,7 +66,7 @@ fn params_matches_its_wgsl_struct() {
             origin, cell, dims, inv_cell, gravity, h, h2, inv_h, inv_h2, poly6_value,
             poly6_curvature, gradient_curvature, viscosity_curvature, dt, integrator, started,
             pressure_form, any_viscosity, restitution, push_distance, table_step, table_len,
-            density_value, density_kernel, gradient_kernel, pad),
+            density_value, pad),
     );
 }
 
