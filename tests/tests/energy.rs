@@ -162,46 +162,61 @@ fn walls_that_do_no_work_take_a_dropped_block_without_gaining_energy() {
     }
 }
 
+/// The power of force fields on the particles, `Σ m a_field(x)·v`, W.
+fn field_power(
+    state: &eddy_solvers::Particles,
+    masses: &[f32],
+    fields: &[eddy_solvers::ForceField],
+) -> f64 {
+    (0..state.len())
+        .map(|k| {
+            let a = eddy_solvers::fields::field_acceleration(fields, state.positions[k]);
+            f64::from(state.mass(masses, k)) * f64::from(a.dot(state.velocities[k]))
+        })
+        .sum()
+}
+
 #[test]
 fn every_builtin_scene_keeps_its_energy_over_its_whole_run() {
-    let mut checked = 0;
     for (name, _) in BUILTINS {
         let scene = Scene::load(name).unwrap();
-        if !scene.setup.fields.is_empty() {
-            // A force field (swirl's vortex) does work on the fluid that
-            // no budget term counts: its energy may rise.
-            continue;
-        }
-        checked += 1;
         let setup = scene.setup.clone();
         let (fluids, gravity) = (setup.fluids(), setup.gravity);
         let (emitters, spacing) = (setup.emitters.clone(), setup.fluid.spacing);
+        let fields = setup.fields.clone();
         let mut sim = RayonBackend::new(setup, Rayon::global()).unwrap();
         let masses = sim.particle_masses().to_vec();
         let energy = |sim: &mut RayonBackend| {
             Energy::of(sim.read_state().unwrap(), &masses, &fluids, gravity).total()
         };
         let start = energy(&mut sim);
+        // What force fields (swirl's vortex) put in, counted like what
+        // emitters bring: the power at each step's start times its dt.
+        let mut worked = 0.0;
         let mut scale = start.abs();
         let frame = f64::from(scene.output.frame_time);
         for k in 1..=scene.output.frames {
             let t = f64::from(k) * frame;
             while sim.time() < t {
-                sim.step().unwrap();
+                let power = if fields.is_empty() {
+                    0.0
+                } else {
+                    field_power(sim.read_state().unwrap(), &masses, &fields)
+                };
+                worked += power * f64::from(sim.step().unwrap().dt);
             }
-            let income = emitted_energy(&emitters, spacing, &masses, gravity, sim.time());
+            let income = emitted_energy(&emitters, spacing, &masses, gravity, sim.time()) + worked;
             let now = energy(&mut sim);
             scale = scale.max(start.abs() + income.abs());
             let rise = (now - start - income) / scale;
             assert!(
                 rise <= 0.01,
-                "{name}: frame {k} (t = {:.3} s): total energy {now:.4} J, start {start:.4} J + emitted {income:.4} J: {:+.2} %",
+                "{name}: frame {k} (t = {:.3} s): total energy {now:.4} J, start {start:.4} J + emitted and worked {income:.4} J: {:+.2} %",
                 sim.time(),
                 100.0 * rise
             );
         }
     }
-    assert!(checked >= 4, "only {checked} scenes checked");
 }
 
 #[test]
