@@ -126,11 +126,13 @@ fn gpu_rows(
     let reference = run(&mut cpu, more)?;
     let state = run(&mut wgpu, more)?;
     let masses = cpu.particle_masses().to_vec();
-    let checks = conformance::aggregates(
+    let mut checks = conformance::aggregates(
         &reference.aggregates(&masses),
         &state.aggregates(&masses),
         (cpu.dropped(), wgpu.dropped()),
-    );
+    )
+    .to_vec();
+    checks.push(conformance::energy(setup, &masses, &reference, &state));
     let ms = start.elapsed().as_secs_f64() * 1e3;
     for c in checks {
         rows.push(Row {

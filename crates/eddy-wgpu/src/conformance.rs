@@ -54,6 +54,9 @@ pub const DENSITY_ROUND_OFF: f32 = 1e-6;
 pub const MOMENTUM_OF_SCALE: f64 = 1e-2;
 /// Relative kinetic-energy tolerance after 100 steps.
 pub const KINETIC_ENERGY_RELATIVE: f64 = 1e-2;
+/// Total-energy tolerance after 100 steps, as a fraction of the energy's
+/// scale (kinetic + |potential| + internal).
+pub const ENERGY_OF_SCALE: f64 = 1e-3;
 /// Relative mean-density tolerance after 100 steps.
 pub const MEAN_DENSITY_RELATIVE: f64 = 1e-4;
 /// Relative mass tolerance (f64 sums of equal masses in another order).
@@ -81,6 +84,21 @@ pub fn one_step(setup: &Setup, reference: &Particles, gpu: &Particles) -> [Check
             tolerance: ACCELERATION_OF_LARGEST * largest + round_off,
         },
     ]
+}
+
+/// The energy budget after [`AGGREGATE_STEPS`] steps: the GPU state's
+/// total energy (computed as every backend's is, by
+/// [`Energy::of`](eddy_solvers::Energy::of) on its state) against the CPU's.
+pub fn energy(setup: &Setup, masses: &[f32], reference: &Particles, gpu: &Particles) -> Check {
+    let fluids = setup.fluids();
+    let of = |p: &Particles| eddy_solvers::Energy::of(p, masses, &fluids, setup.gravity);
+    let (a, b) = (of(reference), of(gpu));
+    let scale = (a.kinetic + a.potential.abs() + a.internal).max(1e-30);
+    Check {
+        quantity: "total energy, of its scale",
+        error: (a.total() - b.total()).abs() / scale,
+        tolerance: ENERGY_OF_SCALE,
+    }
 }
 
 /// Whole-fluid checks after [`AGGREGATE_STEPS`] steps, with each

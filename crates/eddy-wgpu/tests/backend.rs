@@ -70,7 +70,7 @@ fn aggregates_after_100_steps_match_the_serial_backend() {
     let Some(_) = gpu() else { return };
     for (what, setup) in setups() {
         let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
-        let mut wgpu = GpuBackend::new(setup, GpuContext::new().unwrap()).unwrap();
+        let mut wgpu = GpuBackend::new(setup.clone(), GpuContext::new().unwrap()).unwrap();
         for _ in 0..conformance::AGGREGATE_STEPS {
             cpu.step().unwrap();
             wgpu.step().unwrap();
@@ -81,6 +81,8 @@ fn aggregates_after_100_steps_match_the_serial_backend() {
         let b = wgpu.read_state().unwrap().aggregates(&masses);
         let drops = (cpu.dropped(), wgpu.dropped());
         assert_checks(&what, &conformance::aggregates(&a, &b, drops));
+        let (c, g) = (cpu.read_state().unwrap(), wgpu.read_state().unwrap());
+        assert_checks(&what, &[conformance::energy(&setup, &masses, c, g)]);
         // Adaptive dt follows the (slightly different) maxima.
         let drift = (cpu.time() - wgpu.time()).abs() / cpu.time();
         assert!(
@@ -255,6 +257,8 @@ fn every_integrator_equation_of_state_and_fluid_mix_matches_the_cpu() {
             let b = wgpu.read_state().unwrap().aggregates(&masses);
             let drops = (cpu.dropped(), wgpu.dropped());
             assert_checks(&what, &conformance::aggregates(&a, &b, drops));
+            let (c, g) = (cpu.read_state().unwrap(), wgpu.read_state().unwrap());
+            assert_checks(&what, &[conformance::energy(&setup, &masses, c, g)]);
         }
     }
 }
