@@ -333,14 +333,17 @@ impl<'a> EnergyBudget<'a> {
         eddy_solvers::energy::emitted_energy(&s.emitters, s.fluid.spacing, masses, s.gravity, t)
     }
 
-    /// The scale a change is measured against: the start's total, or the
-    /// sum of its parts' sizes where the total is near zero.
+    /// The scale a change is measured against: the start's total (or the
+    /// sum of its parts' sizes where the total is near zero), plus what
+    /// emitters have brought in (a pour that starts nearly empty is
+    /// measured against the energy it was given).
     fn scale(&self) -> f64 {
         let e = &self.start;
-        e.total()
+        let start = e
+            .total()
             .abs()
-            .max(e.kinetic + e.potential.abs() + e.internal)
-            .max(1e-30)
+            .max(e.kinetic + e.potential.abs() + e.internal);
+        (start + self.income.abs()).max(1e-30)
     }
 
     /// The change of total energy beyond what emitters brought in, as a
@@ -399,7 +402,7 @@ impl<'a> EnergyBudget<'a> {
             income.push_str(", force fields did work on the fluid (not counted)");
         }
         format!(
-            "total energy {:.4} J at t = {:.3} s, {:.4} J at the end (kinetic {:.4}, potential {:.4}, internal {:.4}){income}: {:+.2} %",
+            "total energy {:.4} J at t = {:.3} s, {:.4} J at the end (kinetic {:.4}, potential {:.4}, internal {:.4}){income}; change beyond what it was given: {:+.2} %",
             self.start.total(),
             self.start_time,
             self.last.total(),
