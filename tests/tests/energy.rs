@@ -158,8 +158,24 @@ fn walls_that_do_no_work_take_a_dropped_block_without_gaining_energy() {
             100.0 * (e[e.len() - 1] / e[0] - 1.0)
         );
         assert!(gain < 0.01, "{model:?}: total energy rose {gain}");
+        // (Both put a particle that crossed a wall back on it: the energy
+        // above is what shows whether the walls held the fluid honestly.)
         assert!(!behind, "{model:?}: a particle got behind a wall");
     }
+    // Harada's push-back as published, recorded rather than excused: it
+    // leaves each particle it pushes with the velocity it gave it. Measured
+    // with this (consistent, viscous) fluid: +0.9 %, where the walls above
+    // never let the total rise at all; with the paper's fluid model the
+    // issue that started this measured +26 %.
+    let (e, _) = settle(BoundaryModel::Harada {
+        push_distance: 0.01,
+    });
+    let gain = rise(&e);
+    eprintln!("Harada push-back: largest rise {:.1} %", 100.0 * gain);
+    assert!(
+        gain > 1e-3,
+        "Harada's push-back no longer gains energy: {gain}"
+    );
 }
 
 /// The power of force fields on the particles, `Σ m a_field(x)·v`, W.
