@@ -207,10 +207,36 @@ fn front_error(samples: &[(f64, f64)], data: &[(f64, f64)]) -> f64 {
     points.iter().sum::<f64>() / points.len().max(1) as f64
 }
 
+/// What a run cost: particles, spacing, steps and wall time.
+struct Cost {
+    particles: usize,
+    dx: f32,
+    steps: u64,
+    seconds: f64,
+}
+
+impl Cost {
+    fn of(sim: &RayonBackend, dx: f32, start: Instant) -> Self {
+        Cost {
+            particles: sim.particles().len(),
+            dx,
+            steps: sim.steps(),
+            seconds: start.elapsed().as_secs_f64(),
+        }
+    }
+
+    fn cells(&self) -> String {
+        format!(
+            "{} | {} | {} | {:.1}",
+            self.particles, self.dx, self.steps, self.seconds
+        )
+    }
+}
+
 /// Largest rise of total energy of two blocks colliding at ±2 m/s:
 /// sampled every step, every 10 ms (as `stats.csv` frames would be), and
 /// of the kinetic energy alone.
-fn collision(variant: &Variant, quick: bool) -> Result<(f64, f64, f64), String> {
+fn collision(variant: &Variant, quick: bool) -> Result<((f64, f64, f64), Cost), String> {
     let dx = 0.02;
     let n = if quick { 8 } else { 10 };
     let mut fluid = FluidParams::water(dx);
@@ -237,6 +263,7 @@ fn collision(variant: &Variant, quick: bool) -> Result<(f64, f64, f64), String> 
     let masses = sim.particle_masses().to_vec();
     let (mut e0, mut max, mut kinetic0, mut kinetic_max) = (None, f64::MIN, None, f64::MIN);
     let (mut framed_max, mut next) = (f64::MIN, 0.0);
+    let start = Instant::now();
     while sim.time() < 0.3 {
         let time = sim.time();
         let state = sim.read_state().map_err(|e| e.to_string())?;
@@ -253,15 +280,18 @@ fn collision(variant: &Variant, quick: bool) -> Result<(f64, f64, f64), String> 
     }
     let (e0, k0) = (e0.unwrap_or(1.0), kinetic0.unwrap_or(1.0));
     Ok((
-        (max - e0) / e0,
-        (framed_max - e0) / e0,
-        (kinetic_max - k0) / k0,
+        (
+            (max - e0) / e0,
+            (framed_max - e0) / e0,
+            (kinetic_max - k0) / k0,
+        ),
+        Cost::of(&sim, dx, start),
     ))
 }
 
 /// The settled pressure slope of the built-in `tank-at-rest`, over its
 /// last tenth, in units of `ρ0 g`.
-fn tank(variant: &Variant, quick: bool) -> Result<f64, String> {
+fn tank(variant: &Variant, quick: bool) -> Result<(f64, Cost), String> {
     let scene = Scene::load("tank-at-rest").map_err(|e| e.to_string())?;
     let mut setup = scene.setup.clone();
     (variant.apply)(&mut setup);
@@ -269,6 +299,7 @@ fn tank(variant: &Variant, quick: bool) -> Result<f64, String> {
     let g = -setup.gravity.y;
     let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
     let end = if quick { 1.0 } else { 2.5 };
+    let start = Instant::now();
     let (mut cov, mut var) = (0.0f64, 0.0f64);
     while sim.time() < end {
         sim.step().map_err(|e| e.to_string())?;
@@ -292,7 +323,8 @@ fn tank(variant: &Variant, quick: bool) -> Result<f64, String> {
         cov += inner.iter().map(|(y, p)| (y - my) * (p - mp)).sum::<f64>();
         var += inner.iter().map(|(y, _)| (y - my) * (y - my)).sum::<f64>();
     }
-    Ok(-(cov / var.max(1e-30)) / f64::from(rho0 * g))
+    let slope = -(cov / var.max(1e-30)) / f64::from(rho0 * g);
+    Ok((slope, Cost::of(&sim, dx, start)))
 }
 
 /// Runs the report.
@@ -320,8 +352,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         late_speed(&MARTIN_MOYCE),
         late_speed(&KOSHIZUKA_OKA)
     ));
-    line("| model | particles | steps | run time, s | error vs Martin & Moyce 1952 | error vs Koshizuka & Oka 1996 | Z at T = 2 (M&M: 2.29, Ritter: 5) | Z at T = 3 | dZ/dT, 2 ≤ T ≤ 3 | largest rise of total energy |".to_owned());
-    line("|---|---|---|---|---|---|---|---|---|---|".to_owned());
+    line("| model | particles | spacing, m | steps | run time, s | error vs Martin & Moyce 1952 | error vs Koshizuka & Oka 1996 | Z at T = 2 (M&M: 2.29, Ritter: 5) | Z at T = 3 | dZ/dT, 2 ≤ T ≤ 3 | largest rise of total energy |".to_owned());
+    line("|---|---|---|---|---|---|---|---|---|---|---|".to_owned());
     let mut default_error = f64::NAN;
     for v in &VARIANTS {
         let f = dam_break(a, dx, v)?;
@@ -333,7 +365,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             default_error = mm;
         }
         line(format!(
-            "| {} | {} | {} | {:.1} | {:.1} % | {:.1} % | {:.2} | {:.2} | {:.2} | {:+.1} % |",
+            "| {} | {} | {dx} | {} | {:.1} | {:.1} % | {:.1} % | {:.2} | {:.2} | {:.2} | {:+.1} % |",
             v.name,
             f.particles,
             f.steps,
@@ -351,23 +383,30 @@ pub fn run(args: &Args) -> Result<(), String> {
             .to_owned(),
     );
     line("Total energy is measured with each step's densities, one step behind its velocities: sampled every step it wobbles most where the fluid rebounds; sampled every 10 ms (as frames are) far less.\n".to_owned());
-    line("| model | largest rise of total energy, every step | every 10 ms | largest rise of kinetic energy |".to_owned());
-    line("|---|---|---|---|".to_owned());
+    line("| model | particles | spacing, m | steps | run time, s | largest rise of total energy, every step | every 10 ms | largest rise of kinetic energy |".to_owned());
+    line("|---|---|---|---|---|---|---|---|".to_owned());
     for v in &VARIANTS {
-        let (total, framed, kinetic) = collision(v, args.quick)?;
+        let ((total, framed, kinetic), cost) = collision(v, args.quick)?;
         line(format!(
-            "| {} | {:+.2} % | {:+.2} % | {:+.1} % |",
+            "| {} | {} | {:+.2} % | {:+.2} % | {:+.1} % |",
             v.name,
+            cost.cells(),
             100.0 * total,
             100.0 * framed,
             100.0 * kinetic
         ));
     }
     line("\n## tank-at-rest: settled pressure gradient (interior particles, last tenth of the run)\n".to_owned());
-    line("| model | dp/dy, × ρ0 g |".to_owned());
-    line("|---|---|".to_owned());
+    line("| model | particles | spacing, m | steps | run time, s | dp/dy, × ρ0 g | error |".to_owned());
+    line("|---|---|---|---|---|---|---|".to_owned());
     for v in &VARIANTS {
-        line(format!("| {} | {:.3} |", v.name, tank(v, args.quick)?));
+        let (slope, cost) = tank(v, args.quick)?;
+        line(format!(
+            "| {} | {} | {slope:.3} | {:.1} % |",
+            v.name,
+            cost.cells(),
+            100.0 * (slope - 1.0).abs()
+        ));
     }
     if let Some(path) = &args.markdown {
         std::fs::write(path, &md).map_err(|e| format!("{}: {e}", path.display()))?;
