@@ -310,8 +310,8 @@ struct EnergyBudget<'a> {
     warned: bool,
 }
 
-/// The rise of total energy, as a fraction of its start, that `eddy run`
-/// warns about: physically it can only fall.
+/// The rise of total energy, as a fraction of what the run started with
+/// and was given, that `eddy run` warns about: physically it can only fall.
 const ENERGY_TOLERANCE: f64 = 0.01;
 
 impl<'a> EnergyBudget<'a> {
@@ -347,7 +347,7 @@ impl<'a> EnergyBudget<'a> {
     }
 
     /// The change of total energy beyond what emitters brought in, as a
-    /// fraction of the start.
+    /// fraction of [`scale`](Self::scale).
     fn relative_change(&self) -> f64 {
         (self.last.total() - self.start.total() - self.income) / self.scale()
     }
