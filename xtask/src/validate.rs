@@ -397,7 +397,10 @@ pub fn run(args: &Args) -> Result<(), String> {
         ));
     }
     line("\n## tank-at-rest: settled pressure gradient (interior particles, last tenth of the run)\n".to_owned());
-    line("| model | particles | spacing, m | steps | run time, s | dp/dy, × ρ0 g | error |".to_owned());
+    line(
+        "| model | particles | spacing, m | steps | run time, s | dp/dy, × ρ0 g | error |"
+            .to_owned(),
+    );
     line("|---|---|---|---|---|---|---|".to_owned());
     for v in &VARIANTS {
         let (slope, cost) = tank(v, args.quick)?;
