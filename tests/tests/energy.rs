@@ -9,7 +9,7 @@ use eddy_scene::{BUILTINS, Scene};
 use eddy_solvers::energy::emitted_energy;
 use eddy_solvers::{
     Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Setup, Walls,
-    boundary,
+    boundary, colliding_blocks,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -46,22 +46,10 @@ fn water(mu: f32) -> FluidParams {
     fluid
 }
 
-/// Two 10³ blocks at ±2 m/s along x in free space.
+/// Two 10³ blocks at ±2 m/s along x in free space, with viscosity.
 fn collision(viscosity: f32) -> Setup {
-    let dx = 0.02;
-    let fluid = water(viscosity);
-    let mut x = samples::lattice_block([10, 10, 10], dx, Vec3::ZERO);
-    let n = x.len();
-    x.extend(samples::lattice_block(
-        [10, 10, 10],
-        dx,
-        Vec3::new(0.24, 0.0, 0.0),
-    ));
-    let mut setup = Setup::new(fluid, x);
-    setup.gravity = Vec3::ZERO;
-    setup.velocities = (0..2 * n)
-        .map(|k| Vec3::new(if k < n { 2.0 } else { -2.0 }, 0.0, 0.0))
-        .collect();
+    let mut setup = colliding_blocks(10);
+    setup.fluid.viscosity = viscosity;
     setup
 }
 

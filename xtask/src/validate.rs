@@ -17,7 +17,7 @@ use eddy_rayon::{Rayon, RayonBackend};
 use eddy_scene::Scene;
 use eddy_solvers::{
     Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Setup, TimeStep,
-    Walls, boundary,
+    Walls, boundary, colliding_blocks,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -237,26 +237,8 @@ impl Cost {
 /// sampled every step, every 10 ms (as `stats.csv` frames would be), and
 /// of the kinetic energy alone.
 fn collision(variant: &Variant, quick: bool) -> Result<((f64, f64, f64), Cost), String> {
-    let dx = 0.02;
-    let n = if quick { 8 } else { 10 };
-    let mut fluid = FluidParams::water(dx);
-    fluid.eos = EquationOfState::Tait {
-        speed_of_sound: 25.0,
-        gamma: 7.0,
-    };
-    let mut x = samples::lattice_block([n, n, n], dx, Vec3::ZERO);
-    let half = x.len();
-    let gap = (n as f32 + 2.0) * dx;
-    x.extend(samples::lattice_block(
-        [n, n, n],
-        dx,
-        Vec3::new(gap, 0.0, 0.0),
-    ));
-    let mut setup = Setup::new(fluid, x);
-    setup.gravity = Vec3::ZERO;
-    setup.velocities = (0..2 * half)
-        .map(|k| Vec3::new(if k < half { 2.0 } else { -2.0 }, 0.0, 0.0))
-        .collect();
+    let mut setup = colliding_blocks(if quick { 8 } else { 10 });
+    let dx = setup.fluid.spacing;
     (variant.apply)(&mut setup);
     let fluids = setup.fluids();
     let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;

@@ -128,9 +128,7 @@ fn check(name: &str) -> ExitCode {
         setup.model.density_kernel,
         setup.model.gradient_kernel,
         setup.fluid.pressure_force,
-        if setup.model.is_consistent()
-            && setup.fluid.pressure_force == eddy_solvers::PressureForce::Monaghan
-        {
+        if setup.pressure_is_conservative() {
             " (conserves energy)"
         } else {
             " (not the gradient of an energy)"

@@ -378,9 +378,7 @@ impl<'a> EnergyBudget<'a> {
     /// What most likely creates the energy, from what the scene uses.
     fn likely_cause(&self) -> String {
         let s = &self.scene.setup;
-        if !s.model.is_consistent()
-            || s.fluid.pressure_force != eddy_solvers::PressureForce::Monaghan
-        {
+        if !s.pressure_is_conservative() {
             return format!(
                 "Likely cause: the model (density kernel {}, pressure gradient {}, {:?} pressure force) is not the gradient of an energy; `model = \"consistent\"` is",
                 s.model.density_kernel, s.model.gradient_kernel, s.fluid.pressure_force

@@ -96,6 +96,28 @@ pub enum BoundaryModel {
     },
 }
 
+impl BoundaryModel {
+    /// Whether walls add Harada's wall density `Z_wall(d)` (Harada's and
+    /// the wall-pressure model).
+    pub fn adds_wall_density(self) -> bool {
+        matches!(
+            self,
+            BoundaryModel::Harada { .. } | BoundaryModel::WallPressure { .. }
+        )
+    }
+
+    /// The restitution of the clamp-and-reflect collision, where the model
+    /// has one (Müller's, and the wall-pressure model's backstop).
+    pub fn collision_restitution(self) -> Option<f32> {
+        match self {
+            BoundaryModel::Muller { restitution } | BoundaryModel::WallPressure { restitution } => {
+                Some(restitution)
+            }
+            BoundaryModel::Harada { .. } => None,
+        }
+    }
+}
+
 /// The walls of a setup and their model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Walls {

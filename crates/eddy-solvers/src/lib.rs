@@ -68,7 +68,7 @@ pub use integrate::Integrator;
 pub use model::{Model, ModelPreset};
 pub use params::{EquationOfState, FluidParams, PressureForce};
 pub use pipeline::Pass;
-pub use setup::{Setup, dam_break_benchmark};
+pub use setup::{Setup, colliding_blocks, dam_break_benchmark};
 pub use sim::Simulation;
 pub use state::{Aggregates, Particles, StateDifference};
 pub use timestep::{DtLimit, Limits, TimeStep};

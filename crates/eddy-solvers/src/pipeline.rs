@@ -82,16 +82,13 @@ impl Pass {
 pub fn plan(setup: &Setup) -> Vec<Pass> {
     let walls = !setup.walls.planes.is_empty();
     let model = setup.walls.model;
-    let harada = walls && matches!(model, BoundaryModel::Harada { .. });
-    let pressure = walls && matches!(model, BoundaryModel::WallPressure { .. });
-    let muller = walls && matches!(model, BoundaryModel::Muller { .. });
     Pass::ALL
         .into_iter()
         .filter(|pass| match pass {
-            Pass::WallDensity => harada || pressure,
-            Pass::WallPushBack => harada,
-            Pass::WallPressure => pressure,
-            Pass::WallCollision => muller || pressure,
+            Pass::WallDensity => walls && model.adds_wall_density(),
+            Pass::WallPushBack => walls && matches!(model, BoundaryModel::Harada { .. }),
+            Pass::WallPressure => walls && matches!(model, BoundaryModel::WallPressure { .. }),
+            Pass::WallCollision => walls && model.collision_restitution().is_some(),
             Pass::SurfaceTension => setup.fluid.surface_tension > 0.0,
             Pass::ExternalFields => !setup.fields.is_empty(),
             Pass::Emit => !setup.emitters.is_empty(),

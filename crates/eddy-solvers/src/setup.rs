@@ -137,6 +137,29 @@ impl Setup {
         }
     }
 
+    /// Whether the pressure force is the gradient of the internal energy
+    /// the density sum defines: one kernel for density and gradient, and
+    /// Monaghan's (plain) force (fluid 0's form, which every fluid's pairs
+    /// use).
+    pub fn pressure_is_conservative(&self) -> bool {
+        self.model.is_consistent() && self.fluid.pressure_force == crate::PressureForce::Monaghan
+    }
+
+    /// Harada's wall weight table for these walls (`None` where there are
+    /// no walls or the model adds no wall density), for fluid 0's particle
+    /// `mass` and the model's density kernel: what every backend
+    /// interpolates.
+    ///
+    /// # Errors
+    /// If the kernel cannot be built for `h`.
+    pub fn wall_table(&self, mass: f32) -> Result<Option<crate::WallWeightTable>, SolverError> {
+        if self.walls.planes.is_empty() || !self.walls.model.adds_wall_density() {
+            return Ok(None);
+        }
+        let f = &self.fluid;
+        crate::WallWeightTable::new(self.model.density_kernel, f.h, f.spacing, mass).map(Some)
+    }
+
     /// The particle mass of each fluid, fluid 0 first: what makes a
     /// lattice at rest exactly `ρ0` through the model's density kernel.
     pub fn particle_masses(&self) -> Vec<f32> {
@@ -236,6 +259,34 @@ impl Setup {
         }
         Ok(())
     }
+}
+
+/// Two `n³` blocks of water at ±2 m/s along x, two spacings apart, in free
+/// space (no gravity, no walls): spacing 0.02 m, `h = 2 dx`, Tait with
+/// `c = 25 m/s`, `γ = 7`, no viscosity. Nothing outside does work, so
+/// total energy can only stay or fall: the first test of an energy budget
+/// (the energy tests and `cargo xtask validate` both run it).
+pub fn colliding_blocks(n: usize) -> Setup {
+    let dx = 0.02f32;
+    let mut fluid = FluidParams::water(dx);
+    fluid.eos = crate::EquationOfState::Tait {
+        speed_of_sound: 25.0,
+        gamma: 7.0,
+    };
+    let mut x = eddy_spatial::samples::lattice_block([n, n, n], dx, Vec3::ZERO);
+    let half = x.len();
+    let gap = (n as f32 + 2.0) * dx;
+    x.extend(eddy_spatial::samples::lattice_block(
+        [n, n, n],
+        dx,
+        Vec3::new(gap, 0.0, 0.0),
+    ));
+    let mut setup = Setup::new(fluid, x);
+    setup.gravity = Vec3::ZERO;
+    setup.velocities = (0..2 * half)
+        .map(|k| Vec3::new(if k < half { 2.0 } else { -2.0 }, 0.0, 0.0))
+        .collect();
+    setup
 }
 
 /// The dam-break benchmark scene: a column of `nx × 2nx × nx` particles on

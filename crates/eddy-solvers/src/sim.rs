@@ -72,20 +72,7 @@ impl<E: Executor> Simulation<E> {
         let fluid = setup.fluid;
         let fluids = setup.fluids();
         let masses = setup.particle_masses();
-        let mass = masses[0];
-        let wall_table = match setup.walls.model {
-            BoundaryModel::Harada { .. } | BoundaryModel::WallPressure { .. }
-                if !setup.walls.planes.is_empty() =>
-            {
-                Some(WallWeightTable::new(
-                    setup.model.density_kernel,
-                    fluid.h,
-                    fluid.spacing,
-                    mass,
-                )?)
-            }
-            _ => None,
-        };
+        let wall_table = setup.wall_table(masses[0])?;
         let mut particles = Particles::new(
             std::mem::take(&mut setup.positions),
             std::mem::take(&mut setup.velocities),
@@ -561,9 +548,7 @@ impl<E: Executor> Simulation<E> {
                 }
             }
             Pass::WallCollision => {
-                if let BoundaryModel::Muller { restitution }
-                | BoundaryModel::WallPressure { restitution } = self.setup.walls.model
-                {
+                if let Some(restitution) = self.setup.walls.model.collision_restitution() {
                     let planes = &self.setup.walls.planes;
                     exec.for_each2(&mut p.positions, &mut p.velocities, |_, x, v| {
                         boundary::collide(planes, restitution, x, v);

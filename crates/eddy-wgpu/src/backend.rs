@@ -9,7 +9,7 @@ use std::time::Instant;
 use eddy_solvers::timestep::{StepMaxima, assess};
 use eddy_solvers::{
     Backend, BoundaryModel, Divergence, DivergenceReason, EquationOfState, ForceField, Integrator,
-    Particles, Pass, PassTimings, PressureForce, Setup, SolverError, StepReport, WallWeightTable,
+    Particles, Pass, PassTimings, PressureForce, Setup, SolverError, StepReport,
 };
 use eddy_spatial::{
     Aabb, Buckets, BucketsConfig, CellGeometry, DenseLayout, HashLayout, HashedGridConfig,
@@ -333,25 +333,11 @@ impl GpuBackend {
         let (poly6, viscosity) = (kernels.poly6.scales(), kernels.viscosity.scales());
         let density = eddy_solvers::with_kernel!(kernels, model.density_kernel, k => k.scales());
         let gradient = eddy_solvers::with_kernel!(kernels, model.gradient_kernel, k => k.scales());
-        let wall_density = matches!(
-            setup.walls.model,
-            BoundaryModel::Harada { .. } | BoundaryModel::WallPressure { .. }
-        ) && !setup.walls.planes.is_empty();
-        let table = if wall_density {
-            Some(WallWeightTable::new(
-                model.density_kernel,
-                fluid.h,
-                fluid.spacing,
-                masses[0],
-            )?)
-        } else {
-            None
-        };
-        let (restitution, push_distance) = match setup.walls.model {
-            BoundaryModel::Muller { restitution } | BoundaryModel::WallPressure { restitution } => {
-                (restitution, 0.0)
-            }
-            BoundaryModel::Harada { push_distance } => (0.0, push_distance),
+        let table = setup.wall_table(masses[0])?;
+        let restitution = setup.walls.model.collision_restitution().unwrap_or(0.0);
+        let push_distance = match setup.walls.model {
+            BoundaryModel::Harada { push_distance } => push_distance,
+            _ => 0.0,
         };
         let table_values = table.as_ref().map_or(&[][..], |t| t.values());
         let params = Params {
