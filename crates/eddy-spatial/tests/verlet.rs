@@ -80,9 +80,14 @@ proptest! {
                 .iter()
                 .zip(&moves)
                 .map(|(p, m)| {
-                    // Scale each move to just under the tolerated distance
-                    // (`p + step − p` is not exactly `step` in f32).
-                    let step = m.clamp_length_max(1.0) * 0.999 * tolerated.max(0.0).sqrt();
+                    // Scale each move to just under the tolerated distance.
+                    // `p + step − p` is not exactly `step` in f32: where the
+                    // skin is a few ulp of the coordinates, halve the step
+                    // until the realised move is within the tolerance.
+                    let mut step = m.clamp_length_max(1.0) * 0.999 * tolerated.max(0.0).sqrt();
+                    while (*p + step - *p).length_squared() > tolerated && step != Vec3::ZERO {
+                        step *= 0.5;
+                    }
                     *p + step
                 })
                 .collect();
