@@ -3,13 +3,19 @@
 // and Müller's clamp-and-reflect: the GPU twin of eddy_solvers::boundary.
 
 fn wall_weight(d: f32) -> f32 {
+    return wall_weight_at(0u, d);
+}
+
+// The table at `offset` in wall_table (0: Z; table_len: the no-slip V),
+// interpolated as WallWeightTable::value.
+fn wall_weight_at(offset: u32, d: f32) -> f32 {
     if (d >= params.h) {
         return 0.0;
     }
     let t = max(d, 0.0) / params.table_step;
     let k = min(u32(t), params.table_len - 2u);
     let f = t - f32(k);
-    return wall_table[k] * (1.0 - f) + wall_table[k + 1u] * f;
+    return wall_table[offset + k] * (1.0 - f) + wall_table[offset + k + 1u] * f;
 }
 
 @compute @workgroup_size(256)
@@ -61,6 +67,30 @@ fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     let scale = fluids[phase[i]].mass / fluids[0].mass;
     let r = rho[i];
     acc[i] = acc[i] + vec4<f32>(gradient * (-scale * p / (r * r)), 0.0);
+}
+
+// No-slip walls, a = −(μ/ρ) Σ V(d) v with V the table's second half
+// (eddy_solvers::WallWeightTable::viscous): the GPU twin of
+// WallWeightTable::viscous_acceleration.
+@compute @workgroup_size(256)
+fn wall_viscosity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    let x = pos[i].xyz;
+    var sum = 0.0;
+    for (var k = 0u; k < params.plane_count; k = k + 1u) {
+        // point.w: 1 for a no-slip wall.
+        if (planes[k].point.w != 0.0) {
+            sum = sum + wall_weight_at(params.table_len, wall_distance(k, x));
+        }
+    }
+    if (sum == 0.0) {
+        return;
+    }
+    let mu = fluids[phase[i]].viscosity;
+    acc[i] = acc[i] + vec4<f32>(vel[i].xyz * (-mu * sum / rho[i]), 0.0);
 }
 
 @compute @workgroup_size(256)

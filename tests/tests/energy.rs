@@ -101,10 +101,7 @@ fn the_paper_model_gains_energy_and_that_is_recorded() {
 fn drop_onto_floor(model: BoundaryModel) -> Setup {
     let x = samples::lattice_block([10, 6, 10], 0.02, Vec3::new(0.1, 0.2, 0.1));
     let mut setup = Setup::new(water(0.05), x);
-    setup.walls = Walls {
-        planes: boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.6, 0.4)),
-        model,
-    };
+    setup.walls = Walls::new(boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.6, 0.4)), model);
     setup
 }
 

@@ -74,10 +74,20 @@ struct Variant {
     apply: fn(&mut Setup),
 }
 
-const VARIANTS: [Variant; 2] = [
+const VARIANTS: [Variant; 3] = [
     Variant {
         name: "default (consistent, wall-pressure walls)",
         apply: |_| {},
+    },
+    Variant {
+        name: "default, no-slip floor and end walls",
+        apply: |s| {
+            // The walls across z bound a slab standing for a 2-D flow:
+            // they stay free-slip.
+            for p in &mut s.walls.planes {
+                p.no_slip = p.normal.z == 0.0;
+            }
+        },
     },
     Variant {
         name: "muller2003, Harada push-back",
@@ -118,10 +128,10 @@ fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
     };
     fluid.viscosity = 0.05;
     let mut setup = Setup::new(fluid, samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO));
-    setup.walls = Walls {
-        planes: boundary::tank(Vec3::ZERO, Vec3::new(6.0 * a, 3.0 * a, depth)),
-        model: BoundaryModel::WallPressure { restitution: 0.0 },
-    };
+    setup.walls = Walls::new(
+        boundary::tank(Vec3::ZERO, Vec3::new(6.0 * a, 3.0 * a, depth)),
+        BoundaryModel::WallPressure { restitution: 0.0 },
+    );
     setup.time_step = TimeStep::Adaptive {
         cfl: 0.4,
         max_dt: 1e-3,

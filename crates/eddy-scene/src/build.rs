@@ -423,9 +423,15 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     // Walls: the tank's six, plus any planes.
     let mut planes = Vec::new();
     let mut wall_model = BoundaryModel::WallPressure { restitution: 0.0 };
+    // Where the first no-slip wall was asked for (they need a viscosity).
+    let mut no_slip_span = None;
     if let Some((min, max, t)) = &tank {
-        planes.extend(boundary::tank(*min, *max));
         let t = t.get_ref();
+        planes.extend(
+            boundary::tank(*min, *max)
+                .into_iter()
+                .map(|p| p.with_no_slip(no_slip(&t.no_slip))),
+        );
         let restitution = match &t.restitution {
             Some(r) => {
                 let v = ctx.non_negative("restitution", r)?;
@@ -440,6 +446,9 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             None => 0.0,
         };
         wall_model = BoundaryModel::WallPressure { restitution };
+        if let Some(n) = t.no_slip.as_ref().filter(|n| *n.get_ref()) {
+            no_slip_span.get_or_insert(n.span());
+        }
         if let Some(b) = &t.boundary {
             wall_model = ctx.choice(
                 "boundary model",
@@ -466,7 +475,19 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
                 "a wall needs a finite point and a non-zero normal",
             ));
         }
-        planes.push(Plane::new(point, normal));
+        planes.push(Plane::new(point, normal).with_no_slip(no_slip(&w.no_slip)));
+        if let Some(n) = w.no_slip.as_ref().filter(|n| *n.get_ref()) {
+            no_slip_span.get_or_insert(n.span());
+        }
+    }
+    let inviscid = std::iter::once(&fluid)
+        .chain(&more_fluids)
+        .all(|f| f.viscosity == 0.0);
+    if let Some(span) = no_slip_span.filter(|_| inviscid) {
+        return Err(ctx.error(
+            span,
+            "no_slip walls act through the viscosity: give the fluid a viscosity above zero, or drop no_slip",
+        ));
     }
 
     let mut fields = Vec::new();
@@ -549,10 +570,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     setup.more_fluids = more_fluids;
     setup.phases = phases;
     setup.gravity = gravity;
-    setup.walls = Walls {
-        planes,
-        model: wall_model,
-    };
+    setup.walls = Walls::new(planes, wall_model);
     setup.model = model;
     setup.fields = fields;
     setup.emitters = emitters;
@@ -632,4 +650,9 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             checkpoint_every,
         },
     })
+}
+
+/// A wall's `no_slip` key (absent: free slip).
+fn no_slip(key: &Option<Spanned<bool>>) -> bool {
+    key.as_ref().is_some_and(|n| *n.get_ref())
 }

@@ -84,6 +84,7 @@ pub struct RawTank {
     pub max: Vector,
     pub boundary: Option<Spanned<String>>,
     pub restitution: Option<Spanned<f32>>,
+    pub no_slip: Option<Spanned<bool>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -91,6 +92,7 @@ pub struct RawTank {
 pub struct RawWall {
     pub point: Vector,
     pub normal: Vector,
+    pub no_slip: Option<Spanned<bool>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -154,4 +154,9 @@ fn model_presets_and_kernel_keys() {
         s.walls.model,
         BoundaryModel::WallPressure { restitution: 0.5 }
     );
+    // Walls are free-slip unless the tank says otherwise.
+    assert!(!s.walls.any_no_slip());
+    let s = scene("", "viscosity = 0.1", "no_slip = true");
+    assert_eq!(s.walls.planes.len(), 6);
+    assert!(s.walls.planes.iter().all(|p| p.no_slip));
 }

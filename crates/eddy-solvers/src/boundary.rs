@@ -17,15 +17,29 @@ pub struct Plane {
     pub point: Vec3,
     /// Unit normal, into the fluid.
     pub normal: Vec3,
+    /// A no-slip wall (any boundary model): the wall is a continuation of
+    /// the fluid at rest for its viscosity, so a particle within `h` of it
+    /// feels `a_i = −(μ/ρ_i) V(d) v_i`, Müller's viscosity force summed
+    /// over the wall's lattice (`V`: [`WallWeightTable::viscous`]). The
+    /// force only takes kinetic energy away, and needs a fluid viscosity
+    /// above zero. `false` (the default): free slip, the wall acts along
+    /// its normal only (what a symmetry plane of a 2-D slab needs).
+    pub no_slip: bool,
 }
 
 impl Plane {
-    /// A wall through `point` facing `normal` (normalised here).
+    /// A free-slip wall through `point` facing `normal` (normalised here).
     pub fn new(point: Vec3, normal: Vec3) -> Self {
         Plane {
             point,
             normal: normal.normalize_or_zero(),
+            no_slip: false,
         }
+    }
+
+    /// This wall, no-slip where `no_slip` (see [`Plane::no_slip`]).
+    pub fn with_no_slip(self, no_slip: bool) -> Self {
+        Plane { no_slip, ..self }
     }
 
     /// Signed distance of `x` from the wall, positive on the fluid side.
@@ -130,10 +144,17 @@ pub struct Walls {
 impl Walls {
     /// No walls.
     pub fn none() -> Self {
-        Walls {
-            planes: Vec::new(),
-            model: BoundaryModel::Muller { restitution: 0.0 },
-        }
+        Walls::new(Vec::new(), BoundaryModel::Muller { restitution: 0.0 })
+    }
+
+    /// Walls `planes` with `model`.
+    pub fn new(planes: Vec<Plane>, model: BoundaryModel) -> Self {
+        Walls { planes, model }
+    }
+
+    /// Whether any wall is no-slip ([`Plane::no_slip`]).
+    pub fn any_no_slip(&self) -> bool {
+        self.planes.iter().any(|p| p.no_slip)
     }
 
     /// Checks the model's parameters and that every normal is a unit vector.
@@ -241,6 +262,10 @@ pub struct WallWeightTable {
     values: Vec<f32>,
 }
 
+/// Morris, Fox & Zhu 1997's cap on the no-slip wall's mirrored velocity
+/// difference `1 + d_w/d` (what keeps it finite at the wall).
+const MIRROR_CAP: f32 = 1.5;
+
 /// Table entries over `[0, h]`.
 const TABLE_SIZE: usize = 128;
 
@@ -267,6 +292,38 @@ impl WallWeightTable {
         Ok(WallWeightTable { h, step, values })
     }
 
+    /// The no-slip table `V(d) = Σ_w (m/ρ0) ∇²W_viscosity(|x − x_w|)`: Müller's
+    /// viscosity Laplacian summed over the same wall lattice as
+    /// [`new`](Self::new), each wall particle weighing the volume of one
+    /// fluid particle, `volume` (`m/ρ0`, the same for every fluid of a
+    /// lattice). A particle at `d` from a wall at rest has `a = −(μ/ρ)
+    /// V(d) v` from it (see [`Plane::no_slip`]).
+    ///
+    /// # Errors
+    /// If the viscosity kernel cannot be built for `h`.
+    pub fn viscous(h: f32, spacing: f32, volume: f32) -> Result<Self, SolverError> {
+        let kernel = eddy_kernels::Viscosity::new(h)?;
+        let step = h / (TABLE_SIZE - 1) as f32;
+        let values = (0..TABLE_SIZE)
+            .map(|k| {
+                let d = k as f32 * step;
+                lattice_sum(h, spacing, d, |w| {
+                    // Morris et al. 1997: the wall particle at depth `d_w`
+                    // moves at −(d_w/d) v, so the difference it makes is
+                    // (1 + d_w/d) v, capped at 1.5 v.
+                    let mirror = if d > 0.0 {
+                        (1.0 + (-w.y - d) / d).min(MIRROR_CAP)
+                    } else {
+                        MIRROR_CAP
+                    };
+                    mirror * kernel.laplacian(w.length())
+                }) as f32
+                    * volume
+            })
+            .collect();
+        Ok(WallWeightTable { h, step, values })
+    }
+
     /// The direct sum the table is built from (and tested against).
     pub fn direct_sum<P: Profile>(
         kernel: &SmoothingKernel<P>,
@@ -274,31 +331,10 @@ impl WallWeightTable {
         mass: f32,
         d: f32,
     ) -> f32 {
-        let h = f64::from(kernel.support());
-        let dx = f64::from(spacing);
-        let reach = (h / dx).ceil() as i64 + 1;
-        let layers = (h / dx).ceil() as i64 + 1;
-        let samples = 4;
-        let mut total = 0.0f64;
-        for sx in 0..samples {
-            for sz in 0..samples {
-                let px = (f64::from(sx) + 0.5) / f64::from(samples) * dx;
-                let pz = (f64::from(sz) + 0.5) / f64::from(samples) * dx;
-                for i in -reach..=reach {
-                    for j in -reach..=reach {
-                        for k in 0..layers {
-                            let w = Vec3::new(
-                                ((i as f64 + 0.5) * dx - px) as f32,
-                                (-(k as f64 + 0.5) * dx - f64::from(d)) as f32,
-                                ((j as f64 + 0.5) * dx - pz) as f32,
-                            );
-                            total += f64::from(kernel.value_r2(w.length_squared()));
-                        }
-                    }
-                }
-            }
-        }
-        (total / f64::from(samples * samples)) as f32 * mass
+        lattice_sum(kernel.support(), spacing, d, |w| {
+            kernel.value_r2(w.length_squared())
+        }) as f32
+            * mass
     }
 
     /// The table: `values()[k]` is `Z_wall(k · step())` (for GPU backends,
@@ -371,6 +407,31 @@ impl WallWeightTable {
         gradient * (-scale * p / (rho * rho))
     }
 
+    /// The acceleration no-slip walls give a particle at `x` with velocity
+    /// `v`, density `rho` and dynamic viscosity `mu`, from this table made
+    /// by [`viscous`](Self::viscous): `a = −(μ/ρ) Σ_w V(d_w) v` over the
+    /// no-slip walls `w`. `V ≥ 0`, so the walls only take kinetic energy
+    /// away (see [`Plane::no_slip`]).
+    #[inline]
+    pub fn viscous_acceleration(
+        &self,
+        planes: &[Plane],
+        x: Vec3,
+        v: Vec3,
+        rho: f32,
+        mu: f32,
+    ) -> Vec3 {
+        // The table's sum over the no-slip walls, in plane order.
+        let sum = planes
+            .iter()
+            .filter(|p| p.no_slip)
+            .fold(0.0, |sum, p| sum + self.value(p.distance(x)));
+        if sum == 0.0 {
+            return Vec3::ZERO;
+        }
+        v * (-mu * sum / rho)
+    }
+
     /// The density all `planes` add at `x`: summed from `+0.0` in plane
     /// order ([`density_lanes`](Self::density_lanes) keeps the order).
     #[inline]
@@ -404,4 +465,36 @@ impl WallWeightTable {
         }
         any.then_some(sum)
     }
+}
+
+/// `Σ f(x_w − x)` over the wall lattice of `spacing` beyond a wall at
+/// `y = 0` for a point `x` at `d` above it, averaged over the point's
+/// lateral position in one cell (see [`WallWeightTable::new`]); `f` is
+/// zero from `|x_w − x| = h` on.
+fn lattice_sum(h: f32, spacing: f32, d: f32, f: impl Fn(Vec3) -> f32) -> f64 {
+    let h = f64::from(h);
+    let dx = f64::from(spacing);
+    let reach = (h / dx).ceil() as i64 + 1;
+    let layers = (h / dx).ceil() as i64 + 1;
+    let samples = 4;
+    let mut total = 0.0f64;
+    for sx in 0..samples {
+        for sz in 0..samples {
+            let px = (f64::from(sx) + 0.5) / f64::from(samples) * dx;
+            let pz = (f64::from(sz) + 0.5) / f64::from(samples) * dx;
+            for i in -reach..=reach {
+                for j in -reach..=reach {
+                    for k in 0..layers {
+                        let w = Vec3::new(
+                            ((i as f64 + 0.5) * dx - px) as f32,
+                            (-(k as f64 + 0.5) * dx - f64::from(d)) as f32,
+                            ((j as f64 + 0.5) * dx - pz) as f32,
+                        );
+                        total += f64::from(f(w));
+                    }
+                }
+            }
+        }
+    }
+    total / f64::from(samples * samples)
 }

@@ -20,6 +20,8 @@ pub enum Pass {
     Forces,
     /// Wall-pressure walls: the force the walls' density implies.
     WallPressure,
+    /// No-slip walls: the viscosity force of walls at rest.
+    WallViscosity,
     /// Colour-field surface tension.
     SurfaceTension,
     /// External force fields.
@@ -46,6 +48,7 @@ impl Pass {
             Pass::Pressure => "pressure",
             Pass::Forces => "forces",
             Pass::WallPressure => "wall pressure",
+            Pass::WallViscosity => "wall viscosity",
             Pass::SurfaceTension => "surface tension",
             Pass::ExternalFields => "external fields",
             Pass::TimeStep => "time step",
@@ -57,13 +60,14 @@ impl Pass {
     }
 
     /// Every pass, in pipeline order.
-    pub const ALL: [Pass; 13] = [
+    pub const ALL: [Pass; 14] = [
         Pass::Neighbours,
         Pass::Density,
         Pass::WallDensity,
         Pass::Pressure,
         Pass::Forces,
         Pass::WallPressure,
+        Pass::WallViscosity,
         Pass::SurfaceTension,
         Pass::ExternalFields,
         Pass::TimeStep,
@@ -76,7 +80,8 @@ impl Pass {
 
 /// The passes a setup needs, in order: no walls, no wall passes (Harada
 /// walls: wall density and push-back; wall-pressure walls: wall density,
-/// wall pressure and the collision backstop; Müller walls: collision); zero
+/// wall pressure and the collision backstop; Müller walls: collision;
+/// no-slip walls of any model add the wall viscosity); zero
 /// surface tension, no colour-field pass; no fields, no field pass; no
 /// emitters, no emission pass.
 pub fn plan(setup: &Setup) -> Vec<Pass> {
@@ -88,6 +93,7 @@ pub fn plan(setup: &Setup) -> Vec<Pass> {
             Pass::WallDensity => walls && model.adds_wall_density(),
             Pass::WallPushBack => walls && matches!(model, BoundaryModel::Harada { .. }),
             Pass::WallPressure => walls && matches!(model, BoundaryModel::WallPressure { .. }),
+            Pass::WallViscosity => setup.walls.any_no_slip(),
             Pass::WallCollision => walls && model.collision_restitution().is_some(),
             Pass::SurfaceTension => setup.fluid.surface_tension > 0.0,
             Pass::ExternalFields => !setup.fields.is_empty(),

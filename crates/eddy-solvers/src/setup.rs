@@ -176,6 +176,21 @@ impl Setup {
             .collect()
     }
 
+    /// The no-slip walls' table `V(d)` ([`crate::WallWeightTable::viscous`];
+    /// `None` where there are no walls or they are free-slip), for fluid
+    /// 0's particle `mass` (whose volume `m/ρ0` every fluid's particles
+    /// share).
+    ///
+    /// # Errors
+    /// If the viscosity kernel cannot be built for `h`.
+    pub fn no_slip_table(&self, mass: f32) -> Result<Option<crate::WallWeightTable>, SolverError> {
+        if !self.walls.any_no_slip() {
+            return Ok(None);
+        }
+        let f = &self.fluid;
+        crate::WallWeightTable::viscous(f.h, f.spacing, mass / f.rest_density).map(Some)
+    }
+
     /// Checks everything a user can get wrong.
     ///
     /// # Errors
@@ -243,6 +258,13 @@ impl Setup {
             });
         }
         self.walls.validate()?;
+        if self.walls.any_no_slip() && self.fluids().iter().all(|f| f.viscosity == 0.0) {
+            return Err(SolverError::InvalidParameter {
+                name: "no_slip",
+                value: "true with viscosity 0".into(),
+                expected: "a fluid viscosity above zero (no-slip walls act through the viscosity), or free-slip walls",
+            });
+        }
         self.time_step.validate()?;
         if !(0.0..=1.0).contains(&self.neighbour_skin) {
             return Err(SolverError::InvalidParameter {
@@ -308,10 +330,10 @@ pub fn dam_break_benchmark(nx: usize) -> Setup {
     let w = nx as f32 * dx;
     let h_col = 2.0 * w;
     let mut setup = Setup::new(fluid, eddy_spatial::samples::dam_break_block(nx, dx));
-    setup.walls = Walls {
-        planes: crate::boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 1.5 * h_col, w)),
-        model: crate::BoundaryModel::WallPressure { restitution: 0.0 },
-    };
+    setup.walls = Walls::new(
+        crate::boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 1.5 * h_col, w)),
+        crate::BoundaryModel::WallPressure { restitution: 0.0 },
+    );
     setup.time_step = TimeStep::Fixed(dt);
     setup
 }

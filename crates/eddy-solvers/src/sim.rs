@@ -41,6 +41,8 @@ pub struct Simulation<E: Executor> {
     lists_step: u64,
     kernels: Kernels,
     wall_table: Option<WallWeightTable>,
+    /// The no-slip walls' `V(d)` ([`Setup::no_slip_table`]).
+    no_slip_table: Option<WallWeightTable>,
     passes: Vec<Pass>,
     /// Every fluid, fluid 0 first, and the particle mass of each.
     fluids: Vec<crate::FluidParams>,
@@ -73,6 +75,7 @@ impl<E: Executor> Simulation<E> {
         let fluids = setup.fluids();
         let masses = setup.particle_masses();
         let wall_table = setup.wall_table(masses[0])?;
+        let no_slip_table = setup.no_slip_table(masses[0])?;
         let mut particles = Particles::new(
             std::mem::take(&mut setup.positions),
             std::mem::take(&mut setup.velocities),
@@ -106,6 +109,7 @@ impl<E: Executor> Simulation<E> {
             lists: VerletLists::default(),
             lists_step: 0,
             wall_table,
+            no_slip_table,
             step: 0,
             time: 0.0,
             started: false,
@@ -464,6 +468,30 @@ impl<E: Executor> Simulation<E> {
                             let i = c * CLUSTER + l;
                             let scale = masses[usize::from(of[i])] / masses[0];
                             *a += table.pressure_acceleration(planes, x[i], pr[i], rho[i], scale);
+                        }
+                    });
+                }
+            }
+            Pass::WallViscosity => {
+                if let Some(table) = &self.no_slip_table {
+                    let (planes, x, v, of) = (
+                        &self.setup.walls.planes,
+                        &p.positions,
+                        &p.velocities,
+                        &p.phases,
+                    );
+                    let (rho, fluids) = (&p.densities, &self.fluids);
+                    let reach = table.support();
+                    exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
+                        // As for the wall pressure: far clusters skipped.
+                        let lanes = physics::cluster_positions(x, c);
+                        if !Lanes::any(!boundary::beyond_of(planes, reach, lanes)) {
+                            return;
+                        }
+                        for (l, a) in out.iter_mut().enumerate() {
+                            let i = c * CLUSTER + l;
+                            let mu = fluids[usize::from(of[i])].viscosity;
+                            *a += table.viscous_acceleration(planes, x[i], v[i], rho[i], mu);
                         }
                     });
                 }

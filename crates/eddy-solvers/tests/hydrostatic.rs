@@ -71,12 +71,12 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
     fluid.viscosity = 20.0;
     let h = fluid.h;
     let mut setup = Setup::new(fluid, samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO));
-    setup.walls = Walls {
-        planes: boundary::tank(Vec3::ZERO, Vec3::new(width, 2.0 * depth, length)),
-        model: BoundaryModel::Harada {
+    setup.walls = Walls::new(
+        boundary::tank(Vec3::ZERO, Vec3::new(width, 2.0 * depth, length)),
+        BoundaryModel::Harada {
             push_distance: 0.5 * dx,
         },
-    };
+    );
     setup.time_step = TimeStep::Adaptive {
         cfl: 0.4,
         max_dt: 1e-3,

@@ -32,12 +32,12 @@ fn pipeline_runs_only_what_the_setup_needs() {
     assert_eq!(eddy_solvers::pipeline::plan(&bare), core);
 
     let mut harada = bare.clone();
-    harada.walls = Walls {
-        planes: boundary::tank(Vec3::ZERO, Vec3::ONE),
-        model: BoundaryModel::Harada {
+    harada.walls = Walls::new(
+        boundary::tank(Vec3::ZERO, Vec3::ONE),
+        BoundaryModel::Harada {
             push_distance: 0.01,
         },
-    };
+    );
     let plan = eddy_solvers::pipeline::plan(&harada);
     assert!(plan.contains(&Pass::WallDensity) && plan.contains(&Pass::WallPushBack));
     assert!(!plan.contains(&Pass::WallCollision));
@@ -66,8 +66,9 @@ fn pipeline_runs_only_what_the_setup_needs() {
     });
     let plan = eddy_solvers::pipeline::plan(&everything);
     assert!(plan.contains(&Pass::SurfaceTension) && plan.contains(&Pass::ExternalFields));
-    // All but Müller's collision pass, the wall-pressure pass and emission.
-    assert_eq!(plan.len(), Pass::ALL.len() - 3);
+    // All but Müller's collision pass, the wall-pressure pass, the no-slip
+    // walls' viscosity and emission.
+    assert_eq!(plan.len(), Pass::ALL.len() - 4);
 
     // The simulation runs exactly the planned passes.
     let mut sim = SerialBackend::new(everything, Serial).unwrap();
@@ -223,12 +224,12 @@ fn wall_density_completes_the_density_next_to_a_wall() {
         FluidParams::water(dx),
         samples::lattice_block([10, 10, 10], dx, Vec3::ZERO),
     );
-    setup.walls = Walls {
-        planes: vec![boundary::Plane::new(Vec3::ZERO, Vec3::Y)],
-        model: BoundaryModel::Harada {
+    setup.walls = Walls::new(
+        vec![boundary::Plane::new(Vec3::ZERO, Vec3::Y)],
+        BoundaryModel::Harada {
             push_distance: 0.5 * dx,
         },
-    };
+    );
     setup.time_step = TimeStep::Fixed(1e-5);
     let mut sim = SerialBackend::new(setup, Serial).unwrap();
     sim.step().unwrap();
@@ -294,12 +295,12 @@ fn every_structure_gives_the_same_physics() {
 fn dam_break(nx: usize, dx: f32) -> Setup {
     let mut setup = Setup::new(FluidParams::water(dx), samples::dam_break_block(nx, dx));
     let w = nx as f32 * dx;
-    setup.walls = Walls {
-        planes: boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 3.0 * w, w)),
-        model: BoundaryModel::Harada {
+    setup.walls = Walls::new(
+        boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 3.0 * w, w)),
+        BoundaryModel::Harada {
             push_distance: 0.5 * dx,
         },
-    };
+    );
     setup
 }
 

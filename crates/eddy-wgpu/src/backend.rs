@@ -46,6 +46,7 @@ struct Pipelines {
     wall_density: wgpu::ComputePipeline,
     push_back: wgpu::ComputePipeline,
     wall_pressure: wgpu::ComputePipeline,
+    wall_viscosity: wgpu::ComputePipeline,
     collide: wgpu::ComputePipeline,
     integrate: wgpu::ComputePipeline,
     maxima: wgpu::ComputePipeline,
@@ -106,6 +107,7 @@ impl Pipelines {
             wall_density: p(&walls, "wall_density"),
             push_back: p(&walls, "push_back"),
             wall_pressure: p(&walls, "wall_pressure"),
+            wall_viscosity: p(&walls, "wall_viscosity"),
             collide: p(&walls, "collide"),
             integrate: p(&integration, "integrate"),
             maxima: p(&statistics, "maxima"),
@@ -339,7 +341,22 @@ impl GpuBackend {
             BoundaryModel::Harada { push_distance } => push_distance,
             _ => 0.0,
         };
-        let table_values = table.as_ref().map_or(&[][..], |t| t.values());
+        // One buffer for both wall tables: Harada's `Z` (zeros where the
+        // model adds no wall density), then the no-slip `V` where the walls
+        // are no-slip; both have `table_len` entries and the same step.
+        let no_slip = setup.no_slip_table(masses[0])?;
+        let mut table_values: Vec<f32> = table.as_ref().map_or(Vec::new(), |t| t.values().to_vec());
+        let mut table_step = table.as_ref().map_or(1.0, |t| t.step());
+        if let Some(v) = &no_slip {
+            if table_values.is_empty() {
+                table_values = vec![0.0; v.values().len()];
+            }
+            table_values.extend_from_slice(v.values());
+            table_step = v.step();
+        }
+        let table_len = no_slip
+            .as_ref()
+            .map_or(table_values.len(), |v| v.values().len());
         let params = Params {
             n: particles.len() as u32,
             fluid_count: fluids.len() as u32,
@@ -381,8 +398,8 @@ impl GpuBackend {
             any_viscosity: u32::from(fluids.iter().any(|f| f.viscosity > 0.0)),
             restitution,
             push_distance,
-            table_step: table.as_ref().map_or(1.0, |t| t.step()),
-            table_len: table_values.len() as u32,
+            table_step,
+            table_len: table_len as u32,
             density_value: density.value,
             pad: [0; 3],
         };
@@ -420,7 +437,13 @@ impl GpuBackend {
             .planes
             .iter()
             .map(|p| layout::Plane {
-                point: [p.point.x, p.point.y, p.point.z, 0.0],
+                // w: 1 for a no-slip wall (the wall viscosity pass reads it).
+                point: [
+                    p.point.x,
+                    p.point.y,
+                    p.point.z,
+                    f32::from(u8::from(p.no_slip)),
+                ],
                 normal: [p.normal.x, p.normal.y, p.normal.z, 0.0],
             })
             .collect();
@@ -473,7 +496,7 @@ impl GpuBackend {
             fluids: constant(&gpu, "fluids", bytemuck::cast_slice(&fluid_data)),
             planes: constant(&gpu, "planes", bytemuck::cast_slice(&planes)),
             fields: constant(&gpu, "fields", bytemuck::cast_slice(&fields)),
-            table: constant(&gpu, "wall table", bytemuck::cast_slice(table_values)),
+            table: constant(&gpu, "wall table", bytemuck::cast_slice(&table_values)),
             cell_start: buffer(&gpu, "cell start", 16),
             cursor: buffer(&gpu, "cursor", 16),
             slots: buffer(&gpu, "slots", 16),
@@ -951,6 +974,7 @@ impl GpuBackend {
             Pass::TimeStep => *report = Some(self.time_step()?),
             Pass::WallPushBack => self.run(&[&p.push_back], n)?,
             Pass::WallPressure => self.run(&[&p.wall_pressure], n)?,
+            Pass::WallViscosity => self.run(&[&p.wall_viscosity], n)?,
             Pass::Integrate | Pass::WallCollision => {
                 let pipeline = if pass == Pass::Integrate {
                     &p.integrate

@@ -160,7 +160,7 @@ pub fn aggregates(reference: &Aggregates, gpu: &Aggregates, drops: (usize, usize
 /// density, viscosity and surface tension) at once, and the kernels and
 /// walls the default (consistent preset, cubic spline, wall-pressure
 /// walls) does not use: the `muller2003` preset with Harada's push-back,
-/// Wendland C2, and spiky density with a poly6 gradient. Compared like the
+/// Wendland C2, spiky density with a poly6 gradient, and no-slip walls. Compared like the
 /// built-in scenes, by the tests and by `cargo xtask conformance`.
 pub fn variants() -> Vec<(&'static str, Setup)> {
     use eddy_solvers::{
@@ -170,10 +170,7 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     use glam::Vec3;
     let dx = 0.02;
     let block = |n: [usize; 3]| eddy_spatial::samples::lattice_block(n, dx, Vec3::splat(0.05));
-    let tank = |model| Walls {
-        planes: boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.5, 0.3)),
-        model,
-    };
+    let tank = |model| Walls::new(boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.5, 0.3)), model);
     let mut out = Vec::new();
 
     let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
@@ -183,7 +180,11 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
         acceleration: Vec3::new(2.0, 0.0, -1.0),
     }];
     s.fluid.viscosity = 0.1;
-    out.push(("leap-frog, Müller walls, uniform field", s));
+    // No-slip floor and x walls without a wall density table.
+    for p in &mut s.walls.planes {
+        p.no_slip = p.normal.z == 0.0;
+    }
+    out.push(("leap-frog, Müller walls (no-slip but z), uniform field", s));
 
     let mut fluid = FluidParams::water(dx);
     fluid.eos = EquationOfState::Linear { stiffness: 400.0 };
@@ -230,7 +231,10 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     };
     s.fluid.viscosity = 0.05;
     s.walls = tank(BoundaryModel::WallPressure { restitution: 0.3 });
-    out.push(("Wendland C2, wall-pressure walls", s));
+    for p in &mut s.walls.planes {
+        p.no_slip = true;
+    }
+    out.push(("Wendland C2, no-slip wall-pressure walls", s));
 
     let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
     s.model = eddy_solvers::Model {

@@ -1,0 +1,165 @@
+//! No-slip walls against independent truth: the wall table against the
+//! analytic half-space integral of the viscosity Laplacian (with Morris's
+//! mirrored wall velocity), and a slab
+//! sliding over a floor against Stokes' first problem (the momentum a
+//! semi-infinite fluid loses to a wall at rest, `2 ρ U √(ν t / π)` per unit
+//! area), with energy that only falls; free-slip walls take no momentum.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use eddy_solvers::{
+    Backend, BoundaryModel, Energy, FluidParams, Pass, Serial, SerialBackend, Setup, SolverError,
+    TimeStep, WallWeightTable, Walls, boundary,
+};
+use eddy_spatial::samples;
+use glam::Vec3;
+
+/// `∫ β ∇²W_viscosity dV` over the half-space beyond a wall at distance
+/// `d`, with Morris's mirrored velocity difference `β = min(1 + d_w/d,
+/// 1.5)` for a point `d_w` deep in the wall: a shell of radius `r` meets
+/// the half-space where `cos θ ≥ d/r` (θ from the wall's inward normal,
+/// reversed), at depth `d_w = r cos θ − d`, so `β = min(r cos θ / d, 1.5)`
+/// and the shell adds `2π r² ∇²W(r) ∫ β d(cos θ)`, integrated in closed
+/// form; Simpson over `r` (f64).
+fn half_space_laplacian(h: f64, d: f64) -> f64 {
+    let shell = |r: f64| {
+        let (c0, laplacian) = (d / r, 45.0 / (std::f64::consts::PI * h.powi(6)) * (h - r));
+        let beta = if d == 0.0 {
+            1.5
+        } else {
+            // β reaches its cap at cos θ = 1.5 d / r.
+            let c1 = (1.5 * d / r).min(1.0);
+            r / (2.0 * d) * (c1 * c1 - c0 * c0) + 1.5 * (1.0 - c1)
+        };
+        2.0 * std::f64::consts::PI * r * r * laplacian * beta
+    };
+    let n = 2000;
+    let step = (h - d) / f64::from(n);
+    let mut sum = shell(d.max(1e-12)) + shell(h);
+    for k in 1..n {
+        sum += shell(d + f64::from(k) * step) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    sum * step / 3.0
+}
+
+#[test]
+fn the_no_slip_table_is_the_half_space_integral_of_the_viscosity_laplacian() {
+    let (dx, h) = (0.01f32, 0.02f32);
+    let volume = dx * dx * dx;
+    let table = WallWeightTable::viscous(h, dx, volume).unwrap();
+    let scale = half_space_laplacian(f64::from(h), 0.0);
+    // At the wall itself: 1.5 × half the full-space integral 15/h².
+    assert!((scale - 1.5 * 7.5 / f64::from(h * h)).abs() < 1e-6 * scale);
+    let mut last = f32::INFINITY;
+    for k in 0..=10 {
+        let d = k as f32 * 0.1 * h;
+        let (v, exact) = (
+            table.value(d),
+            half_space_laplacian(f64::from(h), f64::from(d)),
+        );
+        // A lattice two spacings deep is a coarse quadrature of the
+        // integral: within 6 % of its value at the wall.
+        assert!(
+            (f64::from(v) - exact).abs() < 0.06 * scale,
+            "d = {d}: table {v}, integral {exact}"
+        );
+        assert!(v <= last && v >= 0.0, "V falls to zero from the wall");
+        last = v;
+    }
+    assert_eq!(table.value(h), 0.0);
+}
+
+/// A slab `depth` deep sliding at `u` along x over a floor at y = 0, no
+/// gravity, viscosity `mu`; the floor no-slip or not.
+fn sliding_slab(no_slip: bool, mu: f32) -> Setup {
+    let dx = 0.01;
+    let mut fluid = FluidParams::water(dx);
+    fluid.viscosity = mu;
+    let positions = samples::lattice_block([40, 20, 10], dx, Vec3::ZERO);
+    let mut setup = Setup::new(fluid, positions);
+    setup.velocities = vec![Vec3::X; setup.positions.len()];
+    setup.gravity = Vec3::ZERO;
+    setup.walls = Walls::new(
+        vec![boundary::Plane::new(Vec3::ZERO, Vec3::Y).with_no_slip(no_slip)],
+        BoundaryModel::WallPressure { restitution: 0.0 },
+    );
+    setup.time_step = TimeStep::Adaptive {
+        cfl: 0.4,
+        max_dt: 1e-3,
+    };
+    setup
+}
+
+/// Momentum along x per unit floor area, and total energy, every 10 ms
+/// to `end`.
+fn slide(setup: Setup, end: f64) -> Vec<(f64, f64, f64)> {
+    let (fluids, area) = (setup.fluids(), 40.0 * 10.0 * 0.01 * 0.01);
+    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mass = f64::from(sim.particle_masses()[0]);
+    let mut out = Vec::new();
+    let mut next = 0.0;
+    loop {
+        if sim.time() >= next - 1e-9 {
+            let p = sim.particles();
+            let momentum: f64 = p.velocities.iter().map(|v| f64::from(v.x)).sum::<f64>() * mass;
+            let e = Energy::of(p, sim.particle_masses(), &fluids, Vec3::ZERO).total();
+            out.push((sim.time(), momentum / area, e));
+            next += 0.01;
+        }
+        if sim.time() >= end {
+            return out;
+        }
+        sim.step().unwrap();
+    }
+}
+
+#[test]
+fn a_slab_sliding_over_a_no_slip_floor_loses_the_momentum_of_stokes_first_problem() {
+    // ν = 0.01 m²/s: the boundary layer √(ν t) is 5 spacings deep at the
+    // end, a quarter of the slab, whose top it has not reached.
+    let (mu, rho0, u, end) = (10.0f32, 1000.0, 1.0, 0.25);
+    let nu = f64::from(mu) / rho0;
+    let run = slide(sliding_slab(true, mu), end);
+    let p0 = run[0].1;
+    for w in run.windows(2) {
+        let ((_, p_a, e_a), (t, p_b, e_b)) = (w[0], w[1]);
+        assert!(p_b <= p_a, "t = {t}: the floor only takes momentum");
+        assert!(e_b <= e_a * (1.0 + 1e-4), "t = {t}: energy {e_a} -> {e_b}");
+    }
+    // From 50 ms on (the layer 2 spacings deep), within 15 % of Stokes'
+    // answer, and growing as √t: the ratio stays within 5 %.
+    let ratios: Vec<f64> = run
+        .iter()
+        .skip(5)
+        .map(|&(t, p, _)| {
+            let exact = 2.0 * rho0 * u * (nu * t / std::f64::consts::PI).sqrt();
+            println!("t = {t:.2}: lost {:.2} kg/(m s), Stokes {exact:.2}", p0 - p);
+            (p0 - p) / exact
+        })
+        .collect();
+    for r in &ratios {
+        assert!((r - 1.0).abs() < 0.15, "lost / Stokes = {r}");
+    }
+    let (lo, hi) = ratios
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(lo, hi), &r| (lo.min(r), hi.max(r)));
+    assert!(hi / lo < 1.05, "not √t: ratios {lo}..{hi}");
+
+    // A free-slip floor takes nothing along it (the slab's own viscosity
+    // moves no momentum in a uniform flow).
+    let free = slide(sliding_slab(false, mu), 0.1);
+    let (first, last) = (free[0].1, free[free.len() - 1].1);
+    assert!((first - last).abs() < 1e-4 * first, "{first} -> {last}");
+}
+
+#[test]
+fn no_slip_walls_plan_their_pass_and_need_a_viscosity() {
+    let setup = sliding_slab(true, 1.0);
+    assert!(eddy_solvers::pipeline::plan(&setup).contains(&Pass::WallViscosity));
+    let free = sliding_slab(false, 1.0);
+    assert!(!eddy_solvers::pipeline::plan(&free).contains(&Pass::WallViscosity));
+    match SerialBackend::new(sliding_slab(true, 0.0), Serial) {
+        Err(SolverError::InvalidParameter { name, .. }) => assert_eq!(name, "no_slip"),
+        other => panic!("expected an error, got {:?}", other.map(|_| ())),
+    }
+}
