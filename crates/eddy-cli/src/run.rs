@@ -222,7 +222,7 @@ fn simulate(
             let elapsed = start.elapsed().as_secs_f64().max(1e-9);
             let rate = (sim.steps() - first_step) as f64 / elapsed;
             let time = sim.time();
-            let particles = sim.read_state().map_or(0, |s| s.len());
+            let particles = sim.len();
             bar.set_message(format!(
                 "t = {time:.4} s, {rate:.0} steps/s, {particles} particles"
             ));

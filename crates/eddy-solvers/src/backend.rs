@@ -3,6 +3,7 @@
 use std::time::Duration;
 
 use crate::SolverError;
+use crate::clock::Clock;
 use crate::pipeline::Pass;
 use crate::state::Particles;
 
@@ -75,16 +76,47 @@ impl PassTimings {
 }
 
 /// A simulation backend: steps a validated setup and reports how.
+///
+/// A backend supplies its state and [`run_pass`](Self::run_pass); the
+/// step driver ([`step`](Self::step), [`crate::clock`]) and the
+/// bookkeeping ([`Clock`]) are shared, so every backend counts steps,
+/// time, emission and timings alike.
 pub trait Backend {
     /// The backend's name, e.g. `"serial"`.
     fn name(&self) -> &str;
 
-    /// Advances one step.
+    /// The run's bookkeeping: passes, step, time, emission, timings.
+    fn clock(&self) -> &Clock;
+
+    /// [`clock`](Self::clock), to update.
+    fn clock_mut(&mut self) -> &mut Clock;
+
+    /// Runs one pass of the step under way. `report` is `None` until the
+    /// [`Pass::TimeStep`] pass has chosen `dt`; the passes after it read it.
+    /// Called by [`step`](Self::step), in the order of [`passes`](Self::passes).
+    ///
+    /// # Errors
+    /// [`SolverError::Diverged`] when a check fails, or the backend's own
+    /// failure.
+    fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError>;
+
+    /// Particles now (no read-back).
+    fn len(&self) -> usize;
+
+    /// Whether there are no particles now.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Advances one step: every planned pass in order, each timed (see
+    /// [`crate::clock`]).
     ///
     /// # Errors
     /// [`SolverError::Diverged`] when a check fails; the state is then that
     /// of the step's start (for NaN in the new positions, of its end).
-    fn step(&mut self) -> Result<StepReport, SolverError>;
+    fn step(&mut self) -> Result<StepReport, SolverError> {
+        crate::clock::step(self)
+    }
 
     /// The current state (GPU backends read it back first).
     ///
@@ -93,19 +125,29 @@ pub trait Backend {
     fn read_state(&mut self) -> Result<&Particles, SolverError>;
 
     /// Time per pass so far.
-    fn timings(&self) -> &PassTimings;
+    fn timings(&self) -> &PassTimings {
+        &self.clock().timings
+    }
 
     /// Forgets the timings so far.
-    fn reset_timings(&mut self);
+    fn reset_timings(&mut self) {
+        self.clock_mut().timings.clear();
+    }
 
     /// The passes each step runs.
-    fn passes(&self) -> &[Pass];
+    fn passes(&self) -> &[Pass] {
+        &self.clock().passes
+    }
 
     /// Simulated time, s.
-    fn time(&self) -> f64;
+    fn time(&self) -> f64 {
+        self.clock().time
+    }
 
     /// Steps taken.
-    fn steps(&self) -> u64;
+    fn steps(&self) -> u64 {
+        self.clock().step
+    }
 
     /// Particles the neighbour structure dropped in the last step (only
     /// Harada's buckets drop: a full voxel has no slot left).

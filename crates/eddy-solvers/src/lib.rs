@@ -42,6 +42,7 @@
 pub mod backend;
 pub mod benchmark;
 pub mod boundary;
+pub mod clock;
 pub mod emitter;
 pub mod energy;
 mod error;
@@ -59,6 +60,7 @@ pub mod timestep;
 
 pub use backend::{Backend, PassTimings, StepReport};
 pub use boundary::{BoundaryModel, Plane, WallWeightTable, Walls};
+pub use clock::Clock;
 pub use emitter::Emitter;
 pub use energy::Energy;
 pub use error::{Divergence, DivergenceReason, SolverError};

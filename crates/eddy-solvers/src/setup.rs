@@ -191,13 +191,42 @@ impl Setup {
         crate::WallWeightTable::viscous(f.h, f.spacing, mass / f.rest_density).map(Some)
     }
 
+    /// Moves the setup's particle arrays out, as the state a run starts
+    /// from (phases empty: every particle fluid 0), leaving them empty.
+    pub fn take_particles(&mut self) -> crate::Particles {
+        let mut particles = crate::Particles::new(
+            std::mem::take(&mut self.positions),
+            std::mem::take(&mut self.velocities),
+        );
+        let phases = std::mem::take(&mut self.phases);
+        if !phases.is_empty() {
+            particles.phases = phases;
+        }
+        particles
+    }
+
     /// Checks everything a user can get wrong.
     ///
     /// # Errors
     /// The first problem found.
     pub fn validate(&self) -> Result<(), SolverError> {
+        self.validate_for(&self.positions, &self.velocities, &self.phases)
+    }
+
+    /// [`validate`](Self::validate) for these particle arrays in place of
+    /// the setup's own (a resumed state's: nothing is copied). `phases`
+    /// may be empty (every particle fluid 0).
+    ///
+    /// # Errors
+    /// The first problem found.
+    pub fn validate_for(
+        &self,
+        positions: &[Vec3],
+        velocities: &[Vec3],
+        phases: &[u8],
+    ) -> Result<(), SolverError> {
         self.fluid.validate()?;
-        if self.positions.is_empty() && self.emitters.is_empty() {
+        if positions.is_empty() && self.emitters.is_empty() {
             return Err(SolverError::NoParticles);
         }
         let fluids = 1 + self.more_fluids.len();
@@ -228,25 +257,25 @@ impl Setup {
                 });
             }
         }
-        if !(self.phases.is_empty() || self.phases.len() == self.positions.len())
-            || self.phases.iter().any(|&p| usize::from(p) >= fluids)
+        if !(phases.is_empty() || phases.len() == positions.len())
+            || phases.iter().any(|&p| usize::from(p) >= fluids)
         {
             return Err(SolverError::InvalidParameter {
                 name: "phases",
-                value: format!("{} entries", self.phases.len()),
+                value: format!("{} entries", phases.len()),
                 expected: "one fluid index per particle, each naming a fluid of the setup",
             });
         }
-        if self.positions.len() != self.velocities.len() {
+        if positions.len() != velocities.len() {
             return Err(SolverError::LengthMismatch {
-                positions: self.positions.len(),
-                velocities: self.velocities.len(),
+                positions: positions.len(),
+                velocities: velocities.len(),
             });
         }
-        if let Some(i) = self.velocities.iter().position(|v| !v.is_finite()) {
+        if let Some(i) = velocities.iter().position(|v| !v.is_finite()) {
             return Err(SolverError::InvalidParameter {
                 name: "velocity",
-                value: format!("{} (particle {i})", self.velocities[i]),
+                value: format!("{} (particle {i})", velocities[i]),
                 expected: "finite numbers",
             });
         }

@@ -2,19 +2,19 @@
 //! backend is `Simulation<Serial>`, the rayon backend `Simulation<Rayon>`.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
 
 use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, VerletLists};
 use glam::Vec3;
 
 use crate::SolverError;
-use crate::backend::{Backend, PassTimings, StepReport};
+use crate::backend::{Backend, StepReport};
 use crate::boundary::{self, BoundaryModel, WallWeightTable};
-use crate::error::{Divergence, DivergenceReason};
+use crate::clock::Clock;
+use crate::error::DivergenceReason;
 use crate::exec::Executor;
 use crate::fields::field_acceleration;
 use crate::physics::{self, Cluster, Fields, Kernels, Phases, store, store3};
-use crate::pipeline::{self, Pass};
+use crate::pipeline::Pass;
 use crate::setup::Setup;
 use crate::state::Particles;
 use crate::timestep::{StepMaxima, assess};
@@ -43,7 +43,8 @@ pub struct Simulation<E: Executor> {
     wall_table: Option<WallWeightTable>,
     /// The no-slip walls' `V(d)` ([`Setup::no_slip_table`]).
     no_slip_table: Option<WallWeightTable>,
-    passes: Vec<Pass>,
+    /// Step, time, emission, timings: the shared driver's.
+    clock: Clock,
     /// Every fluid, fluid 0 first, and the particle mass of each.
     fluids: Vec<crate::FluidParams>,
     masses: Vec<f32>,
@@ -56,12 +57,6 @@ pub struct Simulation<E: Executor> {
     /// `p / ρ²` per particle (slot order), for the Monaghan forms.
     pressure_terms: Vec<f32>,
     sound: f32,
-    step: u64,
-    time: f64,
-    started: bool,
-    timings: PassTimings,
-    /// Layers each emitter has emitted.
-    emitted: Vec<u64>,
 }
 
 impl<E: Executor> Simulation<E> {
@@ -71,19 +66,27 @@ impl<E: Executor> Simulation<E> {
     /// The first problem with the setup.
     pub fn new(mut setup: Setup, exec: E) -> Result<Self, SolverError> {
         setup.validate()?;
+        let particles = setup.take_particles();
+        let clock = Clock::new(&setup);
+        let mut sim = Self::with_particles(setup, exec, particles, clock)?;
+        sim.emit();
+        Ok(sim)
+    }
+
+    /// The simulation of a validated `setup` (whose particle arrays are
+    /// dropped) from `particles` and `clock`.
+    fn with_particles(
+        mut setup: Setup,
+        exec: E,
+        particles: Particles,
+        clock: Clock,
+    ) -> Result<Self, SolverError> {
+        drop(setup.take_particles());
         let fluid = setup.fluid;
         let fluids = setup.fluids();
         let masses = setup.particle_masses();
         let wall_table = setup.wall_table(masses[0])?;
         let no_slip_table = setup.no_slip_table(masses[0])?;
-        let mut particles = Particles::new(
-            std::mem::take(&mut setup.positions),
-            std::mem::take(&mut setup.velocities),
-        );
-        let phases = std::mem::take(&mut setup.phases);
-        if !phases.is_empty() {
-            particles.phases = phases;
-        }
         let mut structure = AnyStructure::new(setup.neighbours);
         // Fails early on bad positions or a grid over budget.
         exec.build(
@@ -92,7 +95,7 @@ impl<E: Executor> Simulation<E> {
             fluid.h * (1.0 + setup.effective_skin()),
         )?;
         Ok(Simulation {
-            passes: pipeline::plan(&setup),
+            clock,
             kernels: Kernels::new(fluid.h, setup.model)?,
             sound: setup.max_speed_of_sound(),
             rest_densities: fluids.iter().map(|f| f.rest_density).collect(),
@@ -110,16 +113,6 @@ impl<E: Executor> Simulation<E> {
             lists_step: 0,
             wall_table,
             no_slip_table,
-            step: 0,
-            time: 0.0,
-            started: false,
-            timings: PassTimings::default(),
-            emitted: Vec::new(),
-        })
-        .map(|mut sim| {
-            sim.emitted = vec![0; sim.setup.emitters.len()];
-            sim.emit();
-            sim
         })
     }
 
@@ -127,13 +120,8 @@ impl<E: Executor> Simulation<E> {
     /// alone, so a resumed run continues the same schedule).
     fn emit(&mut self) {
         let p = &mut self.particles;
-        crate::emitter::emit_due(
-            &self.setup.emitters,
-            self.setup.fluid.spacing,
-            self.time,
-            &mut self.emitted,
-            |x, v, phase| p.push(x, v, phase),
-        );
+        self.clock
+            .emit_due(&self.setup, |x, v, phase| p.push(x, v, phase));
     }
 
     /// Continues a run from a saved state (a checkpoint): `particles` after
@@ -145,24 +133,20 @@ impl<E: Executor> Simulation<E> {
     /// As [`new`](Self::new), and [`SolverError::InvalidParameter`] if the
     /// ids are not a permutation of `0..n` or the arrays differ in length.
     pub fn resume(
-        mut setup: Setup,
+        setup: Setup,
         exec: E,
         particles: Particles,
         steps: u64,
         time: f64,
     ) -> Result<Self, SolverError> {
         particles.check_resumable(time)?;
-        setup.positions = particles.positions.clone();
-        setup.velocities = particles.velocities.clone();
-        setup.phases = particles.phases.clone();
-        let mut sim = Self::new(setup, exec)?;
-        sim.particles = particles;
-        sim.step = steps;
-        sim.time = time;
-        sim.started = steps > 0;
-        sim.emitted =
-            crate::emitter::layers_emitted(&sim.setup.emitters, sim.setup.fluid.spacing, time);
-        Ok(sim)
+        setup.validate_for(
+            &particles.positions,
+            &particles.velocities,
+            &particles.phases,
+        )?;
+        let clock = Clock::resumed(&setup, steps, time);
+        Self::with_particles(setup, exec, particles, clock)
     }
 
     /// The neighbour structure the Verlet lists were last built from: built
@@ -189,12 +173,8 @@ impl<E: Executor> Simulation<E> {
     }
 
     fn diverged(&self, slot: usize, reason: DivergenceReason) -> SolverError {
-        SolverError::Diverged(Box::new(Divergence {
-            step: self.step + 1,
-            time: self.time,
-            particle: self.particles.ids.get(slot).copied().unwrap_or(u32::MAX),
-            reason,
-        }))
+        let id = self.particles.ids.get(slot).copied().unwrap_or(u32::MAX);
+        self.clock.diverged(id, reason)
     }
 
     /// Rebuilds the structure and the Verlet lists unless the lists still
@@ -207,7 +187,7 @@ impl<E: Executor> Simulation<E> {
         let h = self.setup.fluid.h;
         let skin = h * self.setup.effective_skin();
         let every = u64::from(self.setup.sort_every);
-        let sort_now = every > 0 && self.step.is_multiple_of(every);
+        let sort_now = every > 0 && self.clock.step.is_multiple_of(every);
         let moved = self.displacement2();
         // (Pair by pair where a few particles moved further than the skin
         // tolerates for all: the lists then last until a fast particle
@@ -251,7 +231,7 @@ impl<E: Executor> Simulation<E> {
         } else {
             self.exec.build(&mut self.structure, x, h + skin)?;
         }
-        self.lists_step = self.step;
+        self.lists_step = self.clock.step;
         self.exec.build_lists(
             &mut self.lists,
             &self.structure,
@@ -288,7 +268,7 @@ impl<E: Executor> Simulation<E> {
     /// than it saves and the lists are built for `h` alone. (Only the cost
     /// depends on this choice: the lists are filtered by `h` on use.)
     fn worthwhile_skin(&self, skin: f32, moved: Option<f32>) -> f32 {
-        let steps = self.step.saturating_sub(self.lists_step).max(1) as f32;
+        let steps = self.clock.step.saturating_sub(self.lists_step).max(1) as f32;
         match moved {
             Some(m) if m.is_finite() && m > 0.0 => {
                 let per_step = m.sqrt() / steps;
@@ -338,10 +318,16 @@ impl<E: Executor> Simulation<E> {
                 speed: (speed, p.ids[vi]),
             }
         });
-        assess(&self.setup, self.sound, self.step, self.time, maxima)
+        assess(
+            &self.setup,
+            self.sound,
+            self.clock.step,
+            self.clock.time,
+            maxima,
+        )
     }
 
-    fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
+    fn execute(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
         if pass == Pass::Neighbours {
             return self.neighbours();
         }
@@ -537,7 +523,7 @@ impl<E: Executor> Simulation<E> {
             }
             Pass::Integrate => {
                 let Some(r) = report else { return Ok(()) };
-                let (dt, scheme, started) = (r.dt, self.setup.integrator, self.started);
+                let (dt, scheme, started) = (r.dt, self.setup.integrator, self.clock.started);
                 let a = &p.accelerations;
                 // Set by any particle whose new position is not finite;
                 // which one is reported is then found by a scan (the
@@ -554,7 +540,7 @@ impl<E: Executor> Simulation<E> {
                         }
                     },
                 );
-                self.started = true;
+                self.clock.started = true;
                 if broken.into_inner() {
                     let x = &p.positions;
                     let (_, at) = self
@@ -571,7 +557,7 @@ impl<E: Executor> Simulation<E> {
             Pass::Emit => {
                 // Runs after the step's time is known: emit at the new time.
                 if let Some(r) = report {
-                    self.time = r.time;
+                    self.clock.time = r.time;
                     self.emit();
                 }
             }
@@ -601,42 +587,24 @@ impl<E: Executor> Backend for Simulation<E> {
         self.exec.name()
     }
 
-    fn step(&mut self) -> Result<StepReport, SolverError> {
-        let mut report = None;
-        for k in 0..self.passes.len() {
-            let pass = self.passes[k];
-            let start = Instant::now();
-            self.run_pass(pass, &mut report)?;
-            self.timings.record(pass, start.elapsed());
-        }
-        let report = report.ok_or(SolverError::NoParticles)?;
-        self.step += 1;
-        self.time = report.time;
-        Ok(report)
+    fn clock(&self) -> &Clock {
+        &self.clock
+    }
+
+    fn clock_mut(&mut self) -> &mut Clock {
+        &mut self.clock
+    }
+
+    fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
+        self.execute(pass, report)
+    }
+
+    fn len(&self) -> usize {
+        self.particles.len()
     }
 
     fn read_state(&mut self) -> Result<&Particles, SolverError> {
         Ok(&self.particles)
-    }
-
-    fn timings(&self) -> &PassTimings {
-        &self.timings
-    }
-
-    fn reset_timings(&mut self) {
-        self.timings.clear();
-    }
-
-    fn passes(&self) -> &[Pass] {
-        &self.passes
-    }
-
-    fn time(&self) -> f64 {
-        self.time
-    }
-
-    fn steps(&self) -> u64 {
-        self.step
     }
 
     fn dropped(&self) -> usize {

@@ -614,6 +614,15 @@ fn emitters_pour_at_their_rate_on_a_time_schedule() {
     let mut ids = state.ids.clone();
     ids.sort_unstable();
     assert_eq!(ids, (0..state.len() as u32).collect::<Vec<_>>());
+
+    // An emitter that starts at once has its first layer out when the
+    // simulation is made, and the step driver counts it once.
+    let mut early = setup;
+    early.emitters[0].start = 0.0;
+    let mut sim = SerialBackend::new(early, Serial).unwrap();
+    assert_eq!(sim.len(), layer, "the layer due at t = 0");
+    sim.step().unwrap();
+    assert_eq!(sim.len(), layer, "no layer twice");
 }
 
 /// The gathers run four particles at a time, one SIMD lane each, over

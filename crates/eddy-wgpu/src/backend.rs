@@ -4,12 +4,10 @@
 //! step must decide on (the bounding box that sizes the grid, the maxima
 //! that choose `dt` and catch divergence) and, on request, the state.
 
-use std::time::Instant;
-
 use eddy_solvers::timestep::{StepMaxima, assess};
 use eddy_solvers::{
-    Backend, BoundaryModel, Divergence, DivergenceReason, EquationOfState, ForceField, Integrator,
-    Particles, Pass, PassTimings, PressureForce, Setup, SolverError, StepReport,
+    Backend, BoundaryModel, Clock, DivergenceReason, EquationOfState, ForceField, Integrator,
+    Particles, Pass, PressureForce, Setup, SolverError, StepReport,
 };
 use eddy_spatial::{
     Aabb, Buckets, BucketsConfig, CellGeometry, DenseLayout, HashLayout, HashedGridConfig,
@@ -212,7 +210,8 @@ pub struct GpuBackend {
     gpu: GpuContext,
     setup: Setup,
     kind: StructureKind,
-    passes: Vec<Pass>,
+    /// Step, time, emission, timings: the shared driver's.
+    clock: Clock,
     masses: Vec<f32>,
     sound: f32,
     params: Params,
@@ -235,11 +234,6 @@ pub struct GpuBackend {
     pipelines: Pipelines,
     sort: SortKernels,
     scan: ScanKernels,
-    step: u64,
-    time: f64,
-    started: bool,
-    timings: PassTimings,
-    emitted: Vec<u64>,
     /// The bounding box of the current positions, when known.
     aabb: Option<Aabb>,
     dropped: usize,
@@ -261,14 +255,12 @@ impl GpuBackend {
     pub fn new(setup: Setup, gpu: GpuContext) -> Result<Self, GpuError> {
         let mut setup = setup;
         setup.validate()?;
-        let positions = std::mem::take(&mut setup.positions);
-        let velocities = std::mem::take(&mut setup.velocities);
-        let phases = std::mem::take(&mut setup.phases);
-        let mut particles = Particles::new(positions, velocities);
-        if !phases.is_empty() {
-            particles.phases = phases;
-        }
-        Self::with_particles(setup, gpu, particles, 0, 0.0)
+        let particles = setup.take_particles();
+        let clock = Clock::new(&setup);
+        let mut sim = Self::with_particles(setup, gpu, &particles, clock)?;
+        sim.emit()?;
+        sim.build_if_any()?;
+        Ok(sim)
     }
 
     /// Continues a run from a saved state (a checkpoint): `particles` after
@@ -278,38 +270,41 @@ impl GpuBackend {
     /// # Errors
     /// As [`new`](Self::new), and [`GpuError::Setup`] for an inconsistent state.
     pub fn resume(
-        mut setup: Setup,
-        gpu: GpuContext,
-        particles: Particles,
-        steps: u64,
-        time: f64,
-    ) -> Result<Self, GpuError> {
-        particles.check_resumable(time)?;
-        // Validation needs the particles (or emitters) in the setup.
-        setup.positions = particles.positions.clone();
-        setup.velocities = particles.velocities.clone();
-        setup.phases = particles.phases.clone();
-        setup.validate()?;
-        setup.positions.clear();
-        setup.velocities.clear();
-        setup.phases.clear();
-        let mut sim = Self::with_particles(setup, gpu, particles, steps, time)?;
-        sim.started = steps > 0;
-        sim.emitted = eddy_solvers::emitter::layers_emitted(
-            &sim.setup.emitters,
-            sim.setup.fluid.spacing,
-            time,
-        );
-        Ok(sim)
-    }
-
-    fn with_particles(
         setup: Setup,
         gpu: GpuContext,
         particles: Particles,
         steps: u64,
         time: f64,
     ) -> Result<Self, GpuError> {
+        particles.check_resumable(time)?;
+        setup.validate_for(
+            &particles.positions,
+            &particles.velocities,
+            &particles.phases,
+        )?;
+        let clock = Clock::resumed(&setup, steps, time);
+        let mut sim = Self::with_particles(setup, gpu, &particles, clock)?;
+        sim.build_if_any()?;
+        Ok(sim)
+    }
+
+    /// Fails early on bad positions or a grid over budget, as the CPU does.
+    fn build_if_any(&mut self) -> Result<(), GpuError> {
+        if self.n > 0 {
+            self.build()?;
+        }
+        Ok(())
+    }
+
+    /// The backend of a validated `setup` (whose particle arrays are
+    /// dropped), its buffers holding `particles`, at `clock`.
+    fn with_particles(
+        mut setup: Setup,
+        gpu: GpuContext,
+        particles: &Particles,
+        clock: Clock,
+    ) -> Result<Self, GpuError> {
+        drop(setup.take_particles());
         let limits = gpu.device().limits();
         if limits.max_storage_buffers_per_shader_stage < STORAGE_BINDINGS {
             return Err(GpuError::Device(format!(
@@ -492,7 +487,6 @@ impl GpuBackend {
             });
         let state = State::new(&gpu, particles.len().max(1));
         let mut sim = GpuBackend {
-            passes: eddy_solvers::pipeline::plan(&setup),
             fluids: constant(&gpu, "fluids", bytemuck::cast_slice(&fluid_data)),
             planes: constant(&gpu, "planes", bytemuck::cast_slice(&planes)),
             fields: constant(&gpu, "fields", bytemuck::cast_slice(&fields)),
@@ -512,30 +506,19 @@ impl GpuBackend {
             params_buffer,
             state,
             n: 0,
-            emitted: vec![0; setup.emitters.len()],
+            clock,
             kind,
             masses,
             sound,
             params,
             setup,
             gpu,
-            step: steps,
-            time,
-            started: false,
-            timings: PassTimings::default(),
             aabb: None,
             dropped: 0,
             cache: None,
             pass_waits: true,
         };
-        sim.append(&particles)?;
-        if steps == 0 {
-            sim.emit()?;
-        }
-        // Fails early on bad positions or a grid over budget, as the CPU does.
-        if sim.n > 0 {
-            sim.build()?;
-        }
+        sim.append(particles)?;
         Ok(sim)
     }
 
@@ -625,13 +608,8 @@ impl GpuBackend {
     fn emit(&mut self) -> Result<(), GpuError> {
         let mut fresh = Particles::default();
         let first_id = self.n as u32;
-        eddy_solvers::emitter::emit_due(
-            &self.setup.emitters,
-            self.setup.fluid.spacing,
-            self.time,
-            &mut self.emitted,
-            |x, v, phase| fresh.push(x, v, phase),
-        );
+        self.clock
+            .emit_due(&self.setup, |x, v, phase| fresh.push(x, v, phase));
         for id in &mut fresh.ids {
             *id += first_id;
         }
@@ -720,12 +698,7 @@ impl GpuBackend {
     }
 
     fn diverged(&self, particle: u32, reason: DivergenceReason) -> GpuError {
-        GpuError::Setup(SolverError::Diverged(Box::new(Divergence {
-            step: self.step + 1,
-            time: self.time,
-            particle,
-            reason,
-        })))
+        GpuError::Setup(self.clock.diverged(particle, reason))
     }
 
     /// The bounding box of the positions; a non-finite position is a
@@ -932,24 +905,29 @@ impl GpuBackend {
                 speed: pick(stat::SPEED, stat::SPEED_ID, stat::BAD_SPEED),
             })
         };
-        let report = assess(&self.setup, self.sound, self.step, self.time, maxima)?;
+        let report = assess(
+            &self.setup,
+            self.sound,
+            self.clock.step,
+            self.clock.time,
+            maxima,
+        )?;
         self.params.dt = report.dt;
-        self.params.started = u32::from(self.started);
+        self.params.started = u32::from(self.clock.started);
         self.write_params();
         Ok(report)
     }
 
-    fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), GpuError> {
+    fn execute(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), GpuError> {
+        // The state is about to change: the last read-back is stale.
+        self.cache = None;
         let n = self.n;
-        if n == 0 && pass != Pass::TimeStep && pass != Pass::Emit {
-            return Ok(());
-        }
         let p = &self.pipelines;
         // The last pass that moves particles also measures their new
         // bounding box: it catches non-finite positions in this step and
         // sizes the next step's grid.
         let moves_last = |this: Pass| {
-            let last = if self.passes.contains(&Pass::WallCollision) {
+            let last = if self.clock.passes.contains(&Pass::WallCollision) {
                 Pass::WallCollision
             } else {
                 Pass::Integrate
@@ -983,7 +961,7 @@ impl GpuBackend {
                 };
                 self.run(&[pipeline], n)?;
                 if pass == Pass::Integrate {
-                    self.started = true;
+                    self.clock.started = true;
                 }
                 if moves_last(pass) {
                     self.aabb = Some(self.measure_bounds()?);
@@ -991,7 +969,7 @@ impl GpuBackend {
             }
             Pass::Emit => {
                 if let Some(r) = report {
-                    self.time = r.time;
+                    self.clock.time = r.time;
                     self.emit()?;
                 }
             }
@@ -1060,19 +1038,20 @@ impl Backend for GpuBackend {
         }
     }
 
-    fn step(&mut self) -> Result<StepReport, SolverError> {
-        self.cache = None;
-        let mut report = None;
-        for k in 0..self.passes.len() {
-            let pass = self.passes[k];
-            let start = Instant::now();
-            self.run_pass(pass, &mut report)?;
-            self.timings.record(pass, start.elapsed());
-        }
-        let report = report.ok_or(SolverError::NoParticles)?;
-        self.step += 1;
-        self.time = report.time;
-        Ok(report)
+    fn clock(&self) -> &Clock {
+        &self.clock
+    }
+
+    fn clock_mut(&mut self) -> &mut Clock {
+        &mut self.clock
+    }
+
+    fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
+        self.execute(pass, report).map_err(SolverError::from)
+    }
+
+    fn len(&self) -> usize {
+        self.n
     }
 
     fn read_state(&mut self) -> Result<&Particles, SolverError> {
@@ -1082,26 +1061,6 @@ impl Backend for GpuBackend {
         self.cache
             .as_ref()
             .ok_or_else(|| SolverError::Backend("read-back lost".into()))
-    }
-
-    fn timings(&self) -> &PassTimings {
-        &self.timings
-    }
-
-    fn reset_timings(&mut self) {
-        self.timings.clear();
-    }
-
-    fn passes(&self) -> &[Pass] {
-        &self.passes
-    }
-
-    fn time(&self) -> f64 {
-        self.time
-    }
-
-    fn steps(&self) -> u64 {
-        self.step
     }
 
     fn dropped(&self) -> usize {
