@@ -37,7 +37,7 @@ pub struct RunArgs {
     /// Frames to write (default: the scene's).
     #[arg(long)]
     frames: Option<u32>,
-    /// Output folder (default: out/<scene name>).
+    /// Output folder (default: the scene's name under out/).
     #[arg(long)]
     out: Option<PathBuf>,
     /// With `--backend wgpu`: the first GPU adapter whose name contains

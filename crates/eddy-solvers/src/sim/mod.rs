@@ -19,10 +19,7 @@ use crate::setup::Setup;
 use crate::state::Particles;
 use crate::timestep::{StepMaxima, assess};
 
-/// Steps Verlet lists must be expected to last for their skin to pay: a
-/// list within `1.1 h` costs about 1.6 times one within `h` to build and
-/// 1.1 times to read (measured on the dam-break benchmark).
-const MIN_REUSE: f32 = 2.0;
+mod lists;
 
 /// A running simulation.
 #[derive(Debug)]
@@ -175,111 +172,6 @@ impl<E: Executor> Simulation<E> {
     fn diverged(&self, slot: usize, reason: DivergenceReason) -> SolverError {
         let id = self.particles.ids.get(slot).copied().unwrap_or(u32::MAX);
         self.clock.diverged(id, reason)
-    }
-
-    /// Rebuilds the structure and the Verlet lists unless the lists still
-    /// hold; every `sort_every` steps also reorders the particles by cell
-    /// (a function of the step number alone, so a resumed run sorts on the
-    /// same steps), and then rebuilds the lists. Lists are
-    /// ascending by index and filtered by `h` on use, so when they are
-    /// rebuilt does not change any result.
-    fn neighbours(&mut self) -> Result<(), SolverError> {
-        let h = self.setup.fluid.h;
-        let skin = h * self.setup.effective_skin();
-        let every = u64::from(self.setup.sort_every);
-        let sort_now = every > 0 && self.clock.step.is_multiple_of(every);
-        let moved = self.displacement2();
-        // (Pair by pair where a few particles moved further than the skin
-        // tolerates for all: the lists then last until a fast particle
-        // meets one it does not list.)
-        let hold = moved.is_some_and(|m| {
-            self.exec
-                .lists_hold(&self.lists, &self.structure, &self.particles.positions, m)
-        });
-        if !sort_now && hold {
-            return Ok(());
-        }
-        // A sort step sorts by the cells of the configured skin, whatever
-        // the lists' last skin was: the order, and so the bits, depend on
-        // the step number alone.
-        let skin = if sort_now {
-            skin
-        } else {
-            self.worthwhile_skin(skin, moved)
-        };
-        let x = &self.particles.positions;
-        if sort_now {
-            // Into `sorter`: where the order stands and the lists hold,
-            // `structure` must still be the lists' own.
-            self.exec.build(&mut self.sorter, x, h + skin)?;
-            let order = self.sorter.cell_order().into_owned();
-            if order.iter().enumerate().any(|(k, &o)| k as u32 != o) {
-                // Reordered particles make new clusters: the lists are
-                // built again even where they would still hold.
-                self.particles.permute_on(&order, &self.exec);
-                if self.sorter.renumber_to_cell_order() {
-                    std::mem::swap(&mut self.structure, &mut self.sorter);
-                } else {
-                    self.exec
-                        .build(&mut self.structure, &self.particles.positions, h + skin)?;
-                }
-            } else if hold {
-                return Ok(());
-            } else {
-                std::mem::swap(&mut self.structure, &mut self.sorter);
-            }
-        } else {
-            self.exec.build(&mut self.structure, x, h + skin)?;
-        }
-        self.lists_step = self.clock.step;
-        self.exec.build_lists(
-            &mut self.lists,
-            &self.structure,
-            &self.particles.positions,
-            h,
-            skin,
-        );
-        Ok(())
-    }
-
-    /// The largest squared displacement since the lists were built (NaN
-    /// where a position is not finite: never `<=` a tolerance, so the
-    /// rebuild reports the position), or `None` if the lists are for other
-    /// particles.
-    fn displacement2(&self) -> Option<f32> {
-        let (lists, x) = (&self.lists, &self.particles.positions);
-        if lists.len() != x.len() || lists.is_empty() {
-            return None;
-        }
-        let reference = lists.reference();
-        // `(x − x0).length_squared()` per lane: the same sum, in x, y, z order.
-        let [(moved, _)] = self.exec.max_each_lanes(x.len(), |c| {
-            let [x, y, z] = physics::cluster_positions(x, c);
-            let [x0, y0, z0] = physics::cluster_positions(reference, c);
-            let [dx, dy, dz] = [x - x0, y - y0, z - z0];
-            [dx * dx + dy * dy + dz * dz]
-        });
-        Some(moved)
-    }
-
-    /// The skin worth building lists with: `skin`, unless at the fastest
-    /// particle's pace since the last build the lists would be rebuilt
-    /// again within [`MIN_REUSE`] steps, when a wider search costs more
-    /// than it saves and the lists are built for `h` alone. (Only the cost
-    /// depends on this choice: the lists are filtered by `h` on use.)
-    fn worthwhile_skin(&self, skin: f32, moved: Option<f32>) -> f32 {
-        let steps = self.clock.step.saturating_sub(self.lists_step).max(1) as f32;
-        match moved {
-            Some(m) if m.is_finite() && m > 0.0 => {
-                let per_step = m.sqrt() / steps;
-                if 0.5 * skin >= MIN_REUSE * per_step {
-                    skin
-                } else {
-                    0.0
-                }
-            }
-            _ => skin,
-        }
     }
 
     /// Measures the step's maxima and lets [`assess`](crate::timestep::assess)

@@ -1,0 +1,500 @@
+//! The SPH step on the GPU: [`GpuBackend`] implements
+//! [`eddy_solvers::Backend`] with every pass in WGSL. The particles stay on
+//! the GPU, reordered by cell every step; the host reads back only what a
+//! step must decide on (the bounding box that sizes the grid, the maxima
+//! that choose `dt` and catch divergence) and, on request, the state.
+
+use eddy_solvers::timestep::{StepMaxima, assess};
+use eddy_solvers::{
+    Backend, BoundaryModel, Clock, DivergenceReason, EquationOfState, ForceField, Integrator,
+    Particles, Pass, PressureForce, Setup, SolverError, StepReport,
+};
+use eddy_spatial::{
+    Aabb, Buckets, BucketsConfig, CellGeometry, DenseLayout, HashLayout, HashedGridConfig,
+    SliceLayout, SlicedGridConfig, SpatialError, StructureKind, UniformGridConfig,
+};
+use glam::Vec3;
+use wgpu::util::DeviceExt;
+
+use crate::context::Binding;
+use crate::layout::{self, Params, stat};
+use crate::scan::ScanKernels;
+use crate::sort::{SortBuffers, SortKernels};
+use crate::{GpuContext, GpuError};
+
+mod neighbours;
+mod resources;
+mod upload;
+
+use resources::{Pipelines, STORAGE_BINDINGS, State, buffer, vec4s};
+
+/// The SPH step on a GPU through wgpu: the same physics as the CPU
+/// backends (`eddy_solvers::physics`), written in WGSL, for every neighbour
+/// structure, boundary model and integrator.
+///
+/// Results match the serial backend within f32 tolerances, not bit for
+/// bit: sums run in another order and the GPU may fuse multiply-adds.
+/// Particles are reordered by cell every step (the CPU's `sort_every` is a
+/// CPU cache setting), so compare states by id.
+///
+/// Timings: each pass is submitted and waited for on its own, so the
+/// per-pass times are real; the waits cost a few microseconds a pass.
+#[derive(Debug)]
+pub struct GpuBackend {
+    gpu: GpuContext,
+    setup: Setup,
+    kind: StructureKind,
+    /// Step, time, emission, timings: the shared driver's.
+    clock: Clock,
+    masses: Vec<f32>,
+    sound: f32,
+    params: Params,
+    n: usize,
+    state: State,
+    cells_capacity: usize,
+    cell_start: wgpu::Buffer,
+    cursor: wgpu::Buffer,
+    slots: wgpu::Buffer,
+    slice_capacity: usize,
+    slice_bounds: wgpu::Buffer,
+    slice_offsets: wgpu::Buffer,
+    stats: wgpu::Buffer,
+    params_buffer: wgpu::Buffer,
+    fluids: wgpu::Buffer,
+    planes: wgpu::Buffer,
+    fields: wgpu::Buffer,
+    table: wgpu::Buffer,
+    group: wgpu::BindGroupLayout,
+    pipelines: Pipelines,
+    sort: SortKernels,
+    scan: ScanKernels,
+    /// The bounding box of the current positions, when known.
+    aabb: Option<Aabb>,
+    dropped: usize,
+    /// The last read-back, until the next step.
+    cache: Option<Particles>,
+    /// Whether each pass waits for the GPU (real per-pass timings).
+    pass_waits: bool,
+}
+
+impl GpuBackend {
+    /// Validates `setup`, uploads its particles and compiles the passes for
+    /// its neighbour structure.
+    ///
+    /// # Errors
+    /// [`GpuError::Setup`] for a bad setup; [`GpuError::TooManyParticles`] when
+    /// the particles do not fit the device (the message names the largest
+    /// count that does); [`GpuError::Device`] when the adapter lacks what
+    /// the passes need.
+    pub fn new(setup: Setup, gpu: GpuContext) -> Result<Self, GpuError> {
+        let mut setup = setup;
+        setup.validate()?;
+        let particles = setup.take_particles();
+        let clock = Clock::new(&setup);
+        let mut sim = Self::with_particles(setup, gpu, &particles, clock)?;
+        sim.emit()?;
+        sim.build_if_any()?;
+        Ok(sim)
+    }
+
+    /// Continues a run from a saved state (a checkpoint): `particles` after
+    /// `steps` steps at simulated `time`; the setup's own particle arrays
+    /// are ignored.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new), and [`GpuError::Setup`] for an inconsistent state.
+    pub fn resume(
+        setup: Setup,
+        gpu: GpuContext,
+        particles: Particles,
+        steps: u64,
+        time: f64,
+    ) -> Result<Self, GpuError> {
+        particles.check_resumable(time)?;
+        setup.validate_for(
+            &particles.positions,
+            &particles.velocities,
+            &particles.phases,
+        )?;
+        let clock = Clock::resumed(&setup, steps, time);
+        let mut sim = Self::with_particles(setup, gpu, &particles, clock)?;
+        sim.build_if_any()?;
+        Ok(sim)
+    }
+
+    /// Fails early on bad positions or a grid over budget, as the CPU does.
+    fn build_if_any(&mut self) -> Result<(), GpuError> {
+        if self.n > 0 {
+            self.build()?;
+        }
+        Ok(())
+    }
+
+    /// The adapter this backend runs on.
+    pub fn gpu(&self) -> &GpuContext {
+        &self.gpu
+    }
+
+    /// The largest particle count this device can take: one `vec4` per
+    /// particle in one storage binding, and one thread per particle.
+    pub fn max_particles(gpu: &GpuContext) -> u64 {
+        (Self::binding_size(gpu) / 16).min(gpu.max_dispatch_items())
+    }
+
+    fn binding_size(gpu: &GpuContext) -> u64 {
+        let limits = gpu.device().limits();
+        limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+    }
+
+    /// Whether `n` particles fit this device.
+    ///
+    /// # Errors
+    /// [`GpuError::TooManyParticles`] naming the largest count that fits.
+    pub fn check_particles(gpu: &GpuContext, n: usize) -> Result<(), GpuError> {
+        let max = Self::max_particles(gpu);
+        if n as u64 > max {
+            return Err(GpuError::TooManyParticles {
+                particles: n as u64,
+                max,
+                binding: Self::binding_size(gpu),
+                adapter: gpu.adapter_name().to_owned(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Appends particles (ids, phases and all) after the current ones.
+    fn append(&mut self, p: &Particles) -> Result<(), GpuError> {
+        let add = p.len();
+        if add == 0 {
+            return Ok(());
+        }
+        let n = self.n + add;
+        Self::check_particles(&self.gpu, n)?;
+        if n > self.state.capacity {
+            let grown = State::new(&self.gpu, n.max(2 * self.state.capacity));
+            let mut encoder = self.encoder();
+            for ((old, size), (new, _)) in self.state.persistent().iter().zip(grown.persistent()) {
+                let bytes = (self.n * size) as u64;
+                if bytes > 0 {
+                    encoder.copy_buffer_to_buffer(old, 0, new, 0, bytes);
+                }
+            }
+            self.gpu.queue().submit([encoder.finish()]);
+            self.state = grown;
+        }
+        let q = self.gpu.queue();
+        let at = |size: usize| (self.n * size) as u64;
+        let phases: Vec<u32> = p.phases.iter().map(|&f| u32::from(f)).collect();
+        let s = &self.state;
+        q.write_buffer(&s.pos, at(16), bytemuck::cast_slice(&vec4s(&p.positions)));
+        q.write_buffer(&s.vel, at(16), bytemuck::cast_slice(&vec4s(&p.velocities)));
+        q.write_buffer(
+            &s.half,
+            at(16),
+            bytemuck::cast_slice(&vec4s(&p.half_velocities)),
+        );
+        q.write_buffer(
+            &s.acc,
+            at(16),
+            bytemuck::cast_slice(&vec4s(&p.accelerations)),
+        );
+        q.write_buffer(&s.rho, at(4), bytemuck::cast_slice(&p.densities));
+        q.write_buffer(&s.prs, at(4), bytemuck::cast_slice(&p.pressures));
+        q.write_buffer(&s.phase, at(4), bytemuck::cast_slice(&phases));
+        q.write_buffer(&s.ids, at(4), bytemuck::cast_slice(&p.ids));
+        self.n = n;
+        self.params.n = n as u32;
+        self.aabb = None;
+        Ok(())
+    }
+
+    /// Emits every layer due by the current time, through the same
+    /// schedule as the CPU (`eddy_solvers::emitter::emit_due`).
+    fn emit(&mut self) -> Result<(), GpuError> {
+        let mut fresh = Particles::default();
+        let first_id = self.n as u32;
+        self.clock
+            .emit_due(&self.setup, |x, v, phase| fresh.push(x, v, phase));
+        for id in &mut fresh.ids {
+            *id += first_id;
+        }
+        self.append(&fresh)
+    }
+
+    fn encoder(&self) -> wgpu::CommandEncoder {
+        self.gpu
+            .device()
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default())
+    }
+
+    fn bind_group(&self) -> wgpu::BindGroup {
+        let s = &self.state;
+        self.gpu.bind(
+            &self.group,
+            &[
+                &self.params_buffer,
+                &s.pos,
+                &s.vel,
+                &s.half,
+                &s.acc,
+                &s.rho,
+                &s.prs,
+                &s.phase,
+                &s.ids,
+                &self.fluids,
+                &self.planes,
+                &self.fields,
+                &self.table,
+                &self.cell_start,
+                &self.slots,
+                &self.slice_bounds,
+                &self.slice_offsets,
+                &s.keys,
+                &s.order,
+                &self.stats,
+                &s.inv_kappa,
+            ],
+        )
+    }
+
+    fn write_params(&self) {
+        self.gpu
+            .queue()
+            .write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+    }
+
+    /// Runs `pipelines` one after another over `items` threads each, and
+    /// (with per-pass waits) waits for them.
+    fn run(&self, pipelines: &[&wgpu::ComputePipeline], items: usize) -> Result<(), GpuError> {
+        let bind = self.bind_group();
+        let mut encoder = self.encoder();
+        for p in pipelines {
+            self.gpu.dispatch_items(&mut encoder, p, &bind, items);
+        }
+        self.gpu.queue().submit([encoder.finish()]);
+        if self.pass_waits {
+            self.gpu.wait()?;
+        }
+        Ok(())
+    }
+
+    /// Whether each pass waits for the GPU (the default). With waits, the
+    /// per-pass [`timings`](Backend::timings) are real; without, passes
+    /// are only submitted and the GPU's time lands in the next pass that
+    /// reads back (the neighbour build and the time-step pass, which both
+    /// wait), so the split into neighbour build and physics stays real and
+    /// the step is faster by a wait per pass. The name becomes
+    /// `wgpu (batched)`.
+    pub fn set_pass_waits(&mut self, on: bool) {
+        self.pass_waits = on;
+    }
+
+    fn reset_stats(&self, range: std::ops::Range<usize>) {
+        let initial = stat::initial();
+        self.gpu.queue().write_buffer(
+            &self.stats,
+            (range.start * 4) as u64,
+            bytemuck::cast_slice(&initial[range]),
+        );
+    }
+
+    fn read_stats(&self) -> Result<Vec<u32>, GpuError> {
+        self.gpu.read(&self.stats, stat::LEN)
+    }
+
+    fn diverged(&self, particle: u32, reason: DivergenceReason) -> GpuError {
+        GpuError::Setup(self.clock.diverged(particle, reason))
+    }
+
+    /// The time-step pass: maxima on the GPU, `dt` and the divergence
+    /// checks by the shared `assess`.
+    fn time_step(&mut self) -> Result<StepReport, GpuError> {
+        let maxima = if self.n == 0 {
+            None
+        } else {
+            self.reset_stats(0..stat::DROPPED);
+            let p = &self.pipelines;
+            self.run(&[&p.maxima, &p.arg_maxima], self.n)?;
+            let s = self.read_stats()?;
+            let pick = |value: usize, id: usize, bad: usize| {
+                if s[bad] != u32::MAX {
+                    (f32::NAN, s[bad])
+                } else {
+                    (f32::from_bits(s[value]), s[id])
+                }
+            };
+            Some(StepMaxima {
+                density_ratio: pick(stat::RATIO, stat::RATIO_ID, stat::BAD_DENSITY),
+                acceleration: pick(stat::ACCEL, stat::ACCEL_ID, stat::BAD_ACCEL),
+                speed: pick(stat::SPEED, stat::SPEED_ID, stat::BAD_SPEED),
+            })
+        };
+        let report = assess(
+            &self.setup,
+            self.sound,
+            self.clock.step,
+            self.clock.time,
+            maxima,
+        )?;
+        self.params.dt = report.dt;
+        self.params.started = u32::from(self.clock.started);
+        self.write_params();
+        Ok(report)
+    }
+
+    fn execute(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), GpuError> {
+        // The state is about to change: the last read-back is stale.
+        self.cache = None;
+        let n = self.n;
+        let p = &self.pipelines;
+        // The last pass that moves particles also measures their new
+        // bounding box: it catches non-finite positions in this step and
+        // sizes the next step's grid.
+        let moves_last = |this: Pass| {
+            let last = if self.clock.passes.contains(&Pass::WallCollision) {
+                Pass::WallCollision
+            } else {
+                Pass::Integrate
+            };
+            this == last
+        };
+        match pass {
+            Pass::Neighbours => self.build()?,
+            Pass::Density => {
+                if self.params.pressure_form == 2 {
+                    // Positions are fixed for the step: computed with the densities.
+                    self.run(&[&p.density, &p.renormalisation], n)?;
+                } else {
+                    self.run(&[&p.density], n)?;
+                }
+            }
+            Pass::WallDensity => self.run(&[&p.wall_density], n)?,
+            Pass::Pressure => self.run(&[&p.pressure], n)?,
+            Pass::Forces => self.run(&[&p.forces], n)?,
+            Pass::SurfaceTension => self.run(&[&p.surface_tension], n)?,
+            Pass::ExternalFields => self.run(&[&p.external_fields], n)?,
+            Pass::TimeStep => *report = Some(self.time_step()?),
+            Pass::WallPushBack => self.run(&[&p.push_back], n)?,
+            Pass::WallPressure => self.run(&[&p.wall_pressure], n)?,
+            Pass::WallViscosity => self.run(&[&p.wall_viscosity], n)?,
+            Pass::Integrate | Pass::WallCollision => {
+                let pipeline = if pass == Pass::Integrate {
+                    &p.integrate
+                } else {
+                    &p.collide
+                };
+                self.run(&[pipeline], n)?;
+                if pass == Pass::Integrate {
+                    self.clock.started = true;
+                }
+                if moves_last(pass) {
+                    self.aabb = Some(self.measure_bounds()?);
+                }
+            }
+            Pass::Emit => {
+                if let Some(r) = report {
+                    self.clock.time = r.time;
+                    self.emit()?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads the state back from the GPU.
+    fn read_back(&self) -> Result<Particles, GpuError> {
+        let n = self.n;
+        let s = &self.state;
+        let vectors = |b: &wgpu::Buffer| -> Result<Vec<Vec3>, GpuError> {
+            let words = self.gpu.read(b, 4 * n)?;
+            Ok(words
+                .chunks_exact(4)
+                .map(|c| {
+                    Vec3::new(
+                        f32::from_bits(c[0]),
+                        f32::from_bits(c[1]),
+                        f32::from_bits(c[2]),
+                    )
+                })
+                .collect())
+        };
+        let floats = |b: &wgpu::Buffer| -> Result<Vec<f32>, GpuError> {
+            Ok(self
+                .gpu
+                .read(b, n)?
+                .into_iter()
+                .map(f32::from_bits)
+                .collect())
+        };
+        Ok(Particles {
+            positions: vectors(&s.pos)?,
+            velocities: vectors(&s.vel)?,
+            half_velocities: vectors(&s.half)?,
+            densities: floats(&s.rho)?,
+            pressures: floats(&s.prs)?,
+            accelerations: vectors(&s.acc)?,
+            ids: self.gpu.read(&s.ids, n)?,
+            phases: self
+                .gpu
+                .read(&s.phase, n)?
+                .into_iter()
+                .map(|f| f as u8)
+                .collect(),
+        })
+    }
+}
+
+impl From<GpuError> for SolverError {
+    fn from(e: GpuError) -> Self {
+        match e {
+            GpuError::Setup(e) => e,
+            other => SolverError::Backend(other.to_string()),
+        }
+    }
+}
+
+impl Backend for GpuBackend {
+    fn name(&self) -> &str {
+        if self.pass_waits {
+            "wgpu"
+        } else {
+            "wgpu (batched)"
+        }
+    }
+
+    fn clock(&self) -> &Clock {
+        &self.clock
+    }
+
+    fn clock_mut(&mut self) -> &mut Clock {
+        &mut self.clock
+    }
+
+    fn run_pass(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
+        self.execute(pass, report).map_err(SolverError::from)
+    }
+
+    fn len(&self) -> usize {
+        self.n
+    }
+
+    fn read_state(&mut self) -> Result<&Particles, SolverError> {
+        if self.cache.is_none() {
+            self.cache = Some(self.read_back()?);
+        }
+        self.cache
+            .as_ref()
+            .ok_or_else(|| SolverError::Backend("read-back lost".into()))
+    }
+
+    fn dropped(&self) -> usize {
+        self.dropped
+    }
+
+    fn particle_masses(&self) -> &[f32] {
+        &self.masses
+    }
+}
