@@ -58,30 +58,38 @@ pub enum BackendChoice {
     Wgpu,
 }
 
-/// `--neighbours` values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum NeighboursChoice {
-    /// Uniform grid.
-    Uniform,
-    /// Hashed 64³ grid.
-    Hashed,
-    /// Harada's 4-slot buckets.
-    Buckets,
-    /// Sliced grid.
-    Sliced,
-    /// Brute force.
-    Brute,
-}
+/// `--neighbours`: the structures' own names ([`StructureKind::name`],
+/// parsed by its `FromStr`), so the command line and scene files spell
+/// them alike, each listed with its description.
+#[derive(Debug, Clone, Copy)]
+pub struct StructureParser;
 
-impl NeighboursChoice {
-    fn kind(self) -> StructureKind {
-        match self {
-            NeighboursChoice::Uniform => StructureKind::Uniform,
-            NeighboursChoice::Hashed => StructureKind::Hashed,
-            NeighboursChoice::Buckets => StructureKind::Buckets,
-            NeighboursChoice::Sliced => StructureKind::Sliced,
-            NeighboursChoice::Brute => StructureKind::BruteForce,
-        }
+impl clap::builder::TypedValueParser for StructureParser {
+    type Value = StructureKind;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        _arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<StructureKind, clap::Error> {
+        let unknown = |text: String| {
+            clap::Error::raw(clap::error::ErrorKind::InvalidValue, format!("{text}\n"))
+                .with_cmd(cmd)
+        };
+        let text = value
+            .to_str()
+            .ok_or_else(|| unknown(format!("{} is not UTF-8", value.display())))?;
+        text.parse()
+            .map_err(|e: eddy_spatial::UnknownStructure| unknown(e.to_string()))
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        Some(Box::new(StructureKind::ALL.into_iter().map(|k| {
+            clap::builder::PossibleValue::new(k.name()).help(k.description())
+        })))
     }
 }
 
@@ -118,23 +126,25 @@ fn check(name: &str) -> ExitCode {
         "  h           {} m (spacing {} m)",
         setup.fluid.h, setup.fluid.spacing
     );
+    let no_slip = setup.walls.planes.iter().filter(|p| p.no_slip).count();
     println!(
-        "  walls       {} planes, {:?}",
+        "  walls       {} planes ({no_slip} no-slip), {} ({:?})",
         setup.walls.planes.len(),
+        setup.walls.model.name(),
         setup.walls.model
     );
     println!(
-        "  model       density {}, pressure gradient {}, {:?} pressure force{}",
+        "  model       density {}, pressure gradient {}, {} pressure force{}",
         setup.model.density_kernel,
         setup.model.gradient_kernel,
-        setup.fluid.pressure_force,
+        setup.fluid.pressure_force.name(),
         if setup.pressure_is_conservative() {
             " (conserves energy)"
         } else {
             " (not the gradient of an energy)"
         }
     );
-    println!("  integrator  {:?}", setup.integrator);
+    println!("  integrator  {}", setup.integrator.name());
     println!("  time step   {:?}", setup.time_step);
     println!("  neighbours  {}", setup.neighbours);
     println!("  passes      {}", passes.join(", "));

@@ -16,7 +16,7 @@ use eddy_solvers::{Backend, BoundaryModel, Energy, Serial, Simulation, StepRepor
 use eddy_wgpu::{GpuBackend, GpuContext};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::{BAD_INPUT, BackendChoice, NeighboursChoice, load};
+use crate::{BAD_INPUT, BackendChoice, StructureParser, load};
 
 /// Exit code when the simulation fails.
 const FAILED: u8 = 1;
@@ -32,8 +32,8 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value = "rayon")]
     backend: BackendChoice,
     /// Neighbour structure (default: the scene's).
-    #[arg(long, value_enum)]
-    neighbours: Option<NeighboursChoice>,
+    #[arg(long, value_parser = StructureParser)]
+    neighbours: Option<eddy_spatial::StructureKind>,
     /// Frames to write (default: the scene's).
     #[arg(long)]
     frames: Option<u32>,
@@ -105,7 +105,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
         Err(code) => return code,
     };
     if let Some(n) = args.neighbours {
-        scene.setup.neighbours = n.kind();
+        scene.setup.neighbours = n;
     }
     if let Some(frames) = args.frames {
         if frames == 0 {

@@ -181,11 +181,7 @@ fn fluid_params(
         Some(v) => ctx.choice(
             "pressure force",
             v,
-            &[
-                ("muller", PressureForce::Muller),
-                ("monaghan", PressureForce::Monaghan),
-                ("monaghan-renormalised", PressureForce::MonaghanRenormalised),
-            ],
+            &PressureForce::ALL.map(|f| (f.name(), f)),
         )?,
         None => preset.pressure_force(),
     };
@@ -450,20 +446,14 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             no_slip_span.get_or_insert(n.span());
         }
         if let Some(b) = &t.boundary {
-            wall_model = ctx.choice(
-                "boundary model",
-                b,
-                &[
-                    ("wall-pressure", BoundaryModel::WallPressure { restitution }),
-                    (
-                        "harada",
-                        BoundaryModel::Harada {
-                            push_distance: 0.5 * spacing,
-                        },
-                    ),
-                    ("muller", BoundaryModel::Muller { restitution }),
-                ],
-            )?;
+            let models = [
+                BoundaryModel::WallPressure { restitution },
+                BoundaryModel::Harada {
+                    push_distance: 0.5 * spacing,
+                },
+                BoundaryModel::Muller { restitution },
+            ];
+            wall_model = ctx.choice("boundary model", b, &models.map(|m| (m.name(), m)))?;
         }
     }
     for wall in &raw.walls {
@@ -511,16 +501,8 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     }
 
     let integrator = match &sim.integrator {
-        Some(v) => ctx.choice(
-            "integrator",
-            v,
-            &[
-                ("symplectic-euler", Integrator::SymplecticEuler),
-                ("explicit-euler", Integrator::ExplicitEuler),
-                ("leap-frog", Integrator::LeapFrog),
-            ],
-        )?,
-        None => Integrator::SymplecticEuler,
+        Some(v) => ctx.choice("integrator", v, &Integrator::ALL.map(|i| (i.name(), i)))?,
+        None => Integrator::default(),
     };
     let adaptive = match &sim.time_step {
         Some(v) => ctx.choice(

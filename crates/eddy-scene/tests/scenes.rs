@@ -160,3 +160,45 @@ fn model_presets_and_kernel_keys() {
     assert_eq!(s.walls.planes.len(), 6);
     assert!(s.walls.planes.iter().all(|p| p.no_slip));
 }
+
+/// Scene files spell every choice as the solver's own enum names it
+/// (`name()`), so the scene, the CLI and the reports agree: each name
+/// parses to its value.
+#[test]
+fn scene_keys_take_the_solvers_own_names() {
+    use eddy_solvers::{BoundaryModel, Integrator, PressureForce};
+    use eddy_spatial::StructureKind;
+    let scene = |fluid: &str, tank: &str, simulation: &str| {
+        Scene::parse(
+            &format!(
+                "[fluid]\nspacing = 0.02\n{fluid}\nblocks = [{{ min = [0, 0, 0], max = [0.1, 0.1, 0.1] }}]\n\
+                 [tank]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n{tank}\n[simulation]\n{simulation}\n"
+            ),
+            "names.toml",
+        )
+        .unwrap_or_else(|e| panic!("{fluid} {tank} {simulation}: {e}"))
+        .setup
+    };
+    for f in PressureForce::ALL {
+        let s = scene(&format!("pressure_force = \"{}\"", f.name()), "", "");
+        assert_eq!(s.fluid.pressure_force, f);
+        assert_eq!(PressureForce::from_name(f.name()), Some(f));
+    }
+    for i in Integrator::ALL {
+        let s = scene("", "", &format!("integrator = \"{}\"", i.name()));
+        assert_eq!(s.integrator, i);
+        assert_eq!(Integrator::from_name(i.name()), Some(i));
+    }
+    for k in StructureKind::ALL {
+        let s = scene("", "", &format!("neighbours = \"{}\"", k.name()));
+        assert_eq!(s.neighbours, k);
+    }
+    for name in ["wall-pressure", "harada", "muller"] {
+        let s = scene("", &format!("boundary = \"{name}\""), "");
+        assert_eq!(s.walls.model.name(), name);
+    }
+    assert!(matches!(
+        scene("", "", "").walls.model,
+        BoundaryModel::WallPressure { .. }
+    ));
+}

@@ -111,6 +111,15 @@ pub enum BoundaryModel {
 }
 
 impl BoundaryModel {
+    /// The model's name in scene files and reports (its parameters apart).
+    pub const fn name(self) -> &'static str {
+        match self {
+            BoundaryModel::Muller { .. } => "muller",
+            BoundaryModel::Harada { .. } => "harada",
+            BoundaryModel::WallPressure { .. } => "wall-pressure",
+        }
+    }
+
     /// Whether walls add Harada's wall density `Z_wall(d)` (Harada's and
     /// the wall-pressure model).
     pub fn adds_wall_density(self) -> bool {

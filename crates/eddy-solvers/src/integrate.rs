@@ -17,6 +17,27 @@ pub enum Integrator {
 }
 
 impl Integrator {
+    /// Every scheme.
+    pub const ALL: [Integrator; 3] = [
+        Integrator::SymplecticEuler,
+        Integrator::ExplicitEuler,
+        Integrator::LeapFrog,
+    ];
+
+    /// The scheme's name in scene files and reports.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Integrator::ExplicitEuler => "explicit-euler",
+            Integrator::SymplecticEuler => "symplectic-euler",
+            Integrator::LeapFrog => "leap-frog",
+        }
+    }
+
+    /// The scheme named `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|i| i.name() == name)
+    }
+
     /// Advances one particle by `dt` under acceleration `a`.
     ///
     /// `v` is the velocity at the step's start (the one forces saw); `half`

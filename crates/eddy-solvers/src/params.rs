@@ -101,6 +101,29 @@ pub enum PressureForce {
     MonaghanRenormalised,
 }
 
+impl PressureForce {
+    /// Every form.
+    pub const ALL: [PressureForce; 3] = [
+        PressureForce::Muller,
+        PressureForce::Monaghan,
+        PressureForce::MonaghanRenormalised,
+    ];
+
+    /// The form's name in scene files and reports.
+    pub const fn name(self) -> &'static str {
+        match self {
+            PressureForce::Muller => "muller",
+            PressureForce::Monaghan => "monaghan",
+            PressureForce::MonaghanRenormalised => "monaghan-renormalised",
+        }
+    }
+
+    /// The form named `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+}
+
 /// The parameters of one fluid.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FluidParams {
