@@ -1,24 +1,24 @@
 //! The step loop, generic over the [`Executor`]: the serial reference
 //! backend is `Simulation<Serial>`, the rayon backend `Simulation<Rayon>`.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-
-use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, VerletLists};
-use glam::Vec3;
+use eddy_spatial::{AnyStructure, Lanes, NeighbourSearch, VerletLists};
 
 use crate::SolverError;
 use crate::backend::{Backend, StepReport};
-use crate::boundary::{self, BoundaryModel, WallWeightTable};
+use crate::boundary::WallWeightTable;
 use crate::clock::Clock;
 use crate::error::DivergenceReason;
 use crate::exec::Executor;
-use crate::fields::field_acceleration;
-use crate::physics::{self, Cluster, Fields, Kernels, Phases, store, store3};
+use crate::physics::{self, Kernels};
 use crate::pipeline::Pass;
 use crate::setup::Setup;
 use crate::state::Particles;
 use crate::timestep::{StepMaxima, assess};
 
+mod boundaries;
+mod density;
+mod forces;
+mod integration;
 mod lists;
 
 /// A running simulation.
@@ -220,247 +220,33 @@ impl<E: Executor> Simulation<E> {
     }
 
     fn execute(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {
-        if pass == Pass::Neighbours {
-            return self.neighbours();
-        }
-        let (k, exec) = (&self.kernels, &self.exec);
-        let p = &mut self.particles;
-        let s = self.lists.query(&p.positions);
-        let s = &s;
-        let (fluids, masses) = (&self.fluids, &self.masses);
         match pass {
-            // Run above: it rebuilds what `s` borrows.
-            Pass::Neighbours => {}
-            Pass::Density => {
-                let phases = Phases {
-                    of: &p.phases,
-                    mass: masses,
-                    fluids,
-                };
-                exec.for_each_chunk(&mut p.densities, CLUSTER, |c, out| {
-                    store(out, physics::density_of(&Cluster { q: s, c }, k, phases))
-                });
-                if fluids[0].pressure_force == crate::PressureForce::MonaghanRenormalised {
-                    // Positions are fixed for the step: computed with the densities.
-                    self.inverse_kappa.resize(p.len(), 1.0);
-                    exec.for_each_chunk(&mut self.inverse_kappa, CLUSTER, |c, out| {
-                        let g = Cluster { q: s, c };
-                        store(out, physics::inverse_renormalisation_of(&g, k, phases))
-                    });
-                }
-            }
-            Pass::WallDensity => {
-                if let Some(table) = &self.wall_table {
-                    // The table is for fluid 0's mass; a wall of another
-                    // fluid's particles weighs in proportion.
-                    let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
-                    let scales: Vec<f32> = masses.iter().map(|m| m / masses[0]).collect();
-                    exec.for_each_chunk(&mut p.densities, CLUSTER, |c, out| {
-                        // Beyond `h` of every wall the table adds exact
-                        // zeros to a positive density: skipped, same bits.
-                        let lanes = physics::cluster_positions(x, c);
-                        if let Some(wall) = table.density_lanes(planes, lanes) {
-                            for (l, (rho, wall)) in out.iter_mut().zip(wall).enumerate() {
-                                let scale = scales[usize::from(of[c * CLUSTER + l])];
-                                *rho += scale * wall;
-                            }
-                        }
-                    });
-                }
-            }
-            Pass::Pressure => {
-                let (rho, of, n) = (&p.densities, &p.phases, p.len());
-                // A cluster's lanes at once where there is one fluid (the
-                // same bits), else particle by particle.
-                let pressure = |c: usize| match fluids.as_slice() {
-                    [fluid] => fluid.pressure(physics::cluster_lanes(n, c, |i| rho[i])),
-                    _ => physics::cluster_lanes(n, c, |i| {
-                        fluids[usize::from(of[i])].pressure(rho[i])
-                    }),
-                };
-                if fluids[0].pressure_force == crate::PressureForce::Muller {
-                    // Müller's per-particle terms with the pressures.
-                    self.muller_terms.resize(n, [0.0; 2]);
-                    let terms = &mut self.muller_terms;
-                    exec.for_each_chunk2(&mut p.pressures, terms, CLUSTER, |c, pr, terms| {
-                        let m = match masses.as_slice() {
-                            [m] => Lanes::splat(*m),
-                            _ => physics::cluster_lanes(n, c, |i| masses[usize::from(of[i])]),
-                        };
-                        let (rho, pressure) =
-                            (physics::cluster_lanes(n, c, |i| rho[i]), pressure(c));
-                        store(pr, pressure);
-                        let [a, b] =
-                            physics::muller_terms(k, m, rho, pressure).map(|v| v.to_array());
-                        for (l, t) in terms.iter_mut().enumerate() {
-                            *t = [a[l], b[l]];
-                        }
-                    });
-                } else {
-                    // Monaghan's per-particle `p / ρ²` with the pressures.
-                    self.pressure_terms.resize(n, 0.0);
-                    let terms = &mut self.pressure_terms;
-                    exec.for_each_chunk2(&mut p.pressures, terms, CLUSTER, |c, pr, terms| {
-                        let (rho, pressure) =
-                            (physics::cluster_lanes(n, c, |i| rho[i]), pressure(c));
-                        store(pr, pressure);
-                        store(terms, pressure / (rho * rho));
-                    });
-                }
-            }
-            Pass::Forces => {
-                let g = self.setup.gravity;
-                let f = Fields {
-                    densities: &p.densities,
-                    pressures: &p.pressures,
-                    velocities: &p.velocities,
-                    inverse_kappa: &self.inverse_kappa,
-                    muller_terms: &self.muller_terms,
-                    pressure_terms: &self.pressure_terms,
-                };
-                let phases = Phases {
-                    of: &p.phases,
-                    mass: masses,
-                    fluids,
-                };
-                exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
-                    store3(
-                        out,
-                        physics::forces_of(&Cluster { q: s, c }, k, phases, g, f),
-                    )
-                });
-            }
-            Pass::WallPressure => {
-                if let Some(table) = &self.wall_table {
-                    let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
-                    let (rho, pr) = (&p.densities, &p.pressures);
-                    let reach = table.support();
-                    exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
-                        // A cluster whose lanes are all `h` from every wall
-                        // has no wall term: skipped.
-                        let lanes = physics::cluster_positions(x, c);
-                        if !Lanes::any(!boundary::beyond_of(planes, reach, lanes)) {
-                            return;
-                        }
-                        for (l, a) in out.iter_mut().enumerate() {
-                            let i = c * CLUSTER + l;
-                            let scale = masses[usize::from(of[i])] / masses[0];
-                            *a += table.pressure_acceleration(planes, x[i], pr[i], rho[i], scale);
-                        }
-                    });
-                }
-            }
-            Pass::WallViscosity => {
-                if let Some(table) = &self.no_slip_table {
-                    let (planes, x, v, of) = (
-                        &self.setup.walls.planes,
-                        &p.positions,
-                        &p.velocities,
-                        &p.phases,
-                    );
-                    let (rho, fluids) = (&p.densities, &self.fluids);
-                    let reach = table.support();
-                    exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
-                        // As for the wall pressure: far clusters skipped.
-                        let lanes = physics::cluster_positions(x, c);
-                        if !Lanes::any(!boundary::beyond_of(planes, reach, lanes)) {
-                            return;
-                        }
-                        for (l, a) in out.iter_mut().enumerate() {
-                            let i = c * CLUSTER + l;
-                            let mu = fluids[usize::from(of[i])].viscosity;
-                            *a += table.viscous_acceleration(planes, x[i], v[i], rho[i], mu);
-                        }
-                    });
-                }
-            }
-            Pass::SurfaceTension => {
-                let rho = &p.densities;
-                let phases = Phases {
-                    of: &p.phases,
-                    mass: masses,
-                    fluids,
-                };
-                exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
-                    let g = Cluster { q: s, c };
-                    let [x, y, z] =
-                        physics::surface_tension_of(&g, k, phases, rho).map(|v| v.to_array());
-                    for (l, a) in out.iter_mut().enumerate() {
-                        *a += Vec3::new(x[l], y[l], z[l]);
-                    }
-                });
-            }
-            Pass::ExternalFields => {
-                let (fields, x) = (&self.setup.fields, &p.positions);
-                exec.for_each(&mut p.accelerations, |i, a| {
-                    *a += field_acceleration(fields, x[i])
-                });
-            }
+            Pass::Neighbours => self.neighbours()?,
+            Pass::Density => self.density(),
+            Pass::WallDensity => self.wall_density(),
+            Pass::Pressure => self.pressure(),
+            Pass::Forces => self.forces(),
+            Pass::WallPressure => self.wall_pressure(),
+            Pass::WallViscosity => self.wall_viscosity(),
+            Pass::SurfaceTension => self.surface_tension(),
+            Pass::ExternalFields => self.external_fields(),
             Pass::TimeStep => *report = Some(self.time_step()?),
             Pass::WallPushBack => {
-                if let (BoundaryModel::Harada { push_distance }, Some(r)) =
-                    (self.setup.walls.model, report)
-                {
-                    let (planes, x, dt) = (&self.setup.walls.planes, &p.positions, r.dt);
-                    // A cluster's lanes at once: the same bits as `push_back`.
-                    exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
-                        let lanes = physics::cluster_positions(x, c);
-                        let push = boundary::push_back_of(planes, push_distance, dt, lanes);
-                        let [px, py, pz] = push.map(|v| v.to_array());
-                        for (l, a) in out.iter_mut().enumerate() {
-                            *a += Vec3::new(px[l], py[l], pz[l]);
-                        }
-                    });
+                if let Some(r) = report {
+                    self.push_back(r.dt);
                 }
             }
             Pass::Integrate => {
-                let Some(r) = report else { return Ok(()) };
-                let (dt, scheme, started) = (r.dt, self.setup.integrator, self.clock.started);
-                let a = &p.accelerations;
-                // Set by any particle whose new position is not finite;
-                // which one is reported is then found by a scan (the
-                // first), whatever the schedule.
-                let broken = AtomicBool::new(false);
-                exec.for_each3(
-                    &mut p.positions,
-                    &mut p.velocities,
-                    &mut p.half_velocities,
-                    |i, x, v, half| {
-                        scheme.advance(dt, a[i], x, v, half, started);
-                        if !x.is_finite() {
-                            broken.store(true, Ordering::Relaxed);
-                        }
-                    },
-                );
-                self.clock.started = true;
-                if broken.into_inner() {
-                    let x = &p.positions;
-                    let (_, at) = self
-                        .exec
-                        .max(x.len(), |i| if x[i].is_finite() { 0.0 } else { f32::NAN });
-                    return Err(self.diverged(
-                        at,
-                        DivergenceReason::NonFinite {
-                            quantity: "position",
-                        },
-                    ));
+                if let Some(r) = report {
+                    self.integrate(r.dt)?;
                 }
             }
             Pass::Emit => {
-                // Runs after the step's time is known: emit at the new time.
                 if let Some(r) = report {
-                    self.clock.time = r.time;
-                    self.emit();
+                    self.emit_at(r.time);
                 }
             }
-            Pass::WallCollision => {
-                if let Some(restitution) = self.setup.walls.model.collision_restitution() {
-                    let planes = &self.setup.walls.planes;
-                    exec.for_each2(&mut p.positions, &mut p.velocities, |_, x, v| {
-                        boundary::collide(planes, restitution, x, v);
-                    });
-                }
-            }
+            Pass::WallCollision => self.wall_collision(),
         }
         Ok(())
     }

@@ -1,0 +1,99 @@
+//! The wall passes: the CPU twin of `shaders/boundaries.wgsl`.
+
+use eddy_spatial::{CLUSTER, Lanes};
+
+use super::Simulation;
+use crate::boundary;
+use crate::exec::Executor;
+use crate::physics;
+
+impl<E: Executor> Simulation<E> {
+    /// [`Pass::WallDensity`](crate::Pass::WallDensity): Harada's wall density `Z_wall(d)`.
+    pub(super) fn wall_density(&mut self) {
+        let exec = &self.exec;
+        let p = &mut self.particles;
+        let masses = &self.masses;
+        if let Some(table) = &self.wall_table {
+            // The table is for fluid 0's mass; a wall of another
+            // fluid's particles weighs in proportion.
+            let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
+            let scales: Vec<f32> = masses.iter().map(|m| m / masses[0]).collect();
+            exec.for_each_chunk(&mut p.densities, CLUSTER, |c, out| {
+                // Beyond `h` of every wall the table adds exact
+                // zeros to a positive density: skipped, same bits.
+                let lanes = physics::cluster_positions(x, c);
+                if let Some(wall) = table.density_lanes(planes, lanes) {
+                    for (l, (rho, wall)) in out.iter_mut().zip(wall).enumerate() {
+                        let scale = scales[usize::from(of[c * CLUSTER + l])];
+                        *rho += scale * wall;
+                    }
+                }
+            });
+        }
+    }
+
+    /// [`Pass::WallPressure`](crate::Pass::WallPressure): the force the walls' density implies.
+    pub(super) fn wall_pressure(&mut self) {
+        let exec = &self.exec;
+        let p = &mut self.particles;
+        let masses = &self.masses;
+        if let Some(table) = &self.wall_table {
+            let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
+            let (rho, pr) = (&p.densities, &p.pressures);
+            let reach = table.support();
+            exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
+                // A cluster whose lanes are all `h` from every wall
+                // has no wall term: skipped.
+                let lanes = physics::cluster_positions(x, c);
+                if !Lanes::any(!boundary::beyond_of(planes, reach, lanes)) {
+                    return;
+                }
+                for (l, a) in out.iter_mut().enumerate() {
+                    let i = c * CLUSTER + l;
+                    let scale = masses[usize::from(of[i])] / masses[0];
+                    *a += table.pressure_acceleration(planes, x[i], pr[i], rho[i], scale);
+                }
+            });
+        }
+    }
+
+    /// [`Pass::WallViscosity`](crate::Pass::WallViscosity): the no-slip walls' viscosity.
+    pub(super) fn wall_viscosity(&mut self) {
+        let exec = &self.exec;
+        let p = &mut self.particles;
+        if let Some(table) = &self.no_slip_table {
+            let (planes, x, v, of) = (
+                &self.setup.walls.planes,
+                &p.positions,
+                &p.velocities,
+                &p.phases,
+            );
+            let (rho, fluids) = (&p.densities, &self.fluids);
+            let reach = table.support();
+            exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
+                // As for the wall pressure: far clusters skipped.
+                let lanes = physics::cluster_positions(x, c);
+                if !Lanes::any(!boundary::beyond_of(planes, reach, lanes)) {
+                    return;
+                }
+                for (l, a) in out.iter_mut().enumerate() {
+                    let i = c * CLUSTER + l;
+                    let mu = fluids[usize::from(of[i])].viscosity;
+                    *a += table.viscous_acceleration(planes, x[i], v[i], rho[i], mu);
+                }
+            });
+        }
+    }
+
+    /// [`Pass::WallCollision`](crate::Pass::WallCollision): Müller's clamp and reflect.
+    pub(super) fn wall_collision(&mut self) {
+        let exec = &self.exec;
+        let p = &mut self.particles;
+        if let Some(restitution) = self.setup.walls.model.collision_restitution() {
+            let planes = &self.setup.walls.planes;
+            exec.for_each2(&mut p.positions, &mut p.velocities, |_, x, v| {
+                boundary::collide(planes, restitution, x, v);
+            });
+        }
+    }
+}
