@@ -5,7 +5,7 @@ use std::ops::Range;
 use eddy_solvers::eddy_kernels::KernelKind;
 use eddy_solvers::{
     BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Model, ModelPreset, Plane,
-    PressureForce, Setup, TimeStep, Walls, boundary,
+    PressureForce, Setup, SolverError, TimeStep, Walls, boundary,
 };
 use eddy_spatial::StructureKind;
 use glam::Vec3;
@@ -37,16 +37,25 @@ impl Ctx<'_> {
         }
     }
 
-    fn non_negative(&self, name: &str, v: &Spanned<f32>) -> Result<f32, SceneError> {
-        let x = *v.get_ref();
-        if x.is_finite() && x >= 0.0 {
-            Ok(x)
-        } else {
-            Err(self.error(
-                v.span(),
-                format!("{name} must be a finite number, zero or more, not {x}"),
-            ))
-        }
+    /// A solver's verdict on a value read from this file: an
+    /// `InvalidParameter { name, .. }` points at the key `name` came from
+    /// (`keys`: solver parameter names and the spans of their keys), any
+    /// other error, or a name not in `keys`, at `fallback`. The solver's
+    /// own checks are the only ones: the scene does not repeat them.
+    fn solver_error(
+        &self,
+        e: &SolverError,
+        keys: &[(&str, Option<Range<usize>>)],
+        fallback: Range<usize>,
+    ) -> SceneError {
+        let span = match e {
+            SolverError::InvalidParameter { name, .. } => keys
+                .iter()
+                .find(|(key, span)| key == name && span.is_some())
+                .and_then(|(_, span)| span.clone()),
+            _ => None,
+        };
+        self.error(span.unwrap_or(fallback), e.to_string())
     }
 
     fn choice<T: Copy>(
@@ -109,94 +118,66 @@ const MAX_PARTICLES: usize = 50_000_000;
 fn fluid_params(
     ctx: &Ctx<'_>,
     f: &RawFluid,
+    table: Range<usize>,
     preset: ModelPreset,
 ) -> Result<FluidParams, SceneError> {
-    let spacing = ctx.positive("spacing", &f.spacing)?;
-    let h = match &f.h {
-        Some(h) => {
-            let value = ctx.positive("h", h)?;
-            let ratio = value / spacing;
-            if !(1.0..=6.0).contains(&ratio) {
-                return Err(ctx.error(
-                    h.span(),
-                    format!(
-                        "h = {value} is {ratio:.2} × the spacing {spacing}; expected between 1 and 6 × the spacing (2 is usual): \
-                         fewer neighbours cannot resolve the fluid, more is wasted work"
-                    ),
-                ));
-            }
-            value
-        }
-        None => 2.0 * spacing,
-    };
-    let rest_density = match &f.rest_density {
-        Some(v) => ctx.positive("rest_density", v)?,
-        None => 1000.0,
-    };
-    let eos = match &f.eos {
-        None => EquationOfState::Tait {
-            speed_of_sound: 40.0,
-            gamma: 7.0,
-        },
-        Some(e) => {
-            let bad = |what: &str, x: f32| {
-                Err(ctx.error(
-                    e.span(),
-                    format!("{what} must be a finite number greater than zero, not {x}"),
-                ))
-            };
-            match *e.get_ref() {
-                RawEos::Linear { stiffness } if !(stiffness.is_finite() && stiffness > 0.0) => {
-                    bad("stiffness", stiffness)?
-                }
-                RawEos::Linear { stiffness } => EquationOfState::Linear { stiffness },
-                RawEos::Tait { speed_of_sound, .. }
-                    if !(speed_of_sound.is_finite() && speed_of_sound > 0.0) =>
-                {
-                    bad("speed_of_sound", speed_of_sound)?
-                }
-                RawEos::Tait {
-                    speed_of_sound,
-                    gamma,
-                } => {
-                    let gamma = gamma.unwrap_or(7.0);
-                    if !(gamma.is_finite() && gamma >= 1.0) {
-                        return Err(
-                            ctx.error(e.span(), format!("gamma must be at least 1, not {gamma}"))
-                        );
-                    }
-                    EquationOfState::Tait {
-                        speed_of_sound,
-                        gamma,
-                    }
-                }
-            }
+    // The solver's defaults (water at this spacing) and the preset's
+    // pressure force, then the keys given.
+    let mut fluid = FluidParams::water(*f.spacing.get_ref());
+    fluid.pressure_force = preset.pressure_force();
+    let set = |key: &Option<Spanned<f32>>, value: &mut f32| {
+        if let Some(v) = key {
+            *value = *v.get_ref();
         }
     };
-    let opt = |v: &Option<Spanned<f32>>, name: &str, default: f32| match v {
-        Some(v) => ctx.non_negative(name, v),
-        None => Ok(default),
-    };
-    let pressure_force = match &f.pressure_force {
-        Some(v) => ctx.choice(
+    set(&f.h, &mut fluid.h);
+    set(&f.rest_density, &mut fluid.rest_density);
+    set(&f.viscosity, &mut fluid.viscosity);
+    set(&f.surface_tension, &mut fluid.surface_tension);
+    set(&f.surface_threshold, &mut fluid.surface_threshold);
+    if let Some(e) = &f.eos {
+        fluid.eos = match *e.get_ref() {
+            RawEos::Linear { stiffness } => EquationOfState::Linear { stiffness },
+            RawEos::Tait {
+                speed_of_sound,
+                gamma,
+            } => EquationOfState::Tait {
+                speed_of_sound,
+                gamma: gamma.unwrap_or(7.0),
+            },
+        };
+    }
+    if let Some(c) = f.clamp_negative_pressure {
+        fluid.clamp_negative_pressure = c;
+    }
+    if let Some(v) = &f.pressure_force {
+        fluid.pressure_force = ctx.choice(
             "pressure force",
             v,
             &PressureForce::ALL.map(|f| (f.name(), f)),
-        )?,
-        None => preset.pressure_force(),
-    };
-    let fluid = FluidParams {
-        rest_density,
-        eos,
-        viscosity: opt(&f.viscosity, "viscosity", 0.0)?,
-        surface_tension: opt(&f.surface_tension, "surface_tension", 0.0)?,
-        surface_threshold: opt(&f.surface_threshold, "surface_threshold", 7.065)?,
-        h,
-        spacing,
-        clamp_negative_pressure: f.clamp_negative_pressure.unwrap_or(true),
-        pressure_force,
-    };
-
+        )?;
+    }
+    let span = |key: &Option<Spanned<f32>>| key.as_ref().map(Spanned::span);
+    let eos = f.eos.as_ref().map(Spanned::span);
+    let h = span(&f.h).or(Some(f.spacing.span()));
+    fluid.validate().map_err(|e| {
+        ctx.solver_error(
+            &e,
+            &[
+                ("spacing", Some(f.spacing.span())),
+                ("h", h.clone()),
+                ("h / spacing", h.clone()),
+                ("rest_density", span(&f.rest_density)),
+                ("viscosity", span(&f.viscosity)),
+                ("surface_tension", span(&f.surface_tension)),
+                ("surface_threshold", span(&f.surface_threshold)),
+                ("stiffness", eos.clone()),
+                ("speed_of_sound", eos.clone()),
+                ("gamma", eos.clone()),
+            ],
+            table.clone(),
+        )
+    })?;
     Ok(fluid)
 }
 
@@ -299,7 +280,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             preset.model().gradient_kernel,
         )?,
     };
-    let fluid = fluid_params(&ctx, &f, preset)?;
+    let fluid = fluid_params(&ctx, &f, fluid_span.clone(), preset)?;
     let spacing = fluid.spacing;
 
     // The tank, if any: blocks and spheres must lie inside it.
@@ -329,7 +310,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     let mut more_fluids = Vec::new();
     for (k, extra) in raw.fluids.iter().enumerate() {
         let e = extra.get_ref();
-        let params = fluid_params(&ctx, e, preset)?;
+        let params = fluid_params(&ctx, e, extra.span(), preset)?;
         if params.spacing != spacing || params.h != fluid.h {
             return Err(ctx.error(
                 extra.span(),
@@ -428,19 +409,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
                 .into_iter()
                 .map(|p| p.with_no_slip(no_slip(&t.no_slip))),
         );
-        let restitution = match &t.restitution {
-            Some(r) => {
-                let v = ctx.non_negative("restitution", r)?;
-                if v > 1.0 {
-                    return Err(ctx.error(
-                        r.span(),
-                        format!("restitution must be between 0 and 1, not {v}"),
-                    ));
-                }
-                v
-            }
-            None => 0.0,
-        };
+        let restitution = t.restitution.as_ref().map_or(0.0, |r| *r.get_ref());
         wall_model = BoundaryModel::WallPressure { restitution };
         if let Some(n) = t.no_slip.as_ref().filter(|n| *n.get_ref()) {
             no_slip_span.get_or_insert(n.span());
@@ -469,15 +438,6 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         if let Some(n) = w.no_slip.as_ref().filter(|n| *n.get_ref()) {
             no_slip_span.get_or_insert(n.span());
         }
-    }
-    let inviscid = std::iter::once(&fluid)
-        .chain(&more_fluids)
-        .all(|f| f.viscosity == 0.0);
-    if let Some(span) = no_slip_span.filter(|_| inviscid) {
-        return Err(ctx.error(
-            span,
-            "no_slip walls act through the viscosity: give the fluid a viscosity above zero, or drop no_slip",
-        ));
     }
 
     let mut fields = Vec::new();
@@ -512,20 +472,16 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         )?,
         None => sim.dt.is_none(),
     };
+    let value =
+        |key: &Option<Spanned<f32>>, default: f32| key.as_ref().map_or(default, |v| *v.get_ref());
     let time_step = if adaptive {
         TimeStep::Adaptive {
-            cfl: match &sim.cfl {
-                Some(v) => ctx.positive("cfl", v)?,
-                None => 0.4,
-            },
-            max_dt: match &sim.max_dt {
-                Some(v) => ctx.positive("max_dt", v)?,
-                None => 1e-3,
-            },
+            cfl: value(&sim.cfl, TimeStep::DEFAULT_CFL),
+            max_dt: value(&sim.max_dt, TimeStep::DEFAULT_MAX_DT),
         }
     } else {
         match &sim.dt {
-            Some(dt) => TimeStep::Fixed(ctx.positive("dt", dt)?),
+            Some(dt) => TimeStep::Fixed(*dt.get_ref()),
             None => {
                 let span = sim.time_step.as_ref().map_or(0..0, Spanned::span);
                 return Err(ctx.error(
@@ -562,26 +518,31 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     if let Some(every) = sim.sort_every {
         setup.sort_every = every;
     }
-    if let Some(v) = &sim.neighbour_skin {
-        let skin = ctx.non_negative("neighbour_skin", v)?;
-        if skin > 1.0 {
-            return Err(ctx.error(
-                v.span(),
-                format!("neighbour_skin is a fraction of h from 0 to 1, not {skin}"),
-            ));
-        }
-        setup.neighbour_skin = skin;
-    }
-    if let Some(v) = &sim.max_density_ratio {
-        setup.limits.max_density_ratio = ctx.positive("max_density_ratio", v)?;
-    }
-    if let Some(v) = &sim.max_cfl {
-        setup.limits.max_cfl = ctx.positive("max_cfl", v)?;
-    }
-    // Anything the checks above missed, the solver's own validation finds.
-    setup
-        .validate()
-        .map_err(|e| ctx.error(fluid_span.clone(), e.to_string()))?;
+    setup.neighbour_skin = value(&sim.neighbour_skin, setup.neighbour_skin);
+    setup.limits.max_density_ratio = value(&sim.max_density_ratio, setup.limits.max_density_ratio);
+    setup.limits.max_cfl = value(&sim.max_cfl, setup.limits.max_cfl);
+    // The solver's own checks, each error at the key it is about.
+    let span = |key: &Option<Spanned<f32>>| key.as_ref().map(Spanned::span);
+    let restitution = raw
+        .tank
+        .as_ref()
+        .and_then(|t| t.get_ref().restitution.as_ref().map(Spanned::span));
+    setup.validate().map_err(|e| {
+        ctx.solver_error(
+            &e,
+            &[
+                ("dt", span(&sim.dt)),
+                ("cfl", span(&sim.cfl)),
+                ("max_dt", span(&sim.max_dt)),
+                ("neighbour_skin", span(&sim.neighbour_skin)),
+                ("max_density_ratio", span(&sim.max_density_ratio)),
+                ("max_cfl", span(&sim.max_cfl)),
+                ("restitution", restitution),
+                ("no_slip", no_slip_span.clone()),
+            ],
+            fluid_span.clone(),
+        )
+    })?;
 
     let out = &raw.output;
     let frames = match &out.frames {

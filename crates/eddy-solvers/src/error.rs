@@ -5,7 +5,7 @@ use eddy_spatial::SpatialError;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolverError {
     /// A parameter is out of range.
-    #[error("invalid {name} = {value}: {expected}")]
+    #[error("invalid {name} = {value}: expected {expected}")]
     InvalidParameter {
         /// The parameter's name, as in scene files.
         name: &'static str,

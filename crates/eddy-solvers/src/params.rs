@@ -237,8 +237,8 @@ impl FluidParams {
         if !(1.0..=6.0).contains(&ratio) {
             return Err(SolverError::InvalidParameter {
                 name: "h / spacing",
-                value: ratio.to_string(),
-                expected: "between 1 and 6 (2 is usual): fewer neighbours cannot resolve the fluid, more is wasted work",
+                value: format!("{} / {} = {ratio:.2}", self.h, self.spacing),
+                expected: "between 1 and 6 × the spacing (2 is usual): fewer neighbours cannot resolve the fluid, more is wasted work",
             });
         }
         match self.eos {
@@ -248,7 +248,15 @@ impl FluidParams {
                 gamma,
             } => {
                 positive("speed_of_sound", speed_of_sound)?;
-                positive("gamma", gamma)
+                if gamma.is_finite() && gamma >= 1.0 {
+                    Ok(())
+                } else {
+                    Err(SolverError::InvalidParameter {
+                        name: "gamma",
+                        value: gamma.to_string(),
+                        expected: "a finite number, at least 1 (7 for water)",
+                    })
+                }
             }
         }
     }

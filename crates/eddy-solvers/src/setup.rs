@@ -115,10 +115,7 @@ impl Setup {
             fields: Vec::new(),
             emitters: Vec::new(),
             integrator: Integrator::default(),
-            time_step: TimeStep::Adaptive {
-                cfl: 0.4,
-                max_dt: 1e-3,
-            },
+            time_step: TimeStep::default(),
             neighbours: StructureKind::Uniform,
             limits: Limits::default(),
             model: crate::Model::default(),

@@ -48,7 +48,23 @@ impl DtLimit {
     }
 }
 
+impl Default for TimeStep {
+    /// Adaptive, with [`TimeStep::DEFAULT_CFL`] and [`TimeStep::DEFAULT_MAX_DT`].
+    fn default() -> Self {
+        TimeStep::Adaptive {
+            cfl: TimeStep::DEFAULT_CFL,
+            max_dt: TimeStep::DEFAULT_MAX_DT,
+        }
+    }
+}
+
 impl TimeStep {
+    /// The adaptive policy's default CFL factor.
+    pub const DEFAULT_CFL: f32 = 0.4;
+
+    /// The adaptive policy's default largest step, s.
+    pub const DEFAULT_MAX_DT: f32 = 1e-3;
+
     /// Checks the values.
     ///
     /// # Errors
