@@ -1,0 +1,236 @@
+//! The other tables, one function each: the model keys of `[simulation]`,
+//! `[[emitters]]`, `[tank]` and `[[walls]]`, `[[fields]]`, `[output]`.
+
+use super::*;
+
+/// `[simulation]`'s model keys: the preset, and the kernels it sets unless
+/// `density_kernel` / `gradient_kernel` override them.
+pub(super) fn model_of(
+    ctx: &Ctx<'_>,
+    sim: &RawSimulation,
+) -> Result<(ModelPreset, Model), SceneError> {
+    let preset = match &sim.model {
+        Some(v) => ctx.choice("model preset", v, &ModelPreset::ALL.map(|p| (p.name(), p)))?,
+        None => ModelPreset::default(),
+    };
+    let kernel = |v: &Option<Spanned<String>>, what: &str, default: KernelKind| match v {
+        Some(v) => ctx.choice(what, v, &KernelKind::ALL.map(|k| (k.name(), k))),
+        None => Ok(default),
+    };
+    let model = Model {
+        density_kernel: kernel(
+            &sim.density_kernel,
+            "density kernel",
+            preset.model().density_kernel,
+        )?,
+        gradient_kernel: kernel(
+            &sim.gradient_kernel,
+            "gradient kernel",
+            preset.model().gradient_kernel,
+        )?,
+    };
+    Ok((preset, model))
+}
+
+/// `[[emitters]]`, each inside the tank and pointing into it, its fluid by
+/// name (`names`: the fluids' names, fluid 0 first).
+pub(super) fn emitters_of(
+    ctx: &Ctx<'_>,
+    raw_emitters: &[Spanned<RawEmitter>],
+    names: &[Option<String>],
+    spacing: f32,
+    inside: &dyn Fn(Vec3, Vec3) -> bool,
+) -> Result<Vec<eddy_solvers::Emitter>, SceneError> {
+    let mut emitters = Vec::new();
+    for emitter in raw_emitters {
+        let e = emitter.get_ref();
+        let (position, direction) = (vec3(e.position), vec3(e.direction));
+        let ok = position.is_finite()
+            && direction.is_finite()
+            && direction.length() > 1e-6
+            && e.speed.is_finite()
+            && e.speed > 0.0
+            && e.radius.is_finite()
+            && e.radius >= 0.5 * spacing
+            && e.start.is_none_or(|s| s.is_finite() && s >= 0.0)
+            && e.duration.is_none_or(|d| d > 0.0);
+        if !ok {
+            return Err(ctx.error(
+                emitter.span(),
+                format!(
+                    "an emitter needs a finite position, a non-zero direction, a speed above zero, a radius of at least \
+                     half the spacing ({}), a start of zero or more and a duration above zero",
+                    0.5 * spacing
+                ),
+            ));
+        }
+        let phase = match &e.fluid {
+            None => 0,
+            Some(name) => match names
+                .iter()
+                .position(|n| n.as_deref() == Some(name.get_ref().as_str()))
+            {
+                Some(k) => k as u8,
+                None => {
+                    let known: Vec<&str> = names.iter().flatten().map(String::as_str).collect();
+                    return Err(ctx.error(
+                        name.span(),
+                        format!(
+                            "no fluid named `{}`; the fluids are named: {}",
+                            name.get_ref(),
+                            known.join(", ")
+                        ),
+                    ));
+                }
+            },
+        };
+        let direction = direction.normalize();
+        // The jet must start inside the tank and point into it.
+        let ahead = position + direction * (2.0 * spacing);
+        if !inside(position, position) || !inside(ahead, ahead) {
+            return Err(ctx.error(
+                emitter.span(),
+                "the emitter is outside the tank or points out of it",
+            ));
+        }
+        emitters.push(eddy_solvers::Emitter {
+            position,
+            direction,
+            speed: e.speed,
+            radius: e.radius,
+            start: e.start.unwrap_or(0.0),
+            duration: e.duration.unwrap_or(f32::INFINITY),
+            phase,
+        });
+    }
+    Ok(emitters)
+}
+
+/// `[tank]`'s six walls and `[[walls]]`, with their model, and where the
+/// first no-slip wall was asked for.
+pub(super) fn walls_of(
+    ctx: &Ctx<'_>,
+    tank: Option<&(Vec3, Vec3, &Spanned<RawTank>)>,
+    raw_walls: &[Spanned<RawWall>],
+    spacing: f32,
+) -> Result<(Walls, Option<Range<usize>>), SceneError> {
+    let mut planes = Vec::new();
+    let mut wall_model = BoundaryModel::WallPressure { restitution: 0.0 };
+    // Where the first no-slip wall was asked for (they need a viscosity).
+    let mut no_slip_span = None;
+    if let Some((min, max, t)) = tank {
+        let t = t.get_ref();
+        planes.extend(
+            boundary::tank(*min, *max)
+                .into_iter()
+                .map(|p| p.with_no_slip(no_slip(&t.no_slip))),
+        );
+        let restitution = t.restitution.as_ref().map_or(0.0, |r| *r.get_ref());
+        wall_model = BoundaryModel::WallPressure { restitution };
+        if let Some(n) = t.no_slip.as_ref().filter(|n| *n.get_ref()) {
+            no_slip_span.get_or_insert(n.span());
+        }
+        if let Some(b) = &t.boundary {
+            let models = [
+                BoundaryModel::WallPressure { restitution },
+                BoundaryModel::Harada {
+                    push_distance: 0.5 * spacing,
+                },
+                BoundaryModel::Muller { restitution },
+            ];
+            wall_model = ctx.choice("boundary model", b, &models.map(|m| (m.name(), m)))?;
+        }
+    }
+    for wall in raw_walls {
+        let w = wall.get_ref();
+        let (point, normal) = (vec3(w.point), vec3(w.normal));
+        if !(point.is_finite() && normal.is_finite() && normal.length() > 1e-6) {
+            return Err(ctx.error(
+                wall.span(),
+                "a wall needs a finite point and a non-zero normal",
+            ));
+        }
+        planes.push(Plane::new(point, normal).with_no_slip(no_slip(&w.no_slip)));
+        if let Some(n) = w.no_slip.as_ref().filter(|n| *n.get_ref()) {
+            no_slip_span.get_or_insert(n.span());
+        }
+    }
+    Ok((Walls::new(planes, wall_model), no_slip_span))
+}
+
+/// `[[fields]]`.
+pub(super) fn fields_of(
+    ctx: &Ctx<'_>,
+    raw_fields: &[Spanned<RawField>],
+) -> Result<Vec<ForceField>, SceneError> {
+    let mut fields = Vec::new();
+    for field in raw_fields {
+        fields.push(match *field.get_ref() {
+            RawField::Uniform { acceleration } if vec3(acceleration).is_finite() => {
+                ForceField::Uniform { acceleration: vec3(acceleration) }
+            }
+            RawField::Vortex { centre, axis, strength, radius }
+                if vec3(centre).is_finite() && vec3(axis).length() > 1e-6 && strength.is_finite() && radius > 0.0 =>
+            {
+                ForceField::Vortex { centre: vec3(centre), axis: vec3(axis).normalize(), strength, radius }
+            }
+            _ => {
+                return Err(ctx.error(
+                    field.span(),
+                    "a field needs finite values (a vortex: a non-zero axis and a radius greater than zero)",
+                ));
+            }
+        });
+    }
+    Ok(fields)
+}
+
+/// `[output]`.
+pub(super) fn output_of(ctx: &Ctx<'_>, out: &RawOutput) -> Result<OutputSpec, SceneError> {
+    let frames = match &out.frames {
+        Some(v) if *v.get_ref() == 0 => {
+            return Err(ctx.error(v.span(), "frames must be at least 1"));
+        }
+        Some(v) => *v.get_ref(),
+        None => 100,
+    };
+    let frame_time = match &out.frame_time {
+        Some(v) => ctx.positive("frame_time", v)?,
+        None => 1.0 / 60.0,
+    };
+    let formats = match &out.formats {
+        Some(list) => list
+            .iter()
+            .map(|v| {
+                ctx.choice(
+                    "output format",
+                    v,
+                    &[
+                        ("vtk", Format::Vtk),
+                        ("ply", Format::Ply),
+                        ("csv", Format::Csv),
+                    ],
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?,
+        None => vec![Format::Vtk, Format::Csv],
+    };
+    let checkpoint_every = match &out.checkpoint_every {
+        Some(v) if *v.get_ref() == 0 => {
+            return Err(ctx.error(v.span(), "checkpoint_every must be at least 1 (frames)"));
+        }
+        Some(v) => *v.get_ref(),
+        None => 1,
+    };
+    Ok(OutputSpec {
+        frames,
+        frame_time,
+        formats,
+        checkpoint_every,
+    })
+}
+
+/// A wall's `no_slip` key (absent: free slip).
+pub(super) fn no_slip(key: &Option<Spanned<bool>>) -> bool {
+    key.as_ref().is_some_and(|n| *n.get_ref())
+}
