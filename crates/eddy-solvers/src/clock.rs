@@ -12,6 +12,7 @@ use crate::backend::{Backend, PassTimings, StepReport};
 use crate::error::{Divergence, DivergenceReason, SolverError};
 use crate::pipeline::{self, Pass};
 use crate::setup::Setup;
+use crate::state::Particles;
 
 /// A run's bookkeeping, apart from its particles.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,7 +46,7 @@ impl Clock {
     /// the emitters' layers due by then count as emitted (emission is a
     /// function of time alone, so a resumed run emits exactly what the
     /// uninterrupted one would).
-    pub fn resumed(setup: &Setup, steps: u64, time: f64) -> Self {
+    fn resumed(setup: &Setup, steps: u64, time: f64) -> Self {
         Clock {
             passes: pipeline::plan(setup),
             step: steps,
@@ -54,6 +55,28 @@ impl Clock {
             emitted: crate::emitter::layers_emitted(&setup.emitters, setup.fluid.spacing, time),
             timings: PassTimings::default(),
         }
+    }
+
+    /// The clock of a run of `setup` resumed from a saved state (a
+    /// checkpoint): `particles` after `steps` steps at simulated `time`,
+    /// checked in place against the setup ([`Setup::validate_for`]) and
+    /// for consistency ([`Particles::check_resumable`]).
+    ///
+    /// # Errors
+    /// The first problem with the setup or the state.
+    pub fn resume(
+        setup: &Setup,
+        particles: &Particles,
+        steps: u64,
+        time: f64,
+    ) -> Result<Self, SolverError> {
+        particles.check_resumable(time)?;
+        setup.validate_for(
+            &particles.positions,
+            &particles.velocities,
+            &particles.phases,
+        )?;
+        Ok(Clock::resumed(setup, steps, time))
     }
 
     /// Hands `push` every particle the emitters owe by the current time

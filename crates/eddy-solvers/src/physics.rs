@@ -120,7 +120,12 @@ pub struct Phases<'a> {
     pub fluids: &'a [FluidParams],
 }
 
-impl Phases<'_> {
+impl<'a> Phases<'a> {
+    /// The phases `of` each particle, with each fluid's `mass` and parameters.
+    pub fn new(of: &'a [u8], mass: &'a [f32], fluids: &'a [FluidParams]) -> Self {
+        Phases { of, mass, fluids }
+    }
+
     /// Mass of particle `i`.
     #[inline(always)]
     pub fn mass_of(&self, i: usize) -> f32 {

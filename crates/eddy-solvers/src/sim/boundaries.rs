@@ -1,9 +1,10 @@
 //! The wall passes: the CPU twin of `shaders/boundaries.wgsl`.
 
 use eddy_spatial::{CLUSTER, Lanes};
+use glam::Vec3;
 
 use super::Simulation;
-use crate::boundary;
+use crate::boundary::{self, Plane};
 use crate::exec::Executor;
 use crate::physics;
 
@@ -34,55 +35,44 @@ impl<E: Executor> Simulation<E> {
 
     /// [`Pass::WallPressure`](crate::Pass::WallPressure): the force the walls' density implies.
     pub(super) fn wall_pressure(&mut self) {
-        let exec = &self.exec;
-        let p = &mut self.particles;
-        let masses = &self.masses;
-        if let Some(table) = &self.wall_table {
-            let (planes, x, of) = (&self.setup.walls.planes, &p.positions, &p.phases);
-            let (rho, pr) = (&p.densities, &p.pressures);
-            let reach = table.support();
-            exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
-                // A cluster whose lanes are all `h` from every wall
-                // has no wall term: skipped.
-                let lanes = physics::cluster_positions(x, c);
-                if !Lanes::any(!boundary::beyond_of(planes, reach, lanes)) {
-                    return;
-                }
-                for (l, a) in out.iter_mut().enumerate() {
-                    let i = c * CLUSTER + l;
-                    let scale = masses[usize::from(of[i])] / masses[0];
-                    *a += table.pressure_acceleration(planes, x[i], pr[i], rho[i], scale);
-                }
-            });
-        }
+        let Some(table) = &self.wall_table else {
+            return;
+        };
+        let (p, masses) = (&mut self.particles, &self.masses);
+        let (x, of, rho, pr) = (&p.positions, &p.phases, &p.densities, &p.pressures);
+        let planes = &self.setup.walls.planes;
+        near_walls(
+            &self.exec,
+            planes,
+            x,
+            table.support(),
+            &mut p.accelerations,
+            |i| {
+                let scale = masses[usize::from(of[i])] / masses[0];
+                table.pressure_acceleration(planes, x[i], pr[i], rho[i], scale)
+            },
+        );
     }
 
     /// [`Pass::WallViscosity`](crate::Pass::WallViscosity): the no-slip walls' viscosity.
     pub(super) fn wall_viscosity(&mut self) {
-        let exec = &self.exec;
-        let p = &mut self.particles;
-        if let Some(table) = &self.no_slip_table {
-            let (planes, x, v, of) = (
-                &self.setup.walls.planes,
-                &p.positions,
-                &p.velocities,
-                &p.phases,
-            );
-            let (rho, fluids) = (&p.densities, &self.fluids);
-            let reach = table.support();
-            exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
-                // As for the wall pressure: far clusters skipped.
-                let lanes = physics::cluster_positions(x, c);
-                if !Lanes::any(!boundary::beyond_of(planes, reach, lanes)) {
-                    return;
-                }
-                for (l, a) in out.iter_mut().enumerate() {
-                    let i = c * CLUSTER + l;
-                    let mu = fluids[usize::from(of[i])].viscosity;
-                    *a += table.viscous_acceleration(planes, x[i], v[i], rho[i], mu);
-                }
-            });
-        }
+        let Some(table) = &self.no_slip_table else {
+            return;
+        };
+        let (p, fluids) = (&mut self.particles, &self.fluids);
+        let (x, v, of, rho) = (&p.positions, &p.velocities, &p.phases, &p.densities);
+        let planes = &self.setup.walls.planes;
+        near_walls(
+            &self.exec,
+            planes,
+            x,
+            table.support(),
+            &mut p.accelerations,
+            |i| {
+                let mu = fluids[usize::from(of[i])].viscosity;
+                table.viscous_acceleration(planes, x[i], v[i], rho[i], mu)
+            },
+        );
     }
 
     /// [`Pass::WallCollision`](crate::Pass::WallCollision): Müller's clamp and reflect.
@@ -96,4 +86,26 @@ impl<E: Executor> Simulation<E> {
             });
         }
     }
+}
+
+/// Adds `force(i)` to the acceleration of every particle `i` of a cluster
+/// with a lane within `reach` of a wall; a cluster whose lanes are all
+/// `reach` from every wall has no wall term and is skipped.
+fn near_walls<E: Executor>(
+    exec: &E,
+    planes: &[Plane],
+    x: &[Vec3],
+    reach: f32,
+    accelerations: &mut [Vec3],
+    force: impl Fn(usize) -> Vec3 + Sync,
+) {
+    exec.for_each_chunk(accelerations, CLUSTER, |c, out| {
+        let lanes = physics::cluster_positions(x, c);
+        if !Lanes::any(!boundary::beyond_of(planes, reach, lanes)) {
+            return;
+        }
+        for (l, a) in out.iter_mut().enumerate() {
+            *a += force(c * CLUSTER + l);
+        }
+    });
 }

@@ -14,17 +14,11 @@ impl<E: Executor> Simulation<E> {
         let p = &mut self.particles;
         let s = self.lists.query(&p.positions);
         let s = &s;
-        let fluids = &self.fluids;
-        let masses = &self.masses;
-        let phases = Phases {
-            of: &p.phases,
-            mass: masses,
-            fluids,
-        };
+        let phases = Phases::new(&p.phases, &self.masses, &self.fluids);
         exec.for_each_chunk(&mut p.densities, CLUSTER, |c, out| {
             store(out, physics::density_of(&Cluster { q: s, c }, k, phases))
         });
-        if fluids[0].pressure_force == crate::PressureForce::MonaghanRenormalised {
+        if self.fluids[0].pressure_force == crate::PressureForce::MonaghanRenormalised {
             // Positions are fixed for the step: computed with the densities.
             self.inverse_kappa.resize(p.len(), 1.0);
             exec.for_each_chunk(&mut self.inverse_kappa, CLUSTER, |c, out| {

@@ -16,8 +16,6 @@ impl<E: Executor> Simulation<E> {
         let p = &mut self.particles;
         let s = self.lists.query(&p.positions);
         let s = &s;
-        let fluids = &self.fluids;
-        let masses = &self.masses;
         let g = self.setup.gravity;
         let f = Fields {
             densities: &p.densities,
@@ -27,11 +25,7 @@ impl<E: Executor> Simulation<E> {
             muller_terms: &self.muller_terms,
             pressure_terms: &self.pressure_terms,
         };
-        let phases = Phases {
-            of: &p.phases,
-            mass: masses,
-            fluids,
-        };
+        let phases = Phases::new(&p.phases, &self.masses, &self.fluids);
         exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
             store3(
                 out,
@@ -47,14 +41,8 @@ impl<E: Executor> Simulation<E> {
         let p = &mut self.particles;
         let s = self.lists.query(&p.positions);
         let s = &s;
-        let fluids = &self.fluids;
-        let masses = &self.masses;
         let rho = &p.densities;
-        let phases = Phases {
-            of: &p.phases,
-            mass: masses,
-            fluids,
-        };
+        let phases = Phases::new(&p.phases, &self.masses, &self.fluids);
         exec.for_each_chunk(&mut p.accelerations, CLUSTER, |c, out| {
             let g = Cluster { q: s, c };
             let [x, y, z] = physics::surface_tension_of(&g, k, phases, rho).map(|v| v.to_array());

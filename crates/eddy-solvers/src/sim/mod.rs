@@ -136,13 +136,7 @@ impl<E: Executor> Simulation<E> {
         steps: u64,
         time: f64,
     ) -> Result<Self, SolverError> {
-        particles.check_resumable(time)?;
-        setup.validate_for(
-            &particles.positions,
-            &particles.velocities,
-            &particles.phases,
-        )?;
-        let clock = Clock::resumed(&setup, steps, time);
+        let clock = Clock::resume(&setup, &particles, steps, time)?;
         Self::with_particles(setup, exec, particles, clock)
     }
 

@@ -110,13 +110,7 @@ impl GpuBackend {
         steps: u64,
         time: f64,
     ) -> Result<Self, GpuError> {
-        particles.check_resumable(time)?;
-        setup.validate_for(
-            &particles.positions,
-            &particles.velocities,
-            &particles.phases,
-        )?;
-        let clock = Clock::resumed(&setup, steps, time);
+        let clock = Clock::resume(&setup, &particles, steps, time)?;
         let mut sim = Self::with_particles(setup, gpu, &particles, clock)?;
         sim.build_if_any()?;
         Ok(sim)
