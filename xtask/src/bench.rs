@@ -1,7 +1,7 @@
 //! `cargo xtask bench`: the dam-break benchmark scene on the CPU backends.
 
+use eddy_bench::{self as benchmark, BenchRow, SIZES};
 use eddy_rayon::{Rayon, RayonBackend};
-use eddy_solvers::benchmark::{self, BenchRow, SIZES};
 use eddy_solvers::{
     Backend, BoundaryModel, ModelPreset, Serial, SerialBackend, dam_break_benchmark,
 };

@@ -3,8 +3,8 @@
 //! over steps 5–24 from rest, split into neighbour build and physics, and
 //! particle-steps per second. Pass `--quick` for the two smaller sizes.
 
+use eddy_bench::{self as benchmark, SIZES};
 use eddy_rayon::{Rayon, RayonBackend};
-use eddy_solvers::benchmark::{self, SIZES};
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");

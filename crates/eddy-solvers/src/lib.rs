@@ -40,7 +40,6 @@
 //! ```
 
 pub mod backend;
-pub mod benchmark;
 pub mod boundary;
 pub mod clock;
 pub mod emitter;

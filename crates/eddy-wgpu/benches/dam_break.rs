@@ -8,7 +8,7 @@
 //! (nx = 200), to show a large GPU takes them. On lavapipe the numbers only
 //! show that it runs.
 
-use eddy_solvers::benchmark::{self, SIZES};
+use eddy_bench::{self as benchmark, SIZES};
 use eddy_wgpu::GpuBackend;
 
 fn main() {

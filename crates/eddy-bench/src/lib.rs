@@ -1,11 +1,24 @@
-//! The dam-break benchmark, for any backend: ms per step split into
-//! neighbour build and physics, and particle-steps per second, timed over
-//! steps 5–24 from rest (see [`dam_break_benchmark`](crate::dam_break_benchmark)).
-//! `cargo bench -p eddy-rayon` and `cargo xtask bench` both print it.
+//! The dam-break benchmark harness, for any backend: ms per step split
+//! into neighbour build and physics, and particle-steps per second, timed
+//! over steps 5–24 from rest (see
+//! [`dam_break_benchmark`](eddy_solvers::dam_break_benchmark)), and the
+//! Markdown tables `cargo bench -p eddy-rayon`, `cargo bench -p eddy-wgpu`
+//! and `cargo xtask bench` print. Harness code, kept out of the physics
+//! crates; it knows backends only through [`eddy_solvers::Backend`].
+//!
+//! # Example
+//!
+//! ```
+//! use eddy_solvers::{Serial, SerialBackend};
+//! let rows = eddy_bench::run_sizes(&[8], |setup| SerialBackend::new(setup, Serial));
+//! assert_eq!(rows.len(), 1);
+//! assert!(rows[0].median_step_ms > 0.0);
+//! println!("{}", eddy_bench::table(&rows));
+//! ```
 
 use std::time::Instant;
 
-use crate::{Backend, SolverError};
+use eddy_solvers::{Backend, SolverError};
 
 /// Steps run before timing starts.
 pub const WARM_UP_STEPS: u64 = 4;
@@ -97,11 +110,11 @@ pub fn run_steps(
 /// cannot be built or fails to step is reported there and left out.
 pub fn run_sizes<B: Backend, E: std::fmt::Display>(
     sizes: &[usize],
-    mut make: impl FnMut(crate::Setup) -> Result<B, E>,
+    mut make: impl FnMut(eddy_solvers::Setup) -> Result<B, E>,
 ) -> Vec<BenchRow> {
     let mut rows = Vec::new();
     for &nx in sizes {
-        let setup = crate::dam_break_benchmark(nx);
+        let setup = eddy_solvers::dam_break_benchmark(nx);
         let n = setup.positions.len();
         let row = make(setup)
             .map_err(|e| e.to_string())
