@@ -37,7 +37,7 @@ fn totals(setup: Setup, until: f64, every: f64) -> Vec<f64> {
 
 /// Water at spacing 0.02 m with Tait c = 25 m/s and viscosity `mu`.
 fn water(mu: f32) -> FluidParams {
-    let mut fluid = FluidParams::water(0.02);
+    let mut fluid = FluidParams::water();
     fluid.eos = EquationOfState::Tait {
         speed_of_sound: 25.0,
         gamma: 7.0,
@@ -88,7 +88,7 @@ fn the_paper_model_gains_energy_and_that_is_recorded() {
     // Not asserted small: it is what the paper's model does. Measured
     // before kernels were a choice: kinetic energy +34 %.
     let mut setup = collision(0.0);
-    setup.apply_preset(ModelPreset::Muller2003);
+    setup.model = ModelPreset::Muller2003.model();
     let gain = rise(&totals(setup, 0.3, 0.01));
     eprintln!(
         "muller2003, μ = 0: total energy rises {:.1} %",
@@ -100,7 +100,7 @@ fn the_paper_model_gains_energy_and_that_is_recorded() {
 /// A 10 × 6 × 10 block 0.2 m above the floor of a closed tank.
 fn drop_onto_floor(model: BoundaryModel) -> Setup {
     let x = samples::lattice_block([10, 6, 10], 0.02, Vec3::new(0.1, 0.2, 0.1));
-    let mut setup = Setup::new(water(0.05), x);
+    let mut setup = Setup::new(water(0.05), 0.02, x);
     setup.walls = Walls::new(boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.6, 0.4)), model);
     setup
 }
@@ -183,7 +183,7 @@ fn every_builtin_scene_keeps_its_energy_over_its_whole_run() {
         let scene = Scene::load(name).unwrap();
         let setup = scene.setup.clone();
         let (fluids, gravity) = (setup.fluids(), setup.gravity);
-        let (emitters, spacing) = (setup.emitters.clone(), setup.fluid.spacing);
+        let (emitters, spacing) = (setup.emitters.clone(), setup.spacing);
         let fields = setup.fields.clone();
         let mut sim = RayonBackend::new(setup, Rayon::global()).unwrap();
         let masses = sim.particle_masses().to_vec();
@@ -234,7 +234,7 @@ fn internal_energy_is_the_integral_of_p_over_rho_squared() {
         },
         EquationOfState::Linear { stiffness: 400.0 },
     ] {
-        let mut fluid = FluidParams::water(0.02);
+        let mut fluid = FluidParams::water();
         fluid.eos = eos;
         fluid.clamp_negative_pressure = false;
         for rho in [900.0f32, 990.0, 1000.0, 1010.0, 1100.0] {

@@ -54,10 +54,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     let mut rows = Vec::new();
     for &nx in sizes {
         let mut setup = dam_break_benchmark(nx);
-        setup.apply_preset(preset);
+        setup.model = preset.model();
         if preset == ModelPreset::Muller2003 {
             setup.walls.model = BoundaryModel::Harada {
-                push_distance: 0.5 * setup.fluid.spacing,
+                push_distance: 0.5 * setup.spacing,
             };
         }
         let n = setup.positions.len();

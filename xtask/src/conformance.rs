@@ -154,7 +154,7 @@ fn scene_rows(
     gpu: Option<(&GpuContext, usize)>,
     rows: &mut Vec<Row>,
 ) -> Result<(), String> {
-    let h = setup.fluid.h;
+    let h = setup.h;
     // One-step physics by the uniform grid: the reference for the others.
     let mut uniform = setup.clone();
     uniform.neighbours = StructureKind::Uniform;

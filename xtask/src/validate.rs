@@ -92,10 +92,10 @@ const VARIANTS: [Variant; 3] = [
     Variant {
         name: "muller2003, Harada push-back",
         apply: |s| {
-            s.apply_preset(ModelPreset::Muller2003);
+            s.model = ModelPreset::Muller2003.model();
             if !s.walls.planes.is_empty() {
                 s.walls.model = BoundaryModel::Harada {
-                    push_distance: 0.5 * s.fluid.spacing,
+                    push_distance: 0.5 * s.spacing,
                 };
             }
         },
@@ -120,14 +120,18 @@ fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
         4usize,
     );
     let depth = nz as f32 * dx;
-    let mut fluid = FluidParams::water(dx);
+    let mut fluid = FluidParams::water();
     // Ten times Ritter's largest speed 2 √(g 2a).
     fluid.eos = EquationOfState::Tait {
         speed_of_sound: 20.0 * (2.0 * g * a).sqrt(),
         gamma: 7.0,
     };
     fluid.viscosity = 0.05;
-    let mut setup = Setup::new(fluid, samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO));
+    let mut setup = Setup::new(
+        fluid,
+        dx,
+        samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO),
+    );
     setup.walls = Walls::new(
         boundary::tank(Vec3::ZERO, Vec3::new(6.0 * a, 3.0 * a, depth)),
         BoundaryModel::WallPressure { restitution: 0.0 },
@@ -248,7 +252,7 @@ impl Cost {
 /// of the kinetic energy alone.
 fn collision(variant: &Variant, quick: bool) -> Result<((f64, f64, f64), Cost), String> {
     let mut setup = colliding_blocks(if quick { 8 } else { 10 });
-    let dx = setup.fluid.spacing;
+    let dx = setup.spacing;
     (variant.apply)(&mut setup);
     let fluids = setup.fluids();
     let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
@@ -287,7 +291,7 @@ fn tank(variant: &Variant, quick: bool) -> Result<(f64, Cost), String> {
     let scene = Scene::load("tank-at-rest").map_err(|e| e.to_string())?;
     let mut setup = scene.setup.clone();
     (variant.apply)(&mut setup);
-    let (dx, rho0) = (setup.fluid.spacing, setup.fluid.rest_density);
+    let (dx, rho0) = (setup.spacing, setup.fluid.rest_density);
     let g = -setup.gravity.y;
     let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
     let end = if quick { 1.0 } else { 2.5 };

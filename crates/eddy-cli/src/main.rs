@@ -122,10 +122,7 @@ fn check(name: &str) -> ExitCode {
             e.position, e.direction, e.speed, e.radius, e.start, e.duration
         );
     }
-    println!(
-        "  h           {} m (spacing {} m)",
-        setup.fluid.h, setup.fluid.spacing
-    );
+    println!("  h           {} m (spacing {} m)", setup.h, setup.spacing);
     let no_slip = setup.walls.planes.iter().filter(|p| p.no_slip).count();
     println!(
         "  walls       {} planes ({no_slip} no-slip), {} ({:?})",
@@ -137,8 +134,8 @@ fn check(name: &str) -> ExitCode {
         "  model       density {}, pressure gradient {}, {} pressure force{}",
         setup.model.density_kernel,
         setup.model.gradient_kernel,
-        setup.fluid.pressure_force.name(),
-        if setup.pressure_is_conservative() {
+        setup.model.pressure_force.name(),
+        if setup.model.is_conservative() {
             " (conserves energy)"
         } else {
             " (not the gradient of an energy)"

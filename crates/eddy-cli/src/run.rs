@@ -330,7 +330,7 @@ impl<'a> EnergyBudget<'a> {
 
     fn income_by(scene: &Scene, masses: &[f32], t: f64) -> f64 {
         let s = &scene.setup;
-        eddy_solvers::energy::emitted_energy(&s.emitters, s.fluid.spacing, masses, s.gravity, t)
+        eddy_solvers::energy::emitted_energy(&s.emitters, s.spacing, masses, s.gravity, t)
     }
 
     /// The scale a change is measured against: the start's total (or the
@@ -378,10 +378,10 @@ impl<'a> EnergyBudget<'a> {
     /// What most likely creates the energy, from what the scene uses.
     fn likely_cause(&self) -> String {
         let s = &self.scene.setup;
-        if !s.pressure_is_conservative() {
+        if !s.model.is_conservative() {
             return format!(
                 "Likely cause: the model (density kernel {}, pressure gradient {}, {:?} pressure force) is not the gradient of an energy; `model = \"consistent\"` is",
-                s.model.density_kernel, s.model.gradient_kernel, s.fluid.pressure_force
+                s.model.density_kernel, s.model.gradient_kernel, s.model.pressure_force
             );
         }
         if matches!(s.walls.model, BoundaryModel::Harada { .. }) && !s.walls.planes.is_empty() {

@@ -25,7 +25,7 @@
 //! write_vtp(&dir.join("frame.vtp"), &particles, 0.0)?;
 //! let text = std::fs::read_to_string(dir.join("frame.vtp"))?;
 //! assert!(text.contains("NumberOfPoints=\"2\""));
-//! let water = eddy_solvers::FluidParams::water(0.02);
+//! let water = eddy_solvers::FluidParams::water();
 //! let stats = FrameStats::of(&particles, &[0.001], &[water], Vec3::ZERO, 0.0, None, 0);
 //! assert_eq!(stats.particles, 2);
 //! # std::fs::remove_dir_all(&dir)?;

@@ -123,7 +123,7 @@ fn ply_and_csv() {
             max_density_ratio: 1.0,
             limit: eddy_solvers::DtLimit::Cfl,
         };
-        let water = eddy_solvers::FluidParams::water(0.02);
+        let water = eddy_solvers::FluidParams::water();
         csv.push(FrameStats::of(
             &p,
             &[0.008],

@@ -104,11 +104,12 @@ fn every_kernel_and_pressure_form_is_bitwise_identical_across_backends() {
         setup.model = Model {
             density_kernel: kernel,
             gradient_kernel: KernelKind::ALL[(k + 1) % KernelKind::ALL.len()],
+            ..Model::default()
         };
-        setup.fluid.pressure_force = forms[k % forms.len()];
+        setup.model.pressure_force = forms[k % forms.len()];
         if k % 2 == 1 {
             setup.walls.model = BoundaryModel::Harada {
-                push_distance: 0.5 * setup.fluid.spacing,
+                push_distance: 0.5 * setup.spacing,
             };
         }
         let serial = run(SerialBackend::new(setup.clone(), Serial).unwrap(), 10);

@@ -39,7 +39,6 @@ pub struct RawFluid {
     pub viscosity: Option<Spanned<f32>>,
     pub surface_tension: Option<Spanned<f32>>,
     pub surface_threshold: Option<Spanned<f32>>,
-    pub pressure_force: Option<Spanned<String>>,
     pub clamp_negative_pressure: Option<bool>,
     #[serde(default)]
     pub blocks: Vec<Spanned<RawBlock>>,
@@ -124,6 +123,7 @@ pub struct RawSimulation {
     pub max_density_ratio: Option<Spanned<f32>>,
     pub max_cfl: Option<Spanned<f32>>,
     pub model: Option<Spanned<String>>,
+    pub pressure_force: Option<Spanned<String>>,
     pub density_kernel: Option<Spanned<String>>,
     pub gradient_kernel: Option<Spanned<String>>,
 }

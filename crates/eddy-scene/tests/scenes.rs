@@ -130,7 +130,7 @@ fn model_presets_and_kernel_keys() {
     // Nothing said: the consistent preset and walls that do no work.
     let s = scene("", "", "");
     assert_eq!(s.model, ModelPreset::Consistent.model());
-    assert_eq!(s.fluid.pressure_force, PressureForce::Monaghan);
+    assert_eq!(s.model.pressure_force, PressureForce::Monaghan);
     assert_eq!(
         s.walls.model,
         BoundaryModel::WallPressure { restitution: 0.0 }
@@ -139,17 +139,17 @@ fn model_presets_and_kernel_keys() {
     let s = scene("model = \"muller2003\"", "", "boundary = \"harada\"");
     assert_eq!(s.model.density_kernel, KernelKind::Poly6);
     assert_eq!(s.model.gradient_kernel, KernelKind::Spiky);
-    assert_eq!(s.fluid.pressure_force, PressureForce::Muller);
+    assert_eq!(s.model.pressure_force, PressureForce::Muller);
     assert!(matches!(s.walls.model, BoundaryModel::Harada { .. }));
     // Keys override the preset, kernel by kernel and force by force.
     let s = scene(
-        "model = \"muller2003\"\ngradient_kernel = \"wendland-c2\"",
-        "pressure_force = \"monaghan\"",
+        "model = \"muller2003\"\ngradient_kernel = \"wendland-c2\"\npressure_force = \"monaghan\"",
+        "",
         "boundary = \"wall-pressure\"\nrestitution = 0.5",
     );
     assert_eq!(s.model.density_kernel, KernelKind::Poly6);
     assert_eq!(s.model.gradient_kernel, KernelKind::WendlandC2);
-    assert_eq!(s.fluid.pressure_force, PressureForce::Monaghan);
+    assert_eq!(s.model.pressure_force, PressureForce::Monaghan);
     assert_eq!(
         s.walls.model,
         BoundaryModel::WallPressure { restitution: 0.5 }
@@ -180,8 +180,8 @@ fn scene_keys_take_the_solvers_own_names() {
         .setup
     };
     for f in PressureForce::ALL {
-        let s = scene(&format!("pressure_force = \"{}\"", f.name()), "", "");
-        assert_eq!(s.fluid.pressure_force, f);
+        let s = scene("", "", &format!("pressure_force = \"{}\"", f.name()));
+        assert_eq!(s.model.pressure_force, f);
         assert_eq!(PressureForce::from_name(f.name()), Some(f));
     }
     for i in Integrator::ALL {

@@ -292,6 +292,7 @@ impl WallWeightTable {
         let model = crate::Model {
             density_kernel: kind,
             gradient_kernel: kind,
+            ..crate::Model::default()
         };
         let kernels = crate::physics::Kernels::new(h, model)?;
         let step = h / (TABLE_SIZE - 1) as f32;

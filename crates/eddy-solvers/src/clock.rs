@@ -52,7 +52,7 @@ impl Clock {
             step: steps,
             time,
             started: steps > 0,
-            emitted: crate::emitter::layers_emitted(&setup.emitters, setup.fluid.spacing, time),
+            emitted: crate::emitter::layers_emitted(&setup.emitters, setup.spacing, time),
             timings: PassTimings::default(),
         }
     }
@@ -84,7 +84,7 @@ impl Clock {
     pub fn emit_due(&mut self, setup: &Setup, push: impl FnMut(Vec3, Vec3, u8)) {
         crate::emitter::emit_due(
             &setup.emitters,
-            setup.fluid.spacing,
+            setup.spacing,
             self.time,
             &mut self.emitted,
             push,

@@ -26,7 +26,7 @@
 //!
 //! let dx = 0.02;
 //! let positions = eddy_spatial::samples::lattice_block([6, 6, 6], dx, Vec3::splat(0.1));
-//! let mut setup = Setup::new(FluidParams::water(dx), positions);
+//! let mut setup = Setup::new(FluidParams::water(), dx, positions);
 //! setup.walls.planes = boundary::tank(Vec3::ZERO, Vec3::splat(0.4));
 //!
 //! let mut sim = SerialBackend::new(setup, Serial)?;

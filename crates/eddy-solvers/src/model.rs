@@ -1,12 +1,12 @@
 //! The SPH model: which kernels the density sum and the pressure gradient
-//! use, and the named presets that fix them together with the pressure
-//! force.
+//! use, which discrete pressure force, and the named presets that fix them
+//! together.
 
 use eddy_kernels::KernelKind;
 
 use crate::params::PressureForce;
 
-/// The kernels of one simulation (one neighbour structure, one `h`, so one
+/// The model of one simulation (one neighbour structure, one `h`, so one
 /// choice for every fluid).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Model {
@@ -17,10 +17,12 @@ pub struct Model {
     /// The kernel whose gradient the pressure force (and the gradient
     /// renormalisation) sums.
     pub gradient_kernel: KernelKind,
+    /// The discrete pressure force, for every pair.
+    pub pressure_force: PressureForce,
 }
 
 impl Default for Model {
-    /// [`ModelPreset::Consistent`]'s kernels.
+    /// [`ModelPreset::Consistent`].
     fn default() -> Self {
         ModelPreset::Consistent.model()
     }
@@ -32,6 +34,13 @@ impl Model {
     /// [`PressureForce::Monaghan`] it is).
     pub fn is_consistent(&self) -> bool {
         self.density_kernel == self.gradient_kernel
+    }
+
+    /// Whether the pressure force is the gradient of the internal energy
+    /// the density sum defines: one kernel for density and gradient, and
+    /// Monaghan's (plain) force.
+    pub fn is_conservative(&self) -> bool {
+        self.is_consistent() && self.pressure_force == PressureForce::Monaghan
     }
 }
 
@@ -76,25 +85,19 @@ impl ModelPreset {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
 
-    /// Its kernels.
+    /// Its kernels and pressure force.
     pub const fn model(self) -> Model {
         match self {
             ModelPreset::Consistent => Model {
                 density_kernel: KernelKind::CubicSpline,
                 gradient_kernel: KernelKind::CubicSpline,
+                pressure_force: PressureForce::Monaghan,
             },
             ModelPreset::Muller2003 => Model {
                 density_kernel: KernelKind::Poly6,
                 gradient_kernel: KernelKind::Spiky,
+                pressure_force: PressureForce::Muller,
             },
-        }
-    }
-
-    /// Its pressure force.
-    pub const fn pressure_force(self) -> PressureForce {
-        match self {
-            ModelPreset::Consistent => PressureForce::Monaghan,
-            ModelPreset::Muller2003 => PressureForce::Muller,
         }
     }
 }

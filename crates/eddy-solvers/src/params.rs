@@ -124,7 +124,9 @@ impl PressureForce {
     }
 }
 
-/// The parameters of one fluid.
+/// The parameters of one fluid: a material. The resolution (`h`, the
+/// spacing) and the model (kernels, pressure force) are the simulation's,
+/// one for every fluid ([`Setup`](crate::Setup)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FluidParams {
     /// Rest density `ρ0`, kg/m³.
@@ -137,24 +139,23 @@ pub struct FluidParams {
     pub surface_tension: f32,
     /// `|n|` above which surface tension acts (Müller's `l`), 1/m.
     pub surface_threshold: f32,
-    /// Support radius `h`, m.
-    pub h: f32,
-    /// Initial particle spacing `dx`, m.
-    pub spacing: f32,
     /// Treat negative pressures (density below rest, at free surfaces) as
     /// zero. On by default: negative pressure pulls particles together
     /// into clumps (the tensile instability).
     pub clamp_negative_pressure: bool,
-    /// The discrete pressure force.
-    pub pressure_force: PressureForce,
+}
+
+impl Default for FluidParams {
+    /// [`FluidParams::water`].
+    fn default() -> Self {
+        FluidParams::water()
+    }
 }
 
 impl FluidParams {
-    /// Water-like defaults for a spacing `dx` and `h = 2 dx`: ρ0 = 1000,
-    /// Tait with c = 40 m/s, no viscosity or surface tension, Monaghan's
-    /// pressure force (the [`ModelPreset::Consistent`](crate::ModelPreset)
-    /// default).
-    pub fn water(spacing: f32) -> Self {
+    /// Water-like defaults: ρ0 = 1000, Tait with c = 40 m/s and γ = 7, no
+    /// viscosity or surface tension, negative pressure clamped.
+    pub const fn water() -> Self {
         FluidParams {
             rest_density: 1000.0,
             eos: EquationOfState::Tait {
@@ -164,48 +165,29 @@ impl FluidParams {
             viscosity: 0.0,
             surface_tension: 0.0,
             surface_threshold: 7.065,
-            h: 2.0 * spacing,
-            spacing,
             clamp_negative_pressure: true,
-            pressure_force: PressureForce::Monaghan,
         }
     }
 
-    /// The mass of one particle for a **poly6** density sum (see
+    /// The mass of one particle for a **poly6** density sum with support
+    /// `h` on a lattice of `spacing` (see
     /// [`physics::particle_mass`](crate::physics::particle_mass) for any
-    /// kernel): `ρ0` divided by the poly6 sum
-    /// `Σ_k W(|k| dx)` over a cubic lattice of spacing `dx`, so that a
-    /// particle inside a lattice at rest has exactly the rest density (with
-    /// `m = ρ0 dx³` it would be a few percent off for `h = 2 dx`, and the
-    /// fluid would start under tension). Summed in f64.
-    pub fn particle_mass(&self) -> f32 {
-        let h = f64::from(self.h);
-        let c = 315.0 / (64.0 * std::f64::consts::PI * h.powi(9));
-        let sum = self.lattice_sum(|r2| {
-            if r2 < h * h {
-                c * (h * h - r2).powi(3)
+    /// kernel): `ρ0` divided by the poly6 sum `Σ_k W(|k| dx)` over a cubic
+    /// lattice of spacing `dx`, so that a particle inside a lattice at rest
+    /// has exactly the rest density (with `m = ρ0 dx³` it would be a few
+    /// percent off for `h = 2 dx`, and the fluid would start under
+    /// tension). Summed in f64.
+    pub fn particle_mass(&self, h: f32, spacing: f32) -> f32 {
+        let h64 = f64::from(h);
+        let c = 315.0 / (64.0 * std::f64::consts::PI * h64.powi(9));
+        let sum = lattice_sum(h, spacing, |r2| {
+            if r2 < h64 * h64 {
+                c * (h64 * h64 - r2).powi(3)
             } else {
                 0.0
             }
         });
         (f64::from(self.rest_density) / sum) as f32
-    }
-
-    /// `Σ_k w(|k|² dx²)` over the cubic lattice of spacing `dx` within
-    /// `h` of a particle (itself included), in f64: what the particle
-    /// mass of a density kernel `w` (of `r²`) is calibrated by.
-    pub(crate) fn lattice_sum(&self, w: impl Fn(f64) -> f64) -> f64 {
-        let (h, dx) = (f64::from(self.h), f64::from(self.spacing));
-        let reach = (h / dx).ceil() as i64;
-        let mut sum = 0.0;
-        for i in -reach..=reach {
-            for j in -reach..=reach {
-                for k in -reach..=reach {
-                    sum += w((i * i + j * j + k * k) as f64 * dx * dx);
-                }
-            }
-        }
-        sum
     }
 
     /// Pressure at density `rho`, with the clamp applied; per lane for a
@@ -228,19 +210,9 @@ impl FluidParams {
     /// [`SolverError::InvalidParameter`] naming the first bad value.
     pub fn validate(&self) -> Result<(), SolverError> {
         positive("rest_density", self.rest_density)?;
-        positive("h", self.h)?;
-        positive("spacing", self.spacing)?;
         non_negative("viscosity", self.viscosity)?;
         non_negative("surface_tension", self.surface_tension)?;
         non_negative("surface_threshold", self.surface_threshold)?;
-        let ratio = self.h / self.spacing;
-        if !(1.0..=6.0).contains(&ratio) {
-            return Err(SolverError::InvalidParameter {
-                name: "h / spacing",
-                value: format!("{} / {} = {ratio:.2}", self.h, self.spacing),
-                expected: "between 1 and 6 × the spacing (2 is usual): fewer neighbours cannot resolve the fluid, more is wasted work",
-            });
-        }
         match self.eos {
             EquationOfState::Linear { stiffness } => positive("stiffness", stiffness),
             EquationOfState::Tait {
@@ -260,6 +232,42 @@ impl FluidParams {
             }
         }
     }
+}
+
+/// `Σ_k w(|k|² dx²)` over the cubic lattice of `spacing` within `h` of a
+/// particle (itself included), in f64: what the particle mass of a density
+/// kernel `w` (of `r²`) is calibrated by.
+pub(crate) fn lattice_sum(h: f32, spacing: f32, w: impl Fn(f64) -> f64) -> f64 {
+    let (h, dx) = (f64::from(h), f64::from(spacing));
+    let reach = (h / dx).ceil() as i64;
+    let mut sum = 0.0;
+    for i in -reach..=reach {
+        for j in -reach..=reach {
+            for k in -reach..=reach {
+                sum += w((i * i + j * j + k * k) as f64 * dx * dx);
+            }
+        }
+    }
+    sum
+}
+
+/// Checks a simulation's resolution: `h` and `spacing` finite and above
+/// zero, `h` between 1 and 6 spacings.
+///
+/// # Errors
+/// [`SolverError::InvalidParameter`] naming the first bad value.
+pub fn validate_resolution(h: f32, spacing: f32) -> Result<(), SolverError> {
+    positive("h", h)?;
+    positive("spacing", spacing)?;
+    let ratio = h / spacing;
+    if !(1.0..=6.0).contains(&ratio) {
+        return Err(SolverError::InvalidParameter {
+            name: "h / spacing",
+            value: format!("{h} / {spacing} = {ratio:.2}"),
+            expected: "between 1 and 6 × the spacing (2 is usual): fewer neighbours cannot resolve the fluid, more is wasted work",
+        });
+    }
+    Ok(())
 }
 
 /// `value` must be finite and > 0.

@@ -89,23 +89,28 @@ impl Kernels {
 /// `kind`: `ρ0 / Σ_k W(|k| dx)`, summed in f64 (with `m = ρ0 dx³` a
 /// lattice would be a few percent off for `h = 2 dx`, and the fluid would
 /// start under tension or compression).
-pub fn particle_mass(fluid: &FluidParams, kind: KernelKind) -> f32 {
+pub fn particle_mass(fluid: &FluidParams, h: f32, spacing: f32, kind: KernelKind) -> f32 {
     // Poly6 in closed form in f64, as before kernels were a choice (the
     // `muller2003` preset keeps its bits); the others by their own values.
     let model = Model {
         density_kernel: kind,
         gradient_kernel: kind,
+        ..Model::default()
     };
-    let total = match Kernels::new(fluid.h, model) {
+    let total = match Kernels::new(h, model) {
         Ok(k) if kind != KernelKind::Poly6 => {
-            with_kernel!(k, kind, w => fluid.lattice_sum(|r2| f64::from(w.value_r2(r2 as f32))))
+            with_kernel!(k, kind, w => crate::params::lattice_sum(
+                h,
+                spacing,
+                |r2| f64::from(w.value_r2(r2 as f32)),
+            ))
         }
         _ => 0.0,
     };
     if total > 0.0 {
         (f64::from(fluid.rest_density) / total) as f32
     } else {
-        fluid.particle_mass()
+        fluid.particle_mass(h, spacing)
     }
 }
 
@@ -436,7 +441,7 @@ pub fn forces_of<G: Group>(
         f,
     };
     let viscous = phases.fluids.iter().any(|f| f.viscosity > 0.0);
-    let form = phases.fluids[0].pressure_force;
+    let form = kernels.model.pressure_force;
     with_kernel!(kernels, kernels.model.gradient_kernel, w => match form {
         PressureForce::Muller => by_viscosity::<G, _, MULLER>(a, w, viscous),
         PressureForce::Monaghan => by_viscosity::<G, _, MONAGHAN>(a, w, viscous),

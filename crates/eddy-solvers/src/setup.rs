@@ -14,10 +14,15 @@ use crate::timestep::{Limits, TimeStep};
 /// from a scene file) and hand it to a backend, which validates it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setup {
-    /// The fluid (fluid 0). Its `h` and `spacing` hold for every fluid.
+    /// The fluid (fluid 0).
     pub fluid: FluidParams,
-    /// Further fluids, 1, 2, ... (same `h` and `spacing` as `fluid`).
+    /// Further fluids, 1, 2, ...
     pub more_fluids: Vec<FluidParams>,
+    /// Support radius `h`, m: one for every fluid (one neighbour structure).
+    pub h: f32,
+    /// Initial particle spacing `dx`, m: one for every fluid (the particle
+    /// masses and the wall tables are calibrated on its lattice).
+    pub spacing: f32,
     /// Fluid of each initial particle (empty: all fluid 0).
     pub phases: Vec<u8>,
     /// Initial positions, m.
@@ -40,8 +45,8 @@ pub struct Setup {
     pub neighbours: StructureKind,
     /// Divergence bounds.
     pub limits: Limits,
-    /// The kernels of the density sum and the pressure gradient (one
-    /// choice for every fluid: they share one `h`).
+    /// The kernels of the density sum and the pressure gradient, and the
+    /// pressure force (one choice for every fluid: they share one `h`).
     pub model: crate::Model,
     /// Re-sort particles by cell every this many steps (0 = never).
     pub sort_every: u32,
@@ -78,7 +83,7 @@ impl Setup {
     /// accelerations between backends or structures must allow this much.
     pub fn acceleration_round_off(&self, delta: f32) -> f32 {
         let c = self.max_speed_of_sound();
-        c * c * delta / self.fluid.h
+        c * c * delta / self.h
     }
 
     /// The largest speed of sound at rest density over every fluid: what
@@ -99,14 +104,17 @@ impl Setup {
             .fold(0.0, f32::max)
     }
 
-    /// A setup with these particles at rest and everything else default:
-    /// gravity −9.81 y, no walls, symplectic Euler, adaptive dt, uniform
-    /// grid, the [`ModelPreset::Consistent`](crate::ModelPreset) kernels.
-    pub fn new(fluid: FluidParams, positions: Vec<Vec3>) -> Self {
+    /// A setup of `fluid` with these particles at rest on a lattice of
+    /// `spacing`, `h = 2 spacing`, and everything else default: gravity
+    /// −9.81 y, no walls, symplectic Euler, adaptive dt, uniform grid, the
+    /// [`ModelPreset::Consistent`](crate::ModelPreset) model.
+    pub fn new(fluid: FluidParams, spacing: f32, positions: Vec<Vec3>) -> Self {
         let velocities = vec![Vec3::ZERO; positions.len()];
         Setup {
             fluid,
             more_fluids: Vec::new(),
+            h: 2.0 * spacing,
+            spacing,
             phases: Vec::new(),
             positions,
             velocities,
@@ -124,24 +132,6 @@ impl Setup {
         }
     }
 
-    /// Applies a model preset: its kernels, and its pressure force to every
-    /// fluid.
-    pub fn apply_preset(&mut self, preset: crate::ModelPreset) {
-        self.model = preset.model();
-        self.fluid.pressure_force = preset.pressure_force();
-        for f in &mut self.more_fluids {
-            f.pressure_force = preset.pressure_force();
-        }
-    }
-
-    /// Whether the pressure force is the gradient of the internal energy
-    /// the density sum defines: one kernel for density and gradient, and
-    /// Monaghan's (plain) force (fluid 0's form, which every fluid's pairs
-    /// use).
-    pub fn pressure_is_conservative(&self) -> bool {
-        self.model.is_consistent() && self.fluid.pressure_force == crate::PressureForce::Monaghan
-    }
-
     /// Harada's wall weight table for these walls (`None` where there are
     /// no walls or the model adds no wall density), for fluid 0's particle
     /// `mass` and the model's density kernel: what every backend
@@ -153,8 +143,7 @@ impl Setup {
         if self.walls.planes.is_empty() || !self.walls.model.adds_wall_density() {
             return Ok(None);
         }
-        let f = &self.fluid;
-        crate::WallWeightTable::new(self.model.density_kernel, f.h, f.spacing, mass).map(Some)
+        crate::WallWeightTable::new(self.model.density_kernel, self.h, self.spacing, mass).map(Some)
     }
 
     /// The particle mass of each fluid, fluid 0 first: what makes a
@@ -162,7 +151,9 @@ impl Setup {
     pub fn particle_masses(&self) -> Vec<f32> {
         self.fluids()
             .iter()
-            .map(|f| crate::physics::particle_mass(f, self.model.density_kernel))
+            .map(|f| {
+                crate::physics::particle_mass(f, self.h, self.spacing, self.model.density_kernel)
+            })
             .collect()
     }
 
@@ -184,8 +175,8 @@ impl Setup {
         if !self.walls.any_no_slip() {
             return Ok(None);
         }
-        let f = &self.fluid;
-        crate::WallWeightTable::viscous(f.h, f.spacing, mass / f.rest_density).map(Some)
+        crate::WallWeightTable::viscous(self.h, self.spacing, mass / self.fluid.rest_density)
+            .map(Some)
     }
 
     /// Moves the setup's particle arrays out, as the state a run starts
@@ -222,13 +213,14 @@ impl Setup {
         velocities: &[Vec3],
         phases: &[u8],
     ) -> Result<(), SolverError> {
+        crate::params::validate_resolution(self.h, self.spacing)?;
         self.fluid.validate()?;
         if positions.is_empty() && self.emitters.is_empty() {
             return Err(SolverError::NoParticles);
         }
         let fluids = 1 + self.more_fluids.len();
         for e in &self.emitters {
-            e.validate(self.fluid.spacing)?;
+            e.validate(self.spacing)?;
             if usize::from(e.phase) >= fluids {
                 return Err(SolverError::InvalidParameter {
                     name: "emitter fluid",
@@ -246,13 +238,6 @@ impl Setup {
         }
         for f in &self.more_fluids {
             f.validate()?;
-            if f.h != self.fluid.h || f.spacing != self.fluid.spacing {
-                return Err(SolverError::InvalidParameter {
-                    name: "fluid h / spacing",
-                    value: format!("{} / {}", f.h, f.spacing),
-                    expected: "the same h and spacing as the first fluid (one neighbour structure serves them all)",
-                });
-            }
         }
         if !(phases.is_empty() || phases.len() == positions.len())
             || phases.iter().any(|&p| usize::from(p) >= fluids)
@@ -316,7 +301,7 @@ impl Setup {
 /// (the energy tests and `cargo xtask validate` both run it).
 pub fn colliding_blocks(n: usize) -> Setup {
     let dx = 0.02f32;
-    let mut fluid = FluidParams::water(dx);
+    let mut fluid = FluidParams::water();
     fluid.eos = crate::EquationOfState::Tait {
         speed_of_sound: 25.0,
         gamma: 7.0,
@@ -329,7 +314,7 @@ pub fn colliding_blocks(n: usize) -> Setup {
         dx,
         Vec3::new(gap, 0.0, 0.0),
     ));
-    let mut setup = Setup::new(fluid, x);
+    let mut setup = Setup::new(fluid, dx, x);
     setup.gravity = Vec3::ZERO;
     setup.velocities = (0..2 * half)
         .map(|k| Vec3::new(if k < half { 2.0 } else { -2.0 }, 0.0, 0.0))
@@ -348,14 +333,14 @@ pub fn colliding_blocks(n: usize) -> Setup {
 pub fn dam_break_benchmark(nx: usize) -> Setup {
     let dx = 0.02f32;
     let dt = 5e-4f32;
-    let mut fluid = FluidParams::water(dx);
+    let mut fluid = FluidParams::water();
     fluid.eos = crate::EquationOfState::Tait {
-        speed_of_sound: 0.4 * fluid.h / dt,
+        speed_of_sound: 0.4 * 2.0 * dx / dt,
         gamma: 7.0,
     };
     let w = nx as f32 * dx;
     let h_col = 2.0 * w;
-    let mut setup = Setup::new(fluid, eddy_spatial::samples::dam_break_block(nx, dx));
+    let mut setup = Setup::new(fluid, dx, eddy_spatial::samples::dam_break_block(nx, dx));
     setup.walls = Walls::new(
         crate::boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 1.5 * h_col, w)),
         crate::BoundaryModel::WallPressure { restitution: 0.0 },

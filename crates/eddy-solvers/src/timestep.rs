@@ -180,7 +180,7 @@ pub fn assess(
     maxima: Option<StepMaxima>,
 ) -> Result<crate::StepReport, SolverError> {
     use crate::{Divergence, DivergenceReason};
-    let h = setup.fluid.h;
+    let h = setup.h;
     let nu = setup.max_kinematic_viscosity();
     let diverged = |particle: u32, reason: DivergenceReason| {
         SolverError::Diverged(Box::new(Divergence {

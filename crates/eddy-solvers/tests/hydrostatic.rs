@@ -49,10 +49,10 @@ struct Settled {
 /// Harada's walls as published and `preset`'s kernels with pressure `form`.
 fn paper_walls(preset: ModelPreset, form: PressureForce) -> impl FnOnce(&mut Setup) {
     move |s| {
-        s.apply_preset(preset);
-        s.fluid.pressure_force = form;
+        s.model = preset.model();
+        s.model.pressure_force = form;
         s.walls.model = BoundaryModel::Harada {
-            push_distance: 0.5 * s.fluid.spacing,
+            push_distance: 0.5 * s.spacing,
         };
     }
 }
@@ -63,14 +63,18 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
     let [nx, ny, nz] = [12usize, 16, 12];
     let depth = ny as f32 * dx;
     let (width, length) = (nx as f32 * dx, nz as f32 * dx);
-    let mut fluid = FluidParams::water(dx);
+    let mut fluid = FluidParams::water();
     fluid.eos = EquationOfState::Tait {
         speed_of_sound: 10.0 * (2.0 * g * depth).sqrt(),
         gamma: 7.0,
     };
     fluid.viscosity = 20.0;
-    let h = fluid.h;
-    let mut setup = Setup::new(fluid, samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO));
+    let h = 2.0 * dx;
+    let mut setup = Setup::new(
+        fluid,
+        dx,
+        samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO),
+    );
     setup.walls = Walls::new(
         boundary::tank(Vec3::ZERO, Vec3::new(width, 2.0 * depth, length)),
         BoundaryModel::Harada {

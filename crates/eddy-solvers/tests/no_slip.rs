@@ -73,10 +73,10 @@ fn the_no_slip_table_is_the_half_space_integral_of_the_viscosity_laplacian() {
 /// gravity, viscosity `mu`; the floor no-slip or not.
 fn sliding_slab(no_slip: bool, mu: f32) -> Setup {
     let dx = 0.01;
-    let mut fluid = FluidParams::water(dx);
+    let mut fluid = FluidParams::water();
     fluid.viscosity = mu;
     let positions = samples::lattice_block([40, 20, 10], dx, Vec3::ZERO);
-    let mut setup = Setup::new(fluid, positions);
+    let mut setup = Setup::new(fluid, dx, positions);
     setup.velocities = vec![Vec3::X; setup.positions.len()];
     setup.gravity = Vec3::ZERO;
     setup.walls = Walls::new(

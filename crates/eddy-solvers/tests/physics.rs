@@ -14,7 +14,7 @@ use glam::Vec3;
 
 fn block_setup(n: [usize; 3], dx: f32) -> Setup {
     let positions = samples::lattice_block(n, dx, Vec3::splat(0.1));
-    Setup::new(FluidParams::water(dx), positions)
+    Setup::new(FluidParams::water(), dx, positions)
 }
 
 #[test]
@@ -115,7 +115,7 @@ fn mass_is_exact_and_momentum_is_conserved_with_two_fluids() {
         ),
     ] {
         let mut setup = free_blob(integrator, StructureKind::Uniform);
-        setup.fluid.pressure_force = form;
+        setup.model.pressure_force = form;
         let n = setup.positions.len();
         let mut sim = SerialBackend::new(setup, Serial).unwrap();
         let masses = sim.particle_masses().to_vec();
@@ -155,7 +155,7 @@ fn free_fall_matches_kinematics() {
         Integrator::SymplecticEuler,
         Integrator::ExplicitEuler,
     ] {
-        let mut setup = Setup::new(FluidParams::water(0.02), vec![Vec3::new(0.0, 10.0, 0.0)]);
+        let mut setup = Setup::new(FluidParams::water(), 0.02, vec![Vec3::new(0.0, 10.0, 0.0)]);
         setup.integrator = integrator;
         setup.time_step = TimeStep::Fixed(dt);
         let mut sim = SerialBackend::new(setup, Serial).unwrap();
@@ -221,7 +221,8 @@ fn wall_density_completes_the_density_next_to_a_wall() {
     // the wall term matches that of an interior particle within 2 %.
     let dx = 0.02;
     let mut setup = Setup::new(
-        FluidParams::water(dx),
+        FluidParams::water(),
+        dx,
         samples::lattice_block([10, 10, 10], dx, Vec3::ZERO),
     );
     setup.walls = Walls::new(
@@ -293,7 +294,7 @@ fn every_structure_gives_the_same_physics() {
 }
 
 fn dam_break(nx: usize, dx: f32) -> Setup {
-    let mut setup = Setup::new(FluidParams::water(dx), samples::dam_break_block(nx, dx));
+    let mut setup = Setup::new(FluidParams::water(), dx, samples::dam_break_block(nx, dx));
     let w = nx as f32 * dx;
     setup.walls = Walls::new(
         boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 3.0 * w, w)),
@@ -529,13 +530,13 @@ fn the_step_reports_the_states_maxima() {
 fn bad_setups_are_errors() {
     let dx = 0.02;
     let mut bad = block_setup([2, 2, 2], dx);
-    bad.fluid.h = -1.0;
+    bad.h = -1.0;
     assert!(matches!(
         SerialBackend::new(bad, Serial),
         Err(SolverError::InvalidParameter { name: "h", .. })
     ));
     let mut bad = block_setup([2, 2, 2], dx);
-    bad.fluid.h = 20.0 * dx;
+    bad.h = 20.0 * dx;
     assert!(SerialBackend::new(bad, Serial).is_err());
     let mut bad = block_setup([2, 2, 2], dx);
     bad.positions[3].x = f32::NAN;
@@ -567,7 +568,7 @@ fn bad_setups_are_errors() {
 #[test]
 fn emitters_pour_at_their_rate_on_a_time_schedule() {
     let dx = 0.02;
-    let mut setup = Setup::new(FluidParams::water(dx), Vec::new());
+    let mut setup = Setup::new(FluidParams::water(), dx, Vec::new());
     let emitter = eddy_solvers::Emitter {
         position: Vec3::new(0.2, 0.5, 0.2),
         direction: Vec3::new(0.0, -1.0, 0.0),
@@ -649,14 +650,14 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
         .map(|k| Vec3::new((k % 7) as f32, (k % 5) as f32 - 2.0, (k % 3) as f32) * 0.1)
         .collect();
     let of: Vec<u8> = (0..n).map(|k| u8::from(k % 3 == 0)).collect();
-    let mut water = FluidParams::water(dx);
+    let mut water = FluidParams::water();
     water.viscosity = 0.2;
     water.surface_tension = 0.07;
     water.surface_threshold = 1.0;
     let mut oil = water;
     oil.rest_density = 800.0;
     oil.viscosity = 0.5;
-    let h = water.h;
+    let h = 2.0 * dx;
     let skin = 0.1 * h;
     let mut grid = UniformGrid::default();
     grid.build(&x, h + skin).unwrap();
@@ -669,6 +670,7 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
         eddy_solvers::Model {
             density_kernel: eddy_kernels::KernelKind::WendlandC2,
             gradient_kernel: eddy_kernels::KernelKind::Spiky,
+            pressure_force: PressureForce::Monaghan,
         },
     ];
     let forms = [
@@ -677,10 +679,13 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
         PressureForce::MonaghanRenormalised,
     ];
     for (model, form) in models.iter().flat_map(|&m| forms.map(|f| (m, f))) {
+        let model = eddy_solvers::Model {
+            pressure_force: form,
+            ..model
+        };
         let kernels = Kernels::new(h, model).unwrap();
-        water.pressure_force = form;
         let fluids = [water, oil];
-        let masses = [water.particle_mass(), oil.particle_mass()];
+        let masses = [water.particle_mass(h, dx), oil.particle_mass(h, dx)];
         let phases = Phases {
             of: &of,
             mass: &masses,
@@ -783,8 +788,7 @@ proptest::proptest! {
         let lanes = |k: usize| Lanes::from(std::array::from_fn::<f32, CLUSTER, _>(|l| x[l][k]));
         let xl = [lanes(0), lanes(1), lanes(2)];
         let push = boundary::push_back_of(&planes, 0.5 * dx, dt, xl).map(|v| v.to_array());
-        let fluid = FluidParams::water(dx);
-        let table = WallWeightTable::new(eddy_kernels::KernelKind::Poly6, fluid.h, dx, 1.0).unwrap();
+        let table = WallWeightTable::new(eddy_kernels::KernelKind::Poly6, 2.0 * dx, dx, 1.0).unwrap();
         let beyond = boundary::beyond_of(&planes, table.support(), xl).to_array();
         for l in 0..CLUSTER {
             let scalar = boundary::push_back(&planes, 0.5 * dx, dt, x[l]);
@@ -816,7 +820,7 @@ proptest::proptest! {
             EquationOfState::Tait { speed_of_sound: 30.0, gamma },
             EquationOfState::Linear { stiffness: 3.0 },
         ] {
-            let mut fluid = FluidParams::water(dx);
+            let mut fluid = FluidParams::water();
             fluid.eos = eos;
             fluid.clamp_negative_pressure = clamp;
             let rho: [f32; CLUSTER] = std::array::from_fn(|l| densities[l]);
@@ -866,14 +870,17 @@ fn the_time_step_says_which_bound_decided_it() {
 
     // Through a simulation: honey-like viscosity sets dt.
     let dx = 0.02;
-    let mut fluid = FluidParams::water(dx);
+    let mut fluid = FluidParams::water();
     fluid.viscosity = 2000.0;
     let mut sim = SerialBackend::new(
-        Setup::new(fluid, samples::lattice_block([4, 4, 4], dx, Vec3::ZERO)),
+        Setup::new(fluid, dx, samples::lattice_block([4, 4, 4], dx, Vec3::ZERO)),
         Serial,
     )
     .unwrap();
     let report = sim.step().unwrap();
     assert_eq!(report.limit, DtLimit::Viscous);
-    assert_eq!(report.dt, 0.125 * fluid.h * fluid.h / (2000.0 / 1000.0));
+    assert_eq!(
+        report.dt,
+        0.125 * (2.0 * dx) * (2.0 * dx) / (2000.0 / 1000.0)
+    );
 }

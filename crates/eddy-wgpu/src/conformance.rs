@@ -173,7 +173,7 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     let tank = |model| Walls::new(boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.5, 0.3)), model);
     let mut out = Vec::new();
 
-    let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
+    let mut s = Setup::new(FluidParams::water(), dx, block([8, 10, 6]));
     s.integrator = Integrator::LeapFrog;
     s.walls = tank(BoundaryModel::Muller { restitution: 0.5 });
     s.fields = vec![ForceField::Uniform {
@@ -186,11 +186,11 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     }
     out.push(("leap-frog, Müller walls (no-slip but z), uniform field", s));
 
-    let mut fluid = FluidParams::water(dx);
+    let mut fluid = FluidParams::water();
     fluid.eos = EquationOfState::Linear { stiffness: 400.0 };
-    fluid.pressure_force = PressureForce::Monaghan;
     fluid.viscosity = 0.5;
-    let mut s = Setup::new(fluid, block([8, 10, 6]));
+    let mut s = Setup::new(fluid, dx, block([8, 10, 6]));
+    s.model.pressure_force = PressureForce::Monaghan;
     // Explicit Euler gains energy every step: small steps keep it bounded
     // over the 100 compared.
     s.integrator = Integrator::ExplicitEuler;
@@ -200,15 +200,15 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     s.time_step = TimeStep::Fixed(1e-4);
     out.push(("explicit Euler, linear EOS, Monaghan", s));
 
-    let mut fluid = FluidParams::water(dx);
+    let mut fluid = FluidParams::water();
     fluid.surface_tension = 0.05;
     fluid.viscosity = 0.2;
-    fluid.pressure_force = PressureForce::MonaghanRenormalised;
     let mut light = fluid;
     light.rest_density = 600.0;
     light.viscosity = 0.05;
     light.surface_tension = 0.02;
-    let mut s = Setup::new(fluid, block([8, 10, 6]));
+    let mut s = Setup::new(fluid, dx, block([8, 10, 6]));
+    s.model.pressure_force = PressureForce::MonaghanRenormalised;
     let n = s.positions.len();
     s.more_fluids = vec![light];
     s.phases = (0..n).map(|k| u8::from(k % 3 == 0)).collect();
@@ -217,17 +217,18 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     });
     out.push(("two fluids, surface tension, renormalised", s));
 
-    let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
-    s.apply_preset(eddy_solvers::ModelPreset::Muller2003);
+    let mut s = Setup::new(FluidParams::water(), dx, block([8, 10, 6]));
+    s.model = eddy_solvers::ModelPreset::Muller2003.model();
     s.walls = tank(BoundaryModel::Harada {
         push_distance: 0.5 * dx,
     });
     out.push(("muller2003 preset, Harada push-back", s));
 
-    let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
+    let mut s = Setup::new(FluidParams::water(), dx, block([8, 10, 6]));
     s.model = eddy_solvers::Model {
         density_kernel: eddy_solvers::eddy_kernels::KernelKind::WendlandC2,
         gradient_kernel: eddy_solvers::eddy_kernels::KernelKind::WendlandC2,
+        ..eddy_solvers::Model::default()
     };
     s.fluid.viscosity = 0.05;
     s.walls = tank(BoundaryModel::WallPressure { restitution: 0.3 });
@@ -236,10 +237,11 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     }
     out.push(("Wendland C2, no-slip wall-pressure walls", s));
 
-    let mut s = Setup::new(FluidParams::water(dx), block([8, 10, 6]));
+    let mut s = Setup::new(FluidParams::water(), dx, block([8, 10, 6]));
     s.model = eddy_solvers::Model {
         density_kernel: eddy_solvers::eddy_kernels::KernelKind::Spiky,
         gradient_kernel: eddy_solvers::eddy_kernels::KernelKind::Poly6,
+        ..eddy_solvers::Model::default()
     };
     s.walls = tank(BoundaryModel::WallPressure { restitution: 0.0 });
     out.push(("spiky density, poly6 gradient", s));

@@ -20,7 +20,7 @@
 //!
 //! let dx = 0.02;
 //! let positions = eddy_spatial::samples::lattice_block([8, 8, 8], dx, Vec3::splat(0.1));
-//! let mut setup = Setup::new(FluidParams::water(dx), positions);
+//! let mut setup = Setup::new(FluidParams::water(), dx, positions);
 //! setup.walls.planes = boundary::tank(Vec3::ZERO, Vec3::splat(0.4));
 //!
 //! // GpuContext::new() honours WGPU_BACKEND and WGPU_ADAPTER_NAME; this

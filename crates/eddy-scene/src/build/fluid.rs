@@ -26,24 +26,39 @@ pub(super) fn fill_sphere(sphere: &RawSphere, dx: f32) -> Vec<Vec3> {
         .collect()
 }
 
-/// A fluid's parameters from its table.
-/// `preset` gives the pressure force where the table names none.
+/// The simulation's resolution from a fluid's table: `spacing`, and `h`
+/// (default twice the spacing), checked by the solver.
+pub(super) fn resolution_of(ctx: &Ctx<'_>, f: &RawFluid) -> Result<(f32, f32), SceneError> {
+    let spacing = *f.spacing.get_ref();
+    let h = f.h.as_ref().map_or(2.0 * spacing, |h| *h.get_ref());
+    let h_span = f.h.as_ref().map_or(f.spacing.span(), Spanned::span);
+    eddy_solvers::params::validate_resolution(h, spacing).map_err(|e| {
+        ctx.solver_error(
+            &e,
+            &[
+                ("spacing", Some(f.spacing.span())),
+                ("h", Some(h_span.clone())),
+                ("h / spacing", Some(h_span.clone())),
+            ],
+            f.spacing.span(),
+        )
+    })?;
+    Ok((h, spacing))
+}
+
+/// A fluid's material from its table, on the solver's defaults
+/// ([`FluidParams::water`]) and checks.
 pub(super) fn fluid_params(
     ctx: &Ctx<'_>,
     f: &RawFluid,
     table: Range<usize>,
-    preset: ModelPreset,
 ) -> Result<FluidParams, SceneError> {
-    // The solver's defaults (water at this spacing) and the preset's
-    // pressure force, then the keys given.
-    let mut fluid = FluidParams::water(*f.spacing.get_ref());
-    fluid.pressure_force = preset.pressure_force();
+    let mut fluid = FluidParams::water();
     let set = |key: &Option<Spanned<f32>>, value: &mut f32| {
         if let Some(v) = key {
             *value = *v.get_ref();
         }
     };
-    set(&f.h, &mut fluid.h);
     set(&f.rest_density, &mut fluid.rest_density);
     set(&f.viscosity, &mut fluid.viscosity);
     set(&f.surface_tension, &mut fluid.surface_tension);
@@ -63,23 +78,12 @@ pub(super) fn fluid_params(
     if let Some(c) = f.clamp_negative_pressure {
         fluid.clamp_negative_pressure = c;
     }
-    if let Some(v) = &f.pressure_force {
-        fluid.pressure_force = ctx.choice(
-            "pressure force",
-            v,
-            &PressureForce::ALL.map(|f| (f.name(), f)),
-        )?;
-    }
     let span = |key: &Option<Spanned<f32>>| key.as_ref().map(Spanned::span);
     let eos = f.eos.as_ref().map(Spanned::span);
-    let h = span(&f.h).or(Some(f.spacing.span()));
     fluid.validate().map_err(|e| {
         ctx.solver_error(
             &e,
             &[
-                ("spacing", Some(f.spacing.span())),
-                ("h", h.clone()),
-                ("h / spacing", h.clone()),
                 ("rest_density", span(&f.rest_density)),
                 ("viscosity", span(&f.viscosity)),
                 ("surface_tension", span(&f.surface_tension)),

@@ -20,7 +20,7 @@ use crate::{Format, OutputSpec, Scene, SceneError};
 mod fluid;
 mod tables;
 
-use fluid::{fill, fluid_params};
+use fluid::{fill, fluid_params, resolution_of};
 use tables::{emitters_of, fields_of, model_of, output_of, walls_of};
 
 /// Builds errors that point into one source.
@@ -105,9 +105,9 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     let f = raw.fluid.into_inner();
 
     let sim = &raw.simulation;
-    let (preset, model) = model_of(&ctx, sim)?;
-    let fluid = fluid_params(&ctx, &f, fluid_span.clone(), preset)?;
-    let spacing = fluid.spacing;
+    let model = model_of(&ctx, sim)?;
+    let (h, spacing) = resolution_of(&ctx, &f)?;
+    let fluid = fluid_params(&ctx, &f, fluid_span.clone())?;
 
     // The tank, if any: blocks and spheres must lie inside it.
     let tank = match &raw.tank {
@@ -136,13 +136,12 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     let mut more_fluids = Vec::new();
     for (k, extra) in raw.fluids.iter().enumerate() {
         let e = extra.get_ref();
-        let params = fluid_params(&ctx, e, extra.span(), preset)?;
-        if params.spacing != spacing || params.h != fluid.h {
+        let params = fluid_params(&ctx, e, extra.span())?;
+        if resolution_of(&ctx, e)? != (h, spacing) {
             return Err(ctx.error(
                 extra.span(),
                 format!(
-                    "every fluid needs the first fluid's spacing ({spacing}) and h ({}): one neighbour structure serves them all",
-                    fluid.h
+                    "every fluid needs the first fluid's spacing ({spacing}) and h ({h}): one neighbour structure serves them all"
                 ),
             ));
         }
@@ -209,7 +208,8 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     if !gravity.is_finite() {
         return Err(ctx.error(0..0, "gravity must be finite"));
     }
-    let mut setup = Setup::new(fluid, positions);
+    let mut setup = Setup::new(fluid, spacing, positions);
+    setup.h = h;
     setup.velocities = velocities;
     setup.more_fluids = more_fluids;
     setup.phases = phases;

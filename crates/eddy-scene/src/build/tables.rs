@@ -3,12 +3,10 @@
 
 use super::*;
 
-/// `[simulation]`'s model keys: the preset, and the kernels it sets unless
-/// `density_kernel` / `gradient_kernel` override them.
-pub(super) fn model_of(
-    ctx: &Ctx<'_>,
-    sim: &RawSimulation,
-) -> Result<(ModelPreset, Model), SceneError> {
+/// `[simulation]`'s model keys: the preset, and the kernels and pressure
+/// force it sets unless `density_kernel`, `gradient_kernel` or
+/// `pressure_force` override them.
+pub(super) fn model_of(ctx: &Ctx<'_>, sim: &RawSimulation) -> Result<Model, SceneError> {
     let preset = match &sim.model {
         Some(v) => ctx.choice("model preset", v, &ModelPreset::ALL.map(|p| (p.name(), p)))?,
         None => ModelPreset::default(),
@@ -28,8 +26,16 @@ pub(super) fn model_of(
             "gradient kernel",
             preset.model().gradient_kernel,
         )?,
+        pressure_force: match &sim.pressure_force {
+            Some(v) => ctx.choice(
+                "pressure force",
+                v,
+                &PressureForce::ALL.map(|f| (f.name(), f)),
+            )?,
+            None => preset.model().pressure_force,
+        },
     };
-    Ok((preset, model))
+    Ok(model)
 }
 
 /// `[[emitters]]`, each inside the tank and pointing into it, its fluid by

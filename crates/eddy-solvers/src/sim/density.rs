@@ -18,7 +18,7 @@ impl<E: Executor> Simulation<E> {
         exec.for_each_chunk(&mut p.densities, CLUSTER, |c, out| {
             store(out, physics::density_of(&Cluster { q: s, c }, k, phases))
         });
-        if self.fluids[0].pressure_force == crate::PressureForce::MonaghanRenormalised {
+        if self.setup.model.pressure_force == crate::PressureForce::MonaghanRenormalised {
             // Positions are fixed for the step: computed with the densities.
             self.inverse_kappa.resize(p.len(), 1.0);
             exec.for_each_chunk(&mut self.inverse_kappa, CLUSTER, |c, out| {
@@ -42,7 +42,7 @@ impl<E: Executor> Simulation<E> {
             [fluid] => fluid.pressure(physics::cluster_lanes(n, c, |i| rho[i])),
             _ => physics::cluster_lanes(n, c, |i| fluids[usize::from(of[i])].pressure(rho[i])),
         };
-        if fluids[0].pressure_force == crate::PressureForce::Muller {
+        if self.setup.model.pressure_force == crate::PressureForce::Muller {
             // Müller's per-particle terms with the pressures.
             self.muller_terms.resize(n, [0.0; 2]);
             let terms = &mut self.muller_terms;

@@ -23,7 +23,7 @@ impl<E: Executor> Simulation<E> {
     /// ascending by index and filtered by `h` on use, so when they are
     /// rebuilt does not change any result.
     pub(super) fn neighbours(&mut self) -> Result<(), SolverError> {
-        let h = self.setup.fluid.h;
+        let h = self.setup.h;
         let skin = h * self.setup.effective_skin();
         let every = u64::from(self.setup.sort_every);
         let sort_now = every > 0 && self.clock.step.is_multiple_of(every);

@@ -79,7 +79,6 @@ impl<E: Executor> Simulation<E> {
         clock: Clock,
     ) -> Result<Self, SolverError> {
         drop(setup.take_particles());
-        let fluid = setup.fluid;
         let fluids = setup.fluids();
         let masses = setup.particle_masses();
         let wall_table = setup.wall_table(masses[0])?;
@@ -89,11 +88,11 @@ impl<E: Executor> Simulation<E> {
         exec.build(
             &mut structure,
             &particles.positions,
-            fluid.h * (1.0 + setup.effective_skin()),
+            setup.h * (1.0 + setup.effective_skin()),
         )?;
         Ok(Simulation {
             clock,
-            kernels: Kernels::new(fluid.h, setup.model)?,
+            kernels: Kernels::new(setup.h, setup.model)?,
             sound: setup.max_speed_of_sound(),
             rest_densities: fluids.iter().map(|f| f.rest_density).collect(),
             inverse_kappa: Vec::new(),

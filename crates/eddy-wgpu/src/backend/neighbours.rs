@@ -51,7 +51,7 @@ impl GpuBackend {
     /// box (the CPU layouts' own functions), and for the sliced grid the
     /// slices' boxes and offsets on the GPU. Returns the cell count.
     fn fit(&mut self, aabb: &Aabb) -> Result<usize, GpuError> {
-        let h = self.setup.fluid.h;
+        let h = self.setup.h;
         let geometry = |p: &mut Params, g: CellGeometry, dims: [i32; 3]| {
             p.origin = g.origin.to_array();
             p.cell = g.cell;

@@ -30,13 +30,12 @@ impl GpuBackend {
             let (x, y, z) = (p.x, p.y, p.z);
             return Err(SpatialError::NonFinitePosition { index, x, y, z }.into());
         }
-        let fluid = setup.fluid;
         let fluids = setup.fluids();
         let masses = setup.particle_masses();
         let kind = setup.neighbours;
         let sound = setup.max_speed_of_sound();
         let model = setup.model;
-        let kernels = eddy_solvers::physics::Kernels::new(fluid.h, model)?;
+        let kernels = eddy_solvers::physics::Kernels::new(setup.h, model)?;
         let (poly6, viscosity) = (kernels.poly6.scales(), kernels.viscosity.scales());
         let density = eddy_solvers::with_kernel!(kernels, model.density_kernel, k => k.scales());
         let gradient = eddy_solvers::with_kernel!(kernels, model.gradient_kernel, k => k.scales());
@@ -64,7 +63,7 @@ impl GpuBackend {
             dims: [1; 3],
             inv_cell: 1.0,
             gravity: setup.gravity.to_array(),
-            h: fluid.h,
+            h: setup.h,
             h2: poly6.h2,
             inv_h: poly6.inv_h,
             inv_h2: poly6.inv_h2,
@@ -79,7 +78,7 @@ impl GpuBackend {
                 Integrator::LeapFrog => 2,
             },
             started: 0,
-            pressure_form: match fluid.pressure_force {
+            pressure_form: match model.pressure_force {
                 PressureForce::Muller => 0,
                 PressureForce::Monaghan => 1,
                 PressureForce::MonaghanRenormalised => 2,
