@@ -15,6 +15,8 @@ pub(crate) struct SortBuffers<'a> {
     pub cursor: &'a wgpu::Buffer,
     /// Becomes the particle indices in cell order (`n` entries).
     pub order: &'a wgpu::Buffer,
+    /// Scratch for the stable placement (`n` entries).
+    pub scratch: &'a wgpu::Buffer,
 }
 
 /// The sort's pipelines, compiled once.
@@ -23,7 +25,7 @@ pub(crate) struct SortKernels {
     group: wgpu::BindGroupLayout,
     histogram: wgpu::ComputePipeline,
     scatter: wgpu::ComputePipeline,
-    sort_cells: wgpu::ComputePipeline,
+    place: wgpu::ComputePipeline,
     scan: ScanKernels,
 }
 
@@ -32,11 +34,11 @@ impl SortKernels {
         let module = gpu.module("counting_sort");
         let read = Binding::Storage { read_only: true };
         let write = Binding::Storage { read_only: false };
-        let (group, layout) = gpu.layout(&[read, write, write, read, Binding::Uniform]);
+        let (group, layout) = gpu.layout(&[read, write, write, read, Binding::Uniform, write]);
         SortKernels {
             histogram: gpu.pipeline(&module, "histogram", Some(&layout)),
             scatter: gpu.pipeline(&module, "scatter", Some(&layout)),
-            sort_cells: gpu.pipeline(&module, "sort_cells", Some(&layout)),
+            place: gpu.pipeline(&module, "place", Some(&layout)),
             group,
             scan: ScanKernels::new(gpu),
         }
@@ -50,8 +52,8 @@ impl SortKernels {
     }
 
     /// Records the sort of `n` keys into `cells` cells: histogram, scan,
-    /// scatter, then each cell's slice sorted so the order is the stable
-    /// one. `counts` must be zero on entry (it is cleared here).
+    /// scatter, then each particle placed in its cell's slice by index so
+    /// the order is the stable one. `counts` is cleared here.
     pub(crate) fn encode(
         &self,
         gpu: &GpuContext,
@@ -69,12 +71,12 @@ impl SortKernels {
                    items: usize| {
             gpu.dispatch_items(encoder, pipeline, &gpu.bind(&self.group, buffers), items)
         };
-        // Every entry point binds the same five buffers; `counts` is the
+        // Every entry point binds the same six buffers; `counts` is the
         // histogram, then (a copy of) the scan is the cursor.
         run(
             encoder,
             &self.histogram,
-            &[b.keys, b.counts, b.order, b.cursor, &params],
+            &[b.keys, b.counts, b.order, b.cursor, &params, b.scratch],
             n,
         );
         self.scan.encode(gpu, encoder, b.counts, cells + 1);
@@ -82,15 +84,16 @@ impl SortKernels {
         run(
             encoder,
             &self.scatter,
-            &[b.keys, b.cursor, b.order, b.counts, &params],
+            &[b.keys, b.cursor, b.order, b.counts, &params, b.scratch],
             n,
         );
         run(
             encoder,
-            &self.sort_cells,
-            &[b.keys, b.cursor, b.order, b.counts, &params],
-            cells,
+            &self.place,
+            &[b.keys, b.cursor, b.order, b.counts, &params, b.scratch],
+            n,
         );
+        encoder.copy_buffer_to_buffer(b.scratch, 0, b.order, 0, (n * 4) as u64);
     }
 }
 
@@ -112,6 +115,7 @@ pub fn counting_sort(
     let counts = gpu.storage("counts", &vec![0; cells + 1]);
     let order = gpu.storage("order", &vec![0; n]);
     let cursor = gpu.storage("cursor", &vec![0; cells + 1]);
+    let scratch = gpu.storage("sort scratch", &vec![0; n]);
     let mut encoder = gpu
         .device()
         .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
@@ -120,6 +124,7 @@ pub fn counting_sort(
         counts: &counts,
         cursor: &cursor,
         order: &order,
+        scratch: &scratch,
     };
     kernels.encode(gpu, &mut encoder, buffers, n, cells);
     gpu.queue().submit([encoder.finish()]);

@@ -152,6 +152,9 @@ impl GpuBackend {
             counts: &self.cell_start,
             cursor: &self.cursor,
             order: &s.order,
+            // Free while the neighbours are built: the density pass
+            // computes it afresh.
+            scratch: &s.inv_kappa,
         };
         self.sort.encode(&self.gpu, &mut encoder, buffers, n, cells);
         // Gather into scratch (acc for vectors, keys for words) and copy back.
