@@ -6,10 +6,9 @@
 
 use eddy_rayon::{Rayon, RayonBackend};
 use eddy_scene::{BUILTINS, Scene};
-use eddy_solvers::energy::emitted_energy;
 use eddy_solvers::{
     Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Setup, Walls,
-    boundary, colliding_blocks,
+    colliding_blocks,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -101,7 +100,10 @@ fn the_paper_model_gains_energy_and_that_is_recorded() {
 fn drop_onto_floor(model: BoundaryModel) -> Setup {
     let x = samples::lattice_block([10, 6, 10], 0.02, Vec3::new(0.1, 0.2, 0.1));
     let mut setup = Setup::new(water(0.05), 0.02, x);
-    setup.walls = Walls::new(boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.6, 0.4)), model);
+    setup.walls = Walls::new(
+        eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(0.4, 0.6, 0.4)),
+        model,
+    );
     setup
 }
 
@@ -171,7 +173,7 @@ fn field_power(
 ) -> f64 {
     (0..state.len())
         .map(|k| {
-            let a = eddy_solvers::fields::field_acceleration(fields, state.positions[k]);
+            let a = eddy_solvers::hooks::field_acceleration(fields, state.positions[k]);
             f64::from(state.mass(masses, k)) * f64::from(a.dot(state.velocities[k]))
         })
         .sum()
@@ -206,7 +208,9 @@ fn every_builtin_scene_keeps_its_energy_over_its_whole_run() {
                 };
                 worked += power * f64::from(sim.step().unwrap().dt);
             }
-            let income = emitted_energy(&emitters, spacing, &masses, gravity, sim.time()) + worked;
+            let income =
+                eddy_solvers::Energy::emitted(&emitters, spacing, &masses, gravity, sim.time())
+                    + worked;
             let now = energy(&mut sim);
             scale = scale.max(start.abs() + income.abs());
             let rise = (now - start - income) / scale;

@@ -17,7 +17,7 @@ use eddy_rayon::{Rayon, RayonBackend};
 use eddy_scene::Scene;
 use eddy_solvers::{
     Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Setup, TimeStep,
-    Walls, boundary, colliding_blocks,
+    Walls, colliding_blocks,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -133,7 +133,7 @@ fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
         samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO),
     );
     setup.walls = Walls::new(
-        boundary::tank(Vec3::ZERO, Vec3::new(6.0 * a, 3.0 * a, depth)),
+        eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(6.0 * a, 3.0 * a, depth)),
         BoundaryModel::WallPressure { restitution: 0.0 },
     );
     setup.time_step = TimeStep::Adaptive {

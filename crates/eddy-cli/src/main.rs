@@ -110,7 +110,7 @@ fn check(name: &str) -> ExitCode {
         Err(code) => return code,
     };
     let setup = &scene.setup;
-    let passes: Vec<&str> = eddy_solvers::pipeline::plan(setup)
+    let passes: Vec<&str> = eddy_solvers::Pass::plan(setup)
         .iter()
         .map(|p| p.name())
         .collect();

@@ -330,7 +330,7 @@ impl<'a> EnergyBudget<'a> {
 
     fn income_by(scene: &Scene, masses: &[f32], t: f64) -> f64 {
         let s = &scene.setup;
-        eddy_solvers::energy::emitted_energy(&s.emitters, s.spacing, masses, s.gravity, t)
+        eddy_solvers::Energy::emitted(&s.emitters, s.spacing, masses, s.gravity, t)
     }
 
     /// The scale a change is measured against: the start's total (or the

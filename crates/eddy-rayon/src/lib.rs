@@ -22,7 +22,7 @@
 
 use std::sync::Arc;
 
-use eddy_solvers::exec::{max_each_lanes_in, max_pairs};
+use eddy_solvers::hooks::{max_each_lanes_in, max_pairs};
 use eddy_solvers::{Executor, Simulation};
 use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, SpatialError, VerletLists};
 use glam::Vec3;

@@ -78,7 +78,7 @@ impl PassTimings {
 /// A simulation backend: steps a validated setup and reports how.
 ///
 /// A backend supplies its state and [`run_pass`](Self::run_pass); the
-/// step driver ([`step`](Self::step), [`crate::clock`]) and the
+/// step driver ([`step`](Self::step), in `clock.rs`) and the
 /// bookkeeping ([`Clock`]) are shared, so every backend counts steps,
 /// time, emission and timings alike.
 pub trait Backend {
@@ -109,7 +109,7 @@ pub trait Backend {
     }
 
     /// Advances one step: every planned pass in order, each timed (see
-    /// [`crate::clock`]).
+    /// `clock.rs`).
     ///
     /// # Errors
     /// [`SolverError::Diverged`] when a check fails; the state is then that

@@ -37,6 +37,12 @@ impl Plane {
         }
     }
 
+    /// The six inward-facing free-slip walls of the box `[min, max]`: a
+    /// closed tank.
+    pub fn tank(min: Vec3, max: Vec3) -> Vec<Plane> {
+        tank(min, max)
+    }
+
     /// This wall, no-slip where `no_slip` (see [`Plane::no_slip`]).
     pub fn with_no_slip(self, no_slip: bool) -> Self {
         Plane { no_slip, ..self }
@@ -61,7 +67,7 @@ impl Plane {
 }
 
 /// The six inward-facing walls of the box `[min, max]`: a closed tank.
-pub fn tank(min: Vec3, max: Vec3) -> Vec<Plane> {
+pub(crate) fn tank(min: Vec3, max: Vec3) -> Vec<Plane> {
     vec![
         Plane::new(min, Vec3::X),
         Plane::new(max, -Vec3::X),

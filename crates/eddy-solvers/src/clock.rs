@@ -17,7 +17,7 @@ use crate::state::Particles;
 /// A run's bookkeeping, apart from its particles.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clock {
-    /// The passes each step runs ([`pipeline::plan`]).
+    /// The passes each step runs ([`Pass::plan`]).
     pub passes: Vec<Pass>,
     /// Steps taken.
     pub step: u64,

@@ -22,6 +22,20 @@ pub struct Energy {
 }
 
 impl Energy {
+    /// The energy emitters have brought in by time `t`, J: each
+    /// particle's `½ m |v|² − m g·x` as its layer leaves the nozzle
+    /// (emission depends on time alone, so this is a function of `t`).
+    /// What a run's total energy may gain from emitters.
+    pub fn emitted(
+        emitters: &[crate::Emitter],
+        spacing: f32,
+        masses: &[f32],
+        gravity: Vec3,
+        t: f64,
+    ) -> f64 {
+        emitted_energy(emitters, spacing, masses, gravity, t)
+    }
+
     /// The energy of `particles`: each fluid's particle mass in `masses`
     /// and parameters in `fluids` (fluid 0 first), under `gravity`. The
     /// densities are those of the state's last step (what its pressures
@@ -102,7 +116,7 @@ impl FluidParams {
 /// `½ m |v|² − m g·x` as its layer leaves the nozzle (emission depends on
 /// time alone, so this is a function of `t`). What a run's total energy
 /// may gain from emitters.
-pub fn emitted_energy(
+pub(crate) fn emitted_energy(
     emitters: &[crate::Emitter],
     spacing: f32,
     masses: &[f32],

@@ -4,9 +4,9 @@
 //! A [`Setup`] (fluid parameters, particles, walls, fields, integrator,
 //! time-step policy, neighbour structure) is validated once into a
 //! [`Simulation`]; its step pipeline is assembled from what the setup has
-//! ([`pipeline::plan`]): no walls, no wall passes; no surface tension, no
+//! ([`Pass::plan`]): no walls, no wall passes; no surface tension, no
 //! colour-field pass; no fields, no field pass. The per-particle physics
-//! ([`physics`]) is written once; an [`Executor`] decides how it is
+//! is written once; an [`Executor`] decides how it is
 //! scheduled: [`Serial`] here, rayon in `eddy-rayon`, with bitwise-identical
 //! results. Divergence (NaN, density ratio, CFL number) is an error value
 //! naming the step, the particle and what to change.
@@ -21,13 +21,13 @@
 //! # Example
 //!
 //! ```
-//! use eddy_solvers::{Backend, FluidParams, SerialBackend, Setup, Serial, boundary};
+//! use eddy_solvers::{Backend, FluidParams, Plane, SerialBackend, Setup, Serial};
 //! use glam::Vec3;
 //!
 //! let dx = 0.02;
 //! let positions = eddy_spatial::samples::lattice_block([6, 6, 6], dx, Vec3::splat(0.1));
 //! let mut setup = Setup::new(FluidParams::water(), dx, positions);
-//! setup.walls.planes = boundary::tank(Vec3::ZERO, Vec3::splat(0.4));
+//! setup.walls.planes = Plane::tank(Vec3::ZERO, Vec3::splat(0.4));
 //!
 //! let mut sim = SerialBackend::new(setup, Serial)?;
 //! for _ in 0..10 {
@@ -39,23 +39,27 @@
 //! # Ok::<(), eddy_solvers::SolverError>(())
 //! ```
 
-pub mod backend;
-pub mod boundary;
-pub mod clock;
-pub mod emitter;
-pub mod energy;
+mod backend;
+mod boundary;
+mod clock;
+mod emitter;
+mod energy;
 mod error;
-pub mod exec;
-pub mod fields;
-pub mod integrate;
-pub mod model;
-pub mod params;
+mod exec;
+mod fields;
+mod integrate;
+mod model;
+mod params;
+/// The per-particle physics, written once for one particle and for a
+/// cluster of SIMD lanes: what the passes schedule. Public for sibling
+/// crates and tests (see [`hooks`]), not a stable interface.
+#[doc(hidden)]
 pub mod physics;
-pub mod pipeline;
-pub mod setup;
+mod pipeline;
+mod setup;
 mod sim;
-pub mod state;
-pub mod timestep;
+mod state;
+mod timestep;
 
 pub use backend::{Backend, PassTimings, StepReport};
 pub use boundary::{BoundaryModel, Plane, WallWeightTable, Walls};
@@ -69,10 +73,22 @@ pub use integrate::Integrator;
 pub use model::{Model, ModelPreset};
 pub use params::{EquationOfState, FluidParams, PressureForce};
 pub use pipeline::Pass;
-pub use setup::{Setup, colliding_blocks, dam_break_benchmark};
+pub use setup::{DEFAULT_NEIGHBOUR_SKIN, Setup, colliding_blocks, dam_break_benchmark};
 pub use sim::Simulation;
 pub use state::{Aggregates, Particles, StateDifference};
 pub use timestep::{DtLimit, Limits, TimeStep};
+
+/// What sibling crates (`eddy-rayon`, `eddy-wgpu`) and the tests use of
+/// the solver's insides besides [`physics`]: the executor's reductions,
+/// the time step's checks and the wall formulas. Not a stable interface:
+/// everything a user needs is at the crate root.
+#[doc(hidden)]
+pub mod hooks {
+    pub use crate::boundary::{beyond_of, collide, push_back, push_back_of};
+    pub use crate::exec::{max_each_lanes_in, max_pair, max_pairs};
+    pub use crate::fields::field_acceleration;
+    pub use crate::timestep::{StepMaxima, assess};
+}
 
 #[doc(hidden)]
 /// For [`with_kernel!`]: the kernels crate, at a path the macro can name.

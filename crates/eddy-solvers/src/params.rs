@@ -256,7 +256,7 @@ pub(crate) fn lattice_sum(h: f32, spacing: f32, w: impl Fn(f64) -> f64) -> f64 {
 ///
 /// # Errors
 /// [`SolverError::InvalidParameter`] naming the first bad value.
-pub fn validate_resolution(h: f32, spacing: f32) -> Result<(), SolverError> {
+pub(crate) fn validate_resolution(h: f32, spacing: f32) -> Result<(), SolverError> {
     positive("h", h)?;
     positive("spacing", spacing)?;
     let ratio = h / spacing;

@@ -59,6 +59,13 @@ impl Pass {
         }
     }
 
+    /// The passes `setup` needs, in order: no walls, no wall passes; no
+    /// surface tension, no colour-field pass; no fields, no field pass; no
+    /// emitters, no emission pass.
+    pub fn plan(setup: &Setup) -> Vec<Pass> {
+        plan(setup)
+    }
+
     /// Every pass, in pipeline order.
     pub const ALL: [Pass; 14] = [
         Pass::Neighbours,
@@ -84,7 +91,7 @@ impl Pass {
 /// no-slip walls of any model add the wall viscosity); zero
 /// surface tension, no colour-field pass; no fields, no field pass; no
 /// emitters, no emission pass.
-pub fn plan(setup: &Setup) -> Vec<Pass> {
+pub(crate) fn plan(setup: &Setup) -> Vec<Pass> {
     let walls = !setup.walls.planes.is_empty();
     let model = setup.walls.model;
     Pass::ALL

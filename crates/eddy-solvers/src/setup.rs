@@ -179,6 +179,16 @@ impl Setup {
             .map(Some)
     }
 
+    /// Checks a resolution on its own (before there is a setup, as a
+    /// scene file does): `h` and `spacing` finite and above zero, `h`
+    /// between 1 and 6 spacings.
+    ///
+    /// # Errors
+    /// [`SolverError::InvalidParameter`] naming the first bad value.
+    pub fn check_resolution(h: f32, spacing: f32) -> Result<(), SolverError> {
+        crate::params::validate_resolution(h, spacing)
+    }
+
     /// Moves the setup's particle arrays out, as the state a run starts
     /// from (phases empty: every particle fluid 0), leaving them empty.
     pub fn take_particles(&mut self) -> crate::Particles {

@@ -25,7 +25,7 @@
 
 use eddy_solvers::{
     Backend, BoundaryModel, EquationOfState, FluidParams, ModelPreset, PressureForce, Serial,
-    SerialBackend, Setup, TimeStep, Walls, boundary,
+    SerialBackend, Setup, TimeStep, Walls,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -76,7 +76,7 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
         samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO),
     );
     setup.walls = Walls::new(
-        boundary::tank(Vec3::ZERO, Vec3::new(width, 2.0 * depth, length)),
+        eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(width, 2.0 * depth, length)),
         BoundaryModel::Harada {
             push_distance: 0.5 * dx,
         },

@@ -9,7 +9,7 @@
 
 use eddy_solvers::{
     Backend, BoundaryModel, Energy, FluidParams, Pass, Serial, SerialBackend, Setup, SolverError,
-    TimeStep, WallWeightTable, Walls, boundary,
+    TimeStep, WallWeightTable, Walls,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -80,7 +80,7 @@ fn sliding_slab(no_slip: bool, mu: f32) -> Setup {
     setup.velocities = vec![Vec3::X; setup.positions.len()];
     setup.gravity = Vec3::ZERO;
     setup.walls = Walls::new(
-        vec![boundary::Plane::new(Vec3::ZERO, Vec3::Y).with_no_slip(no_slip)],
+        vec![eddy_solvers::Plane::new(Vec3::ZERO, Vec3::Y).with_no_slip(no_slip)],
         BoundaryModel::WallPressure { restitution: 0.0 },
     );
     setup.time_step = TimeStep::Adaptive {
@@ -155,9 +155,9 @@ fn a_slab_sliding_over_a_no_slip_floor_loses_the_momentum_of_stokes_first_proble
 #[test]
 fn no_slip_walls_plan_their_pass_and_need_a_viscosity() {
     let setup = sliding_slab(true, 1.0);
-    assert!(eddy_solvers::pipeline::plan(&setup).contains(&Pass::WallViscosity));
+    assert!(eddy_solvers::Pass::plan(&setup).contains(&Pass::WallViscosity));
     let free = sliding_slab(false, 1.0);
-    assert!(!eddy_solvers::pipeline::plan(&free).contains(&Pass::WallViscosity));
+    assert!(!eddy_solvers::Pass::plan(&free).contains(&Pass::WallViscosity));
     match SerialBackend::new(sliding_slab(true, 0.0), Serial) {
         Err(SolverError::InvalidParameter { name, .. }) => assert_eq!(name, "no_slip"),
         other => panic!("expected an error, got {:?}", other.map(|_| ())),

@@ -7,7 +7,6 @@
 use eddy_solvers::{
     Backend, BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Pass,
     PressureForce, Serial, SerialBackend, Setup, SolverError, TimeStep, WallWeightTable, Walls,
-    boundary,
 };
 use eddy_spatial::{CLUSTER, NeighbourSearch, StructureKind, samples};
 use glam::Vec3;
@@ -29,27 +28,27 @@ fn pipeline_runs_only_what_the_setup_needs() {
         Pass::TimeStep,
         Pass::Integrate,
     ];
-    assert_eq!(eddy_solvers::pipeline::plan(&bare), core);
+    assert_eq!(eddy_solvers::Pass::plan(&bare), core);
 
     let mut harada = bare.clone();
     harada.walls = Walls::new(
-        boundary::tank(Vec3::ZERO, Vec3::ONE),
+        eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::ONE),
         BoundaryModel::Harada {
             push_distance: 0.01,
         },
     );
-    let plan = eddy_solvers::pipeline::plan(&harada);
+    let plan = eddy_solvers::Pass::plan(&harada);
     assert!(plan.contains(&Pass::WallDensity) && plan.contains(&Pass::WallPushBack));
     assert!(!plan.contains(&Pass::WallCollision));
 
     let mut muller = bare.clone();
-    muller.walls.planes = boundary::tank(Vec3::ZERO, Vec3::ONE);
-    let plan = eddy_solvers::pipeline::plan(&muller);
+    muller.walls.planes = eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::ONE);
+    let plan = eddy_solvers::Pass::plan(&muller);
     assert!(plan.contains(&Pass::WallCollision) && !plan.contains(&Pass::WallDensity));
 
     let mut pressure = harada.clone();
     pressure.walls.model = BoundaryModel::WallPressure { restitution: 0.0 };
-    let plan = eddy_solvers::pipeline::plan(&pressure);
+    let plan = eddy_solvers::Pass::plan(&pressure);
     for pass in [Pass::WallDensity, Pass::WallPressure, Pass::WallCollision] {
         assert!(plan.contains(&pass), "{pass:?}");
     }
@@ -64,7 +63,7 @@ fn pipeline_runs_only_what_the_setup_needs() {
     everything.fields.push(ForceField::Uniform {
         acceleration: Vec3::X,
     });
-    let plan = eddy_solvers::pipeline::plan(&everything);
+    let plan = eddy_solvers::Pass::plan(&everything);
     assert!(plan.contains(&Pass::SurfaceTension) && plan.contains(&Pass::ExternalFields));
     // All but Müller's collision pass, the wall-pressure pass, the no-slip
     // walls' viscosity and emission.
@@ -226,7 +225,7 @@ fn wall_density_completes_the_density_next_to_a_wall() {
         samples::lattice_block([10, 10, 10], dx, Vec3::ZERO),
     );
     setup.walls = Walls::new(
-        vec![boundary::Plane::new(Vec3::ZERO, Vec3::Y)],
+        vec![eddy_solvers::Plane::new(Vec3::ZERO, Vec3::Y)],
         BoundaryModel::Harada {
             push_distance: 0.5 * dx,
         },
@@ -297,7 +296,7 @@ fn dam_break(nx: usize, dx: f32) -> Setup {
     let mut setup = Setup::new(FluidParams::water(), dx, samples::dam_break_block(nx, dx));
     let w = nx as f32 * dx;
     setup.walls = Walls::new(
-        boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 3.0 * w, w)),
+        eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(4.0 * w, 3.0 * w, w)),
         BoundaryModel::Harada {
             push_distance: 0.5 * dx,
         },
@@ -579,9 +578,9 @@ fn emitters_pour_at_their_rate_on_a_time_schedule() {
         phase: 0,
     };
     setup.emitters.push(emitter);
-    setup.walls.planes = boundary::tank(Vec3::ZERO, Vec3::new(0.4, 1.0, 0.4));
+    setup.walls.planes = eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(0.4, 1.0, 0.4));
     setup.time_step = TimeStep::Fixed(5e-4);
-    assert!(eddy_solvers::pipeline::plan(&setup).contains(&Pass::Emit));
+    assert!(eddy_solvers::Pass::plan(&setup).contains(&Pass::Emit));
     let layer = emitter.layer(dx).len();
     assert!(layer >= 9, "a disc of radius 1.5 dx holds {layer}");
     let mut sim = SerialBackend::new(setup.clone(), Serial).unwrap();
@@ -783,15 +782,15 @@ proptest::proptest! {
     ) {
         use eddy_spatial::Lanes;
         let dx = 0.02;
-        let planes = boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.3, 0.2));
+        let planes = eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(0.4, 0.3, 0.2));
         let x: Vec<Vec3> = coords.chunks(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
         let lanes = |k: usize| Lanes::from(std::array::from_fn::<f32, CLUSTER, _>(|l| x[l][k]));
         let xl = [lanes(0), lanes(1), lanes(2)];
-        let push = boundary::push_back_of(&planes, 0.5 * dx, dt, xl).map(|v| v.to_array());
+        let push = eddy_solvers::hooks::push_back_of(&planes, 0.5 * dx, dt, xl).map(|v| v.to_array());
         let table = WallWeightTable::new(eddy_kernels::KernelKind::Poly6, 2.0 * dx, dx, 1.0).unwrap();
-        let beyond = boundary::beyond_of(&planes, table.support(), xl).to_array();
+        let beyond = eddy_solvers::hooks::beyond_of(&planes, table.support(), xl).to_array();
         for l in 0..CLUSTER {
-            let scalar = boundary::push_back(&planes, 0.5 * dx, dt, x[l]);
+            let scalar = eddy_solvers::hooks::push_back(&planes, 0.5 * dx, dt, x[l]);
             let lane = Vec3::new(push[0][l], push[1][l], push[2][l]);
             proptest::prop_assert_eq!(bits(&[lane]), bits(&[scalar]), "push-back of {}", l);
             let near = planes.iter().any(|p| p.distance(x[l]) < table.support());

@@ -165,12 +165,17 @@ pub fn aggregates(reference: &Aggregates, gpu: &Aggregates, drops: (usize, usize
 pub fn variants() -> Vec<(&'static str, Setup)> {
     use eddy_solvers::{
         BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, PressureForce,
-        TimeStep, Walls, boundary,
+        TimeStep, Walls,
     };
     use glam::Vec3;
     let dx = 0.02;
     let block = |n: [usize; 3]| eddy_spatial::samples::lattice_block(n, dx, Vec3::splat(0.05));
-    let tank = |model| Walls::new(boundary::tank(Vec3::ZERO, Vec3::new(0.4, 0.5, 0.3)), model);
+    let tank = |model| {
+        Walls::new(
+            eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(0.4, 0.5, 0.3)),
+            model,
+        )
+    };
     let mut out = Vec::new();
 
     let mut s = Setup::new(FluidParams::water(), dx, block([8, 10, 6]));

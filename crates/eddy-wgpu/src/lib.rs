@@ -14,14 +14,14 @@
 //! # Example
 //!
 //! ```
-//! use eddy_solvers::{Backend, FluidParams, Setup, boundary};
+//! use eddy_solvers::{Backend, FluidParams, Setup};
 //! use eddy_wgpu::GpuBackend;
 //! use glam::Vec3;
 //!
 //! let dx = 0.02;
 //! let positions = eddy_spatial::samples::lattice_block([8, 8, 8], dx, Vec3::splat(0.1));
 //! let mut setup = Setup::new(FluidParams::water(), dx, positions);
-//! setup.walls.planes = boundary::tank(Vec3::ZERO, Vec3::splat(0.4));
+//! setup.walls.planes = eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::splat(0.4));
 //!
 //! // GpuContext::new() honours WGPU_BACKEND and WGPU_ADAPTER_NAME; this
 //! // wrapper says SKIPPED instead of failing where there is no adapter.

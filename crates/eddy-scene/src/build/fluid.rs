@@ -32,7 +32,7 @@ pub(super) fn resolution_of(ctx: &Ctx<'_>, f: &RawFluid) -> Result<(f32, f32), S
     let spacing = *f.spacing.get_ref();
     let h = f.h.as_ref().map_or(2.0 * spacing, |h| *h.get_ref());
     let h_span = f.h.as_ref().map_or(f.spacing.span(), Spanned::span);
-    eddy_solvers::params::validate_resolution(h, spacing).map_err(|e| {
+    eddy_solvers::Setup::check_resolution(h, spacing).map_err(|e| {
         ctx.solver_error(
             &e,
             &[

@@ -5,7 +5,7 @@ use std::ops::Range;
 use eddy_solvers::eddy_kernels::KernelKind;
 use eddy_solvers::{
     BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Model, ModelPreset, Plane,
-    PressureForce, Setup, SolverError, TimeStep, Walls, boundary,
+    PressureForce, Setup, SolverError, TimeStep, Walls,
 };
 use eddy_spatial::StructureKind;
 use glam::Vec3;

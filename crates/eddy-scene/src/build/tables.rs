@@ -127,7 +127,7 @@ pub(super) fn walls_of(
     if let Some((min, max, t)) = tank {
         let t = t.get_ref();
         planes.extend(
-            boundary::tank(*min, *max)
+            eddy_solvers::Plane::tank(*min, *max)
                 .into_iter()
                 .map(|p| p.with_no_slip(no_slip(&t.no_slip))),
         );

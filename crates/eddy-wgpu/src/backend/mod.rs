@@ -4,7 +4,7 @@
 //! step must decide on (the bounding box that sizes the grid, the maxima
 //! that choose `dt` and catch divergence) and, on request, the state.
 
-use eddy_solvers::timestep::{StepMaxima, assess};
+use eddy_solvers::hooks::{StepMaxima, assess};
 use eddy_solvers::{
     Backend, BoundaryModel, Clock, DivergenceReason, EquationOfState, ForceField, Integrator,
     Particles, Pass, PressureForce, Setup, SolverError, StepReport,
@@ -206,7 +206,7 @@ impl GpuBackend {
     }
 
     /// Emits every layer due by the current time, through the same
-    /// schedule as the CPU (`eddy_solvers::emitter::emit_due`).
+    /// schedule as the CPU (`eddy_solvers::Clock::emit_due`).
     fn emit(&mut self) -> Result<(), GpuError> {
         let mut fresh = Particles::default();
         let first_id = self.n as u32;
