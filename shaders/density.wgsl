@@ -81,7 +81,7 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgrou
     }
     let f = fluids[phase[i]];
     var p: f32;
-    if (f.eos == 0u) {
+    if (f.eos == EOS_LINEAR) {
         p = f.stiffness * (rho[i] - f.rest_density);
     } else {
         p = f.stiffness * (power(rho[i] / f.rest_density, f.gamma) - 1.0);

@@ -16,7 +16,7 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
     let single = params.fluid_count == 1u;
     let mu_i = fluids[phase[i]].viscosity;
     let own = p_i / (rho_i * rho_i);
-    let renormalised = params.pressure_form == 2u;
+    let renormalised = PRESSURE_FORM == PRESSURE_RENORMALISED;
     var inv_kappa_i = 1.0;
     if (renormalised) {
         inv_kappa_i = inv_kappa[i];
@@ -30,7 +30,7 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
         var coef: f32;
         if (renormalised) {
             coef = rho_i * (own + prs[j] / (rho_j * rho_j)) * (0.5 * (inv_kappa_i + inv_kappa[j]));
-        } else if (params.pressure_form == 1u) {
+        } else if (PRESSURE_FORM == PRESSURE_MONAGHAN) {
             coef = rho_i * (own + prs[j] / (rho_j * rho_j));
         } else {
             coef = (p_i + prs[j]) / (2.0 * rho_j);
@@ -85,7 +85,7 @@ fn external_fields(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     var a = vec3<f32>(0.0);
     for (var k = 0u; k < params.field_count; k = k + 1u) {
         let f = fields[k];
-        if (f.kind == 0u) {
+        if (f.kind == FIELD_UNIFORM) {
             a = a + f.a.xyz;
         } else {
             let r = x - f.a.xyz;

@@ -11,10 +11,10 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     let a = acc[i].xyz;
     var x = pos[i].xyz;
     var v = vel[i].xyz;
-    if (params.integrator == 0u) {
+    if (params.integrator == INTEGRATOR_EXPLICIT_EULER) {
         x = x + v * dt;
         v = v + a * dt;
-    } else if (params.integrator == 1u) {
+    } else if (params.integrator == INTEGRATOR_SYMPLECTIC_EULER) {
         v = v + a * dt;
         x = x + v * dt;
     } else {

@@ -32,8 +32,6 @@ struct Params {
     dt: f32,
     integrator: u32,
     started: u32,
-    // 0: Müller (p_i + p_j)/2ρ_j; 1: Monaghan; 2: Monaghan renormalised.
-    pressure_form: u32,
     any_viscosity: u32,
     restitution: f32,
     push_distance: f32,
@@ -44,6 +42,7 @@ struct Params {
     _pad0: u32,
     _pad1: u32,
     _pad2: u32,
+    _pad3: u32,
 }
 
 // The model's density and pressure-gradient kernels, as
@@ -54,10 +53,28 @@ struct Params {
 override DENSITY_KERNEL: u32 = 2u;
 override GRADIENT_KERNEL: u32 = 2u;
 
+// The codes the host writes, named as `eddy_wgpu::layout::code` names them
+// (the layout test checks each pair): eddy_solvers::PressureForce,
+// Integrator, EquationOfState and ForceField.
+const PRESSURE_MULLER: u32 = 0u;
+const PRESSURE_MONAGHAN: u32 = 1u;
+const PRESSURE_RENORMALISED: u32 = 2u;
+const INTEGRATOR_EXPLICIT_EULER: u32 = 0u;
+const INTEGRATOR_SYMPLECTIC_EULER: u32 = 1u;
+const INTEGRATOR_LEAP_FROG: u32 = 2u;
+const EOS_LINEAR: u32 = 0u;
+const EOS_TAIT: u32 = 1u;
+const FIELD_UNIFORM: u32 = 0u;
+const FIELD_VORTEX: u32 = 1u;
+
+// The pressure force, like the kernels a pipeline-overridable constant:
+// one pipeline per form, no pair tests it.
+override PRESSURE_FORM: u32 = PRESSURE_MONAGHAN;
+
 struct Fluid {
     mass: f32,
     rest_density: f32,
-    // 0: linear p = k (ρ − ρ0); 1: Tait p = B ((ρ/ρ0)^γ − 1).
+    // EOS_LINEAR: p = k (ρ − ρ0); EOS_TAIT: p = B ((ρ/ρ0)^γ − 1).
     eos: u32,
     // k (linear) or B = ρ0 c² / γ (Tait), computed on the host as the CPU does.
     stiffness: f32,
@@ -77,7 +94,7 @@ struct Plane {
 }
 
 struct Field {
-    // 0: uniform acceleration `a`; 1: vortex about `b` (axis) through `a` (centre).
+    // FIELD_UNIFORM: acceleration `a`; FIELD_VORTEX: about `b` (axis) through `a` (centre).
     kind: u32,
     strength: f32,
     radius: f32,

@@ -4,6 +4,61 @@
 //! with naga that sizes and offsets agree.
 
 use bytemuck::{Pod, Zeroable};
+use eddy_solvers::{EquationOfState, Integrator, PressureForce};
+
+/// The codes the host writes for the shaders' choices, named as the
+/// constants of `shaders/sph_prelude.wgsl` are (`tests/layout.rs` checks
+/// each pair with naga).
+pub mod code {
+    use super::*;
+
+    /// Müller's pressure force `(p_i + p_j)/(2 ρ_j)`.
+    pub const PRESSURE_MULLER: u32 = 0;
+    /// Monaghan's symmetric force.
+    pub const PRESSURE_MONAGHAN: u32 = 1;
+    /// Monaghan's force with the gradient renormalised.
+    pub const PRESSURE_RENORMALISED: u32 = 2;
+    /// Explicit Euler.
+    pub const INTEGRATOR_EXPLICIT_EULER: u32 = 0;
+    /// Symplectic Euler.
+    pub const INTEGRATOR_SYMPLECTIC_EULER: u32 = 1;
+    /// Leap-frog.
+    pub const INTEGRATOR_LEAP_FROG: u32 = 2;
+    /// The linear equation of state.
+    pub const EOS_LINEAR: u32 = 0;
+    /// Tait's equation of state.
+    pub const EOS_TAIT: u32 = 1;
+    /// A uniform acceleration field.
+    pub const FIELD_UNIFORM: u32 = 0;
+    /// A vortex field.
+    pub const FIELD_VORTEX: u32 = 1;
+
+    /// The code of a pressure force (the `PRESSURE_FORM` pipeline constant).
+    pub const fn pressure_force(f: PressureForce) -> u32 {
+        match f {
+            PressureForce::Muller => PRESSURE_MULLER,
+            PressureForce::Monaghan => PRESSURE_MONAGHAN,
+            PressureForce::MonaghanRenormalised => PRESSURE_RENORMALISED,
+        }
+    }
+
+    /// The code of an integrator (`Params::integrator`).
+    pub const fn integrator(i: Integrator) -> u32 {
+        match i {
+            Integrator::ExplicitEuler => INTEGRATOR_EXPLICIT_EULER,
+            Integrator::SymplecticEuler => INTEGRATOR_SYMPLECTIC_EULER,
+            Integrator::LeapFrog => INTEGRATOR_LEAP_FROG,
+        }
+    }
+
+    /// The code of an equation of state (`Fluid::eos`).
+    pub const fn eos(e: EquationOfState) -> u32 {
+        match e {
+            EquationOfState::Linear { .. } => EOS_LINEAR,
+            EquationOfState::Tait { .. } => EOS_TAIT,
+        }
+    }
+}
 
 /// Mirrors WGSL `Params`: everything a pass needs beyond the buffers.
 #[repr(C)]
@@ -53,12 +108,10 @@ pub struct Params {
     pub viscosity_curvature: f32,
     /// This step's `dt`.
     pub dt: f32,
-    /// 0 explicit Euler, 1 symplectic Euler, 2 leap-frog.
+    /// The integrator's [`code`].
     pub integrator: u32,
     /// Whether leap-frog's half-step velocities exist yet.
     pub started: u32,
-    /// 0 Müller's pressure force, 1 Monaghan's, 2 Monaghan's renormalised.
-    pub pressure_form: u32,
     /// Whether any fluid is viscous.
     pub any_viscosity: u32,
     /// Müller walls' restitution.
@@ -72,7 +125,7 @@ pub struct Params {
     /// The density kernel's `σ / h³`.
     pub density_value: f32,
     /// Keeps the struct a multiple of 16 bytes, as WGSL's is.
-    pub pad: [u32; 3],
+    pub pad: [u32; 4],
 }
 
 /// Mirrors WGSL `Fluid`: one fluid's parameters and particle mass.

@@ -1,6 +1,8 @@
 //! The host structs of `eddy_wgpu::layout` against the WGSL structs they
 //! mirror: naga computes each WGSL member's offset and the struct's size
-//! from `shaders/sph_prelude.wgsl`; Rust's must be the same.
+//! from `shaders/sph_prelude.wgsl`; Rust's must be the same. The codes
+//! the host writes (`layout::code`) against the WGSL constants of the
+//! same names.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -8,17 +10,22 @@ use std::mem::{offset_of, size_of};
 
 use eddy_wgpu::layout::{Field, Fluid, Params, Plane};
 
-/// `(member name, offset)` of WGSL struct `name`, and its size.
-fn wgsl_layout(name: &str) -> (Vec<(String, u32)>, u32) {
-    // The prelude is only compiled composed (its walker uses the
-    // neighbour module's query); any composition holds its structs.
+/// The prelude, parsed: it is only compiled composed (its walker uses the
+/// neighbour module's query); any composition holds its structs and
+/// constants.
+fn prelude() -> naga::Module {
     let source = eddy_wgpu::compose::compose(
         |name| eddy_wgpu::shader(name).map(str::to_owned),
         "uniform",
         "density",
     )
     .unwrap();
-    let module = naga::front::wgsl::parse_str(&source).unwrap();
+    naga::front::wgsl::parse_str(&source).unwrap()
+}
+
+/// `(member name, offset)` of WGSL struct `name`, and its size.
+fn wgsl_layout(name: &str) -> (Vec<(String, u32)>, u32) {
+    let module = prelude();
     for (_, ty) in module.types.iter() {
         if ty.name.as_deref() == Some(name)
             && let naga::TypeInner::Struct { members, span } = &ty.inner
@@ -65,7 +72,7 @@ fn params_matches_its_wgsl_struct() {
         fields!(Params: n, fluid_count, plane_count, field_count, cells, slice_count, slots, axis,
             origin, cell, dims, inv_cell, gravity, h, h2, inv_h, inv_h2, poly6_value,
             poly6_curvature, gradient_curvature, viscosity_curvature, dt, integrator, started,
-            pressure_form, any_viscosity, restitution, push_distance, table_step, table_len,
+            any_viscosity, restitution, push_distance, table_step, table_len,
             density_value, pad),
     );
 }
@@ -87,5 +94,58 @@ fn plane_and_field_match_their_wgsl_structs() {
         "Field",
         size_of::<Field>(),
         fields!(Field: kind, strength, radius, pad, a, b),
+    );
+}
+
+/// Every code the host writes has a WGSL constant of the same name and
+/// value, and the `PRESSURE_FORM` override defaults to Monaghan's force
+/// (the default model's).
+#[test]
+fn codes_match_their_wgsl_constants() {
+    use eddy_wgpu::layout::code;
+    let module = prelude();
+    let value = |name: &str| -> u32 {
+        let (_, c) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no WGSL constant {name}"));
+        match module.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref other => panic!("{name} = {other:?}"),
+        }
+    };
+    for (name, host) in [
+        ("PRESSURE_MULLER", code::PRESSURE_MULLER),
+        ("PRESSURE_MONAGHAN", code::PRESSURE_MONAGHAN),
+        ("PRESSURE_RENORMALISED", code::PRESSURE_RENORMALISED),
+        ("INTEGRATOR_EXPLICIT_EULER", code::INTEGRATOR_EXPLICIT_EULER),
+        (
+            "INTEGRATOR_SYMPLECTIC_EULER",
+            code::INTEGRATOR_SYMPLECTIC_EULER,
+        ),
+        ("INTEGRATOR_LEAP_FROG", code::INTEGRATOR_LEAP_FROG),
+        ("EOS_LINEAR", code::EOS_LINEAR),
+        ("EOS_TAIT", code::EOS_TAIT),
+        ("FIELD_UNIFORM", code::FIELD_UNIFORM),
+        ("FIELD_VORTEX", code::FIELD_VORTEX),
+    ] {
+        assert_eq!(value(name), host, "{name}");
+    }
+    // Every form and integrator has its own code.
+    let forms = eddy_solvers::PressureForce::ALL.map(code::pressure_force);
+    let schemes = eddy_solvers::Integrator::ALL.map(code::integrator);
+    for codes in [forms, schemes] {
+        let mut sorted = codes.to_vec();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), codes.len());
+    }
+    assert!(
+        module
+            .overrides
+            .iter()
+            .any(|(_, o)| o.name.as_deref() == Some("PRESSURE_FORM")),
+        "PRESSURE_FORM is an override"
     );
 }

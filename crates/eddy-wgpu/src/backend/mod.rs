@@ -6,8 +6,8 @@
 
 use eddy_solvers::hooks::{StepMaxima, assess};
 use eddy_solvers::{
-    Backend, BoundaryModel, Clock, DivergenceReason, EquationOfState, ForceField, Integrator,
-    Particles, Pass, PressureForce, Setup, SolverError, StepReport,
+    Backend, BoundaryModel, Clock, DivergenceReason, EquationOfState, ForceField, Particles, Pass,
+    PressureForce, Setup, SolverError, StepReport,
 };
 use eddy_spatial::{
     Aabb, Buckets, BucketsConfig, CellGeometry, DenseLayout, HashLayout, HashedGridConfig,
@@ -358,7 +358,7 @@ impl GpuBackend {
         match pass {
             Pass::Neighbours => self.build()?,
             Pass::Density => {
-                if self.params.pressure_form == 2 {
+                if self.setup.model.pressure_force == PressureForce::MonaghanRenormalised {
                     // Positions are fixed for the step: computed with the densities.
                     self.run(&[&p.density, &p.renormalisation], n)?;
                 } else {

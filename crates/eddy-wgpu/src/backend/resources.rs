@@ -60,6 +60,10 @@ impl Pipelines {
         let constants = [
             ("DENSITY_KERNEL", f64::from(model.density_kernel.code())),
             ("GRADIENT_KERNEL", f64::from(model.gradient_kernel.code())),
+            (
+                "PRESSURE_FORM",
+                f64::from(crate::layout::code::pressure_force(model.pressure_force)),
+            ),
         ];
         let p = |m: &wgpu::ShaderModule, entry: &str| {
             gpu.pipeline_with(m, entry, Some(layout), &constants)

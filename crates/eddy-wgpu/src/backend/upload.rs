@@ -72,24 +72,15 @@ impl GpuBackend {
             gradient_curvature: gradient.curvature,
             viscosity_curvature: viscosity.curvature,
             dt: 0.0,
-            integrator: match setup.integrator {
-                Integrator::ExplicitEuler => 0,
-                Integrator::SymplecticEuler => 1,
-                Integrator::LeapFrog => 2,
-            },
+            integrator: layout::code::integrator(setup.integrator),
             started: 0,
-            pressure_form: match model.pressure_force {
-                PressureForce::Muller => 0,
-                PressureForce::Monaghan => 1,
-                PressureForce::MonaghanRenormalised => 2,
-            },
             any_viscosity: u32::from(fluids.iter().any(|f| f.viscosity > 0.0)),
             restitution,
             push_distance,
             table_step,
             table_len: table_len as u32,
             density_value: density.value,
-            pad: [0; 3],
+            pad: [0; 4],
         };
         let fluid_data = fluid_data(&fluids, &masses);
         let planes = plane_data(&setup.walls.planes);
@@ -174,13 +165,13 @@ fn fluid_data(fluids: &[FluidParams], masses: &[f32]) -> Vec<layout::Fluid> {
         .iter()
         .zip(masses)
         .map(|(f, &mass)| {
-            let (eos, stiffness, gamma) = match f.eos {
-                EquationOfState::Linear { stiffness } => (0, stiffness, 1.0),
+            let eos = layout::code::eos(f.eos);
+            let (stiffness, gamma) = match f.eos {
+                EquationOfState::Linear { stiffness } => (stiffness, 1.0),
                 EquationOfState::Tait {
                     speed_of_sound,
                     gamma,
                 } => (
-                    1,
                     f.rest_density * speed_of_sound * speed_of_sound / gamma,
                     gamma,
                 ),
@@ -225,7 +216,7 @@ fn field_data(fields: &[ForceField]) -> Vec<layout::Field> {
         .iter()
         .map(|f| match *f {
             ForceField::Uniform { acceleration } => layout::Field {
-                kind: 0,
+                kind: layout::code::FIELD_UNIFORM,
                 strength: 0.0,
                 radius: 0.0,
                 pad: 0,
@@ -238,7 +229,7 @@ fn field_data(fields: &[ForceField]) -> Vec<layout::Field> {
                 strength,
                 radius,
             } => layout::Field {
-                kind: 1,
+                kind: layout::code::FIELD_VORTEX,
                 strength,
                 radius,
                 pad: 0,
