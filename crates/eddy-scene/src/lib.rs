@@ -92,6 +92,13 @@ pub const BUILTINS: [(&str, &str); 5] = [
     ("tank-at-rest", include_str!("../scenes/tank-at-rest.toml")),
 ];
 
+/// Keys that moved out of the table they once sat in, and where they live
+/// now (an old scene file gets told, not only refused).
+const MOVED_KEYS: [(&str, &str); 1] = [(
+    "pressure_force",
+    "is a [simulation] key now: one pressure force for the whole run, beside `model`",
+)];
+
 impl Scene {
     /// Parses and validates a scene from TOML source; `file` names it in errors.
     ///
@@ -100,7 +107,14 @@ impl Scene {
     pub fn parse(source: &str, file: &str) -> Result<Scene, SceneError> {
         let raw: schema::RawScene = toml::from_str(source).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
-            SceneError::at(file, source, span, e.message().trim().to_owned())
+            let mut message = e.message().trim().to_owned();
+            // Keys that moved to another table say where they went.
+            for (key, home) in MOVED_KEYS {
+                if message.starts_with(&format!("unknown field `{key}`")) {
+                    message = format!("{message}; `{key}` {home}");
+                }
+            }
+            SceneError::at(file, source, span, message)
         })?;
         build::build(raw, file, source)
     }
