@@ -33,7 +33,24 @@ impl Energy {
         gravity: Vec3,
         t: f64,
     ) -> f64 {
-        emitted_energy(emitters, spacing, masses, gravity, t)
+        let g = gravity.as_dvec3();
+        emitters
+            .iter()
+            .map(|e| {
+                let m = f64::from(masses.get(usize::from(e.phase)).copied().unwrap_or(0.0));
+                let speed = f64::from(e.speed);
+                let layer = e.layer(spacing);
+                (0..e.layers_due(spacing, t))
+                    .map(|k| {
+                        let born = f64::from(e.start) + k as f64 * e.period(spacing);
+                        e.layer_positions(spacing, k, born, &layer)
+                            .iter()
+                            .map(|x| m * (0.5 * speed * speed - g.dot(x.as_dvec3())))
+                            .sum::<f64>()
+                    })
+                    .sum::<f64>()
+            })
+            .sum()
     }
 
     /// The energy of `particles`: each fluid's particle mass in `masses`
@@ -110,35 +127,4 @@ impl FluidParams {
         self.eos
             .internal_energy(f64::from(rho), f64::from(self.rest_density))
     }
-}
-
-/// The energy emitters have brought in by time `t`, J: each particle's
-/// `½ m |v|² − m g·x` as its layer leaves the nozzle (emission depends on
-/// time alone, so this is a function of `t`). What a run's total energy
-/// may gain from emitters.
-pub(crate) fn emitted_energy(
-    emitters: &[crate::Emitter],
-    spacing: f32,
-    masses: &[f32],
-    gravity: Vec3,
-    t: f64,
-) -> f64 {
-    let g = gravity.as_dvec3();
-    emitters
-        .iter()
-        .map(|e| {
-            let m = f64::from(masses.get(usize::from(e.phase)).copied().unwrap_or(0.0));
-            let speed = f64::from(e.speed);
-            let layer = e.layer(spacing);
-            (0..e.layers_due(spacing, t))
-                .map(|k| {
-                    let born = f64::from(e.start) + k as f64 * e.period(spacing);
-                    e.layer_positions(spacing, k, born, &layer)
-                        .iter()
-                        .map(|x| m * (0.5 * speed * speed - g.dot(x.as_dvec3())))
-                        .sum::<f64>()
-                })
-                .sum::<f64>()
-        })
-        .sum()
 }
