@@ -112,23 +112,26 @@ fn several_fluids_each_with_their_own_parameters() {
     assert_eq!(s.emitters[0].phase, 1);
 }
 
+/// The setup of a small tank scene with these lines added to its
+/// `[simulation]`, `[fluid]` and `[tank]` tables.
+fn tank_scene(simulation: &str, fluid: &str, tank: &str) -> eddy_solvers::Setup {
+    Scene::parse(
+        &format!(
+            "[fluid]\nspacing = 0.02\n{fluid}\nblocks = [{{ min = [0, 0, 0], max = [0.2, 0.2, 0.2] }}]\n\
+             [tank]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n{tank}\n[simulation]\n{simulation}\n"
+        ),
+        "tank.toml",
+    )
+    .unwrap_or_else(|e| panic!("{simulation} {fluid} {tank}: {e}"))
+    .setup
+}
+
 #[test]
 fn model_presets_and_kernel_keys() {
     use eddy_solvers::eddy_kernels::KernelKind;
     use eddy_solvers::{BoundaryModel, ModelPreset, PressureForce};
-    let scene = |simulation: &str, fluid: &str, tank: &str| {
-        Scene::parse(
-            &format!(
-                "[fluid]\nspacing = 0.02\n{fluid}\nblocks = [{{ min = [0, 0, 0], max = [0.2, 0.2, 0.2] }}]\n\
-                 [tank]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n{tank}\n[simulation]\n{simulation}\n"
-            ),
-            "model.toml",
-        )
-        .unwrap()
-        .setup
-    };
     // Nothing said: the consistent preset and walls that do no work.
-    let s = scene("", "", "");
+    let s = tank_scene("", "", "");
     assert_eq!(s.model, ModelPreset::Consistent.model());
     assert_eq!(s.model.pressure_force, PressureForce::Monaghan);
     assert_eq!(
@@ -136,13 +139,13 @@ fn model_presets_and_kernel_keys() {
         BoundaryModel::WallPressure { restitution: 0.0 }
     );
     // The paper, exactly.
-    let s = scene("model = \"muller2003\"", "", "boundary = \"harada\"");
+    let s = tank_scene("model = \"muller2003\"", "", "boundary = \"harada\"");
     assert_eq!(s.model.density_kernel, KernelKind::Poly6);
     assert_eq!(s.model.gradient_kernel, KernelKind::Spiky);
     assert_eq!(s.model.pressure_force, PressureForce::Muller);
     assert!(matches!(s.walls.model, BoundaryModel::Harada { .. }));
     // Keys override the preset, kernel by kernel and force by force.
-    let s = scene(
+    let s = tank_scene(
         "model = \"muller2003\"\ngradient_kernel = \"wendland-c2\"\npressure_force = \"monaghan\"",
         "",
         "boundary = \"wall-pressure\"\nrestitution = 0.5",
@@ -156,7 +159,7 @@ fn model_presets_and_kernel_keys() {
     );
     // Walls are free-slip unless the tank says otherwise.
     assert!(!s.walls.any_no_slip());
-    let s = scene("", "viscosity = 0.1", "no_slip = true");
+    let s = tank_scene("", "viscosity = 0.1", "no_slip = true");
     assert_eq!(s.walls.planes.len(), 6);
     assert!(s.walls.planes.iter().all(|p| p.no_slip));
 }
@@ -168,37 +171,26 @@ fn model_presets_and_kernel_keys() {
 fn scene_keys_take_the_solvers_own_names() {
     use eddy_solvers::{BoundaryModel, Integrator, PressureForce};
     use eddy_spatial::StructureKind;
-    let scene = |fluid: &str, tank: &str, simulation: &str| {
-        Scene::parse(
-            &format!(
-                "[fluid]\nspacing = 0.02\n{fluid}\nblocks = [{{ min = [0, 0, 0], max = [0.1, 0.1, 0.1] }}]\n\
-                 [tank]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n{tank}\n[simulation]\n{simulation}\n"
-            ),
-            "names.toml",
-        )
-        .unwrap_or_else(|e| panic!("{fluid} {tank} {simulation}: {e}"))
-        .setup
-    };
     for f in PressureForce::ALL {
-        let s = scene("", "", &format!("pressure_force = \"{}\"", f.name()));
+        let s = tank_scene(&format!("pressure_force = \"{}\"", f.name()), "", "");
         assert_eq!(s.model.pressure_force, f);
         assert_eq!(PressureForce::from_name(f.name()), Some(f));
     }
     for i in Integrator::ALL {
-        let s = scene("", "", &format!("integrator = \"{}\"", i.name()));
+        let s = tank_scene(&format!("integrator = \"{}\"", i.name()), "", "");
         assert_eq!(s.integrator, i);
         assert_eq!(Integrator::from_name(i.name()), Some(i));
     }
     for k in StructureKind::ALL {
-        let s = scene("", "", &format!("neighbours = \"{}\"", k.name()));
+        let s = tank_scene(&format!("neighbours = \"{}\"", k.name()), "", "");
         assert_eq!(s.neighbours, k);
     }
     for name in ["wall-pressure", "harada", "muller"] {
-        let s = scene("", &format!("boundary = \"{name}\""), "");
+        let s = tank_scene("", "", &format!("boundary = \"{name}\""));
         assert_eq!(s.walls.model.name(), name);
     }
     assert!(matches!(
-        scene("", "", "").walls.model,
+        tank_scene("", "", "").walls.model,
         BoundaryModel::WallPressure { .. }
     ));
 }
