@@ -40,7 +40,14 @@ impl Plane {
     /// The six inward-facing free-slip walls of the box `[min, max]`: a
     /// closed tank.
     pub fn tank(min: Vec3, max: Vec3) -> Vec<Plane> {
-        tank(min, max)
+        vec![
+            Plane::new(min, Vec3::X),
+            Plane::new(max, -Vec3::X),
+            Plane::new(min, Vec3::Y),
+            Plane::new(max, -Vec3::Y),
+            Plane::new(min, Vec3::Z),
+            Plane::new(max, -Vec3::Z),
+        ]
     }
 
     /// This wall, no-slip where `no_slip` (see [`Plane::no_slip`]).
@@ -64,18 +71,6 @@ impl Plane {
             + (x[1] - R::splat(p[1])) * R::splat(n[1])
             + (x[2] - R::splat(p[2])) * R::splat(n[2])
     }
-}
-
-/// The six inward-facing walls of the box `[min, max]`: a closed tank.
-pub(crate) fn tank(min: Vec3, max: Vec3) -> Vec<Plane> {
-    vec![
-        Plane::new(min, Vec3::X),
-        Plane::new(max, -Vec3::X),
-        Plane::new(min, Vec3::Y),
-        Plane::new(max, -Vec3::Y),
-        Plane::new(min, Vec3::Z),
-        Plane::new(max, -Vec3::Z),
-    ]
 }
 
 /// How walls act on the fluid.

@@ -10,7 +10,7 @@ use glam::Vec3;
 
 use crate::backend::{Backend, PassTimings, StepReport};
 use crate::error::{Divergence, DivergenceReason, SolverError};
-use crate::pipeline::{self, Pass};
+use crate::pipeline::Pass;
 use crate::setup::Setup;
 use crate::state::Particles;
 
@@ -48,7 +48,7 @@ impl Clock {
     /// uninterrupted one would).
     fn resumed(setup: &Setup, steps: u64, time: f64) -> Self {
         Clock {
-            passes: pipeline::plan(setup),
+            passes: Pass::plan(setup),
             step: steps,
             time,
             started: steps > 0,

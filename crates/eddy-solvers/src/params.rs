@@ -251,25 +251,6 @@ pub(crate) fn lattice_sum(h: f32, spacing: f32, w: impl Fn(f64) -> f64) -> f64 {
     sum
 }
 
-/// Checks a simulation's resolution: `h` and `spacing` finite and above
-/// zero, `h` between 1 and 6 spacings.
-///
-/// # Errors
-/// [`SolverError::InvalidParameter`] naming the first bad value.
-pub(crate) fn validate_resolution(h: f32, spacing: f32) -> Result<(), SolverError> {
-    positive("h", h)?;
-    positive("spacing", spacing)?;
-    let ratio = h / spacing;
-    if !(1.0..=6.0).contains(&ratio) {
-        return Err(SolverError::InvalidParameter {
-            name: "h / spacing",
-            value: format!("{h} / {spacing} = {ratio:.2}"),
-            expected: "between 1 and 6 × the spacing (2 is usual): fewer neighbours cannot resolve the fluid, more is wasted work",
-        });
-    }
-    Ok(())
-}
-
 /// `value` must be finite and > 0.
 pub(crate) fn positive(name: &'static str, value: f32) -> Result<(), SolverError> {
     if value.is_finite() && value > 0.0 {

@@ -63,7 +63,22 @@ impl Pass {
     /// surface tension, no colour-field pass; no fields, no field pass; no
     /// emitters, no emission pass.
     pub fn plan(setup: &Setup) -> Vec<Pass> {
-        plan(setup)
+        let walls = !setup.walls.planes.is_empty();
+        let model = setup.walls.model;
+        Pass::ALL
+            .into_iter()
+            .filter(|pass| match pass {
+                Pass::WallDensity => walls && model.adds_wall_density(),
+                Pass::WallPushBack => walls && matches!(model, BoundaryModel::Harada { .. }),
+                Pass::WallPressure => walls && matches!(model, BoundaryModel::WallPressure { .. }),
+                Pass::WallViscosity => setup.walls.any_no_slip(),
+                Pass::WallCollision => walls && model.collision_restitution().is_some(),
+                Pass::SurfaceTension => setup.fluid.surface_tension > 0.0,
+                Pass::ExternalFields => !setup.fields.is_empty(),
+                Pass::Emit => !setup.emitters.is_empty(),
+                _ => true,
+            })
+            .collect()
     }
 
     /// Every pass, in pipeline order.
@@ -83,29 +98,4 @@ impl Pass {
         Pass::WallCollision,
         Pass::Emit,
     ];
-}
-
-/// The passes a setup needs, in order: no walls, no wall passes (Harada
-/// walls: wall density and push-back; wall-pressure walls: wall density,
-/// wall pressure and the collision backstop; Müller walls: collision;
-/// no-slip walls of any model add the wall viscosity); zero
-/// surface tension, no colour-field pass; no fields, no field pass; no
-/// emitters, no emission pass.
-pub(crate) fn plan(setup: &Setup) -> Vec<Pass> {
-    let walls = !setup.walls.planes.is_empty();
-    let model = setup.walls.model;
-    Pass::ALL
-        .into_iter()
-        .filter(|pass| match pass {
-            Pass::WallDensity => walls && model.adds_wall_density(),
-            Pass::WallPushBack => walls && matches!(model, BoundaryModel::Harada { .. }),
-            Pass::WallPressure => walls && matches!(model, BoundaryModel::WallPressure { .. }),
-            Pass::WallViscosity => setup.walls.any_no_slip(),
-            Pass::WallCollision => walls && model.collision_restitution().is_some(),
-            Pass::SurfaceTension => setup.fluid.surface_tension > 0.0,
-            Pass::ExternalFields => !setup.fields.is_empty(),
-            Pass::Emit => !setup.emitters.is_empty(),
-            _ => true,
-        })
-        .collect()
 }

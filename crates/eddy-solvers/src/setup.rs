@@ -186,7 +186,17 @@ impl Setup {
     /// # Errors
     /// [`SolverError::InvalidParameter`] naming the first bad value.
     pub fn check_resolution(h: f32, spacing: f32) -> Result<(), SolverError> {
-        crate::params::validate_resolution(h, spacing)
+        crate::params::positive("h", h)?;
+        crate::params::positive("spacing", spacing)?;
+        let ratio = h / spacing;
+        if !(1.0..=6.0).contains(&ratio) {
+            return Err(SolverError::InvalidParameter {
+                name: "h / spacing",
+                value: format!("{h} / {spacing} = {ratio:.2}"),
+                expected: "between 1 and 6 × the spacing (2 is usual): fewer neighbours cannot resolve the fluid, more is wasted work",
+            });
+        }
+        Ok(())
     }
 
     /// Moves the setup's particle arrays out, as the state a run starts
@@ -223,7 +233,7 @@ impl Setup {
         velocities: &[Vec3],
         phases: &[u8],
     ) -> Result<(), SolverError> {
-        crate::params::validate_resolution(self.h, self.spacing)?;
+        Setup::check_resolution(self.h, self.spacing)?;
         self.fluid.validate()?;
         if positions.is_empty() && self.emitters.is_empty() {
             return Err(SolverError::NoParticles);
@@ -352,7 +362,7 @@ pub fn dam_break_benchmark(nx: usize) -> Setup {
     let h_col = 2.0 * w;
     let mut setup = Setup::new(fluid, dx, eddy_spatial::samples::dam_break_block(nx, dx));
     setup.walls = Walls::new(
-        crate::boundary::tank(Vec3::ZERO, Vec3::new(4.0 * w, 1.5 * h_col, w)),
+        crate::Plane::tank(Vec3::ZERO, Vec3::new(4.0 * w, 1.5 * h_col, w)),
         crate::BoundaryModel::WallPressure { restitution: 0.0 },
     );
     setup.time_step = TimeStep::Fixed(dt);
