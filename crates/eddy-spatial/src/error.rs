@@ -49,6 +49,12 @@ pub enum SpatialError {
         /// The budget in MiB.
         budget_mib: f64,
     },
+    /// A periodic box that cannot be used (see [`PeriodicBox`](crate::PeriodicBox)).
+    #[error("invalid periodic box: {reason}")]
+    InvalidPeriodicBox {
+        /// What is wrong and what is allowed.
+        reason: String,
+    },
     /// A configuration value was out of range.
     #[error("invalid {structure} configuration: {reason}")]
     InvalidConfig {

@@ -21,6 +21,9 @@
 //! arrays in cell order. With the `rayon` feature each has a parallel build whose
 //! result is identical to the serial one.
 //!
+//! [`Periodic`] puts any structure in a [`PeriodicBox`]: neighbours
+//! across its identified faces, offsets by the minimum image.
+//!
 //! [`VerletLists`] cache any structure's answers: the candidates within
 //! `h + skin` of each cluster of [`CLUSTER`] consecutive particles, reused
 //! while no particle has moved more than `skin / 2`, queried through
@@ -65,6 +68,7 @@ mod counting_sort;
 mod error;
 mod geometry;
 mod hashed;
+mod periodic;
 pub mod samples;
 mod search;
 mod sliced;
@@ -79,6 +83,7 @@ pub use cell_grid::{CellGrid, CellLayout};
 pub use error::SpatialError;
 pub use geometry::{Aabb, CellGeometry};
 pub use hashed::{HashLayout, HashedGrid, HashedGridConfig};
+pub use periodic::{Periodic, PeriodicBox};
 pub use search::{
     Neighbour, NeighbourSearch, Neighbours, QueryStats, StructureKind, UnknownStructure, gather,
     squared_distance,

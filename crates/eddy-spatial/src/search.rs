@@ -242,6 +242,12 @@ pub trait NeighbourSearch: Send + Sync {
         false
     }
 
+    /// The periodic box whose minimum images the offsets are (see
+    /// [`Periodic`](crate::Periodic)); `None` for a structure in open space.
+    fn periodic(&self) -> Option<&crate::PeriodicBox> {
+        None
+    }
+
     /// [`neighbour_stats`](Self::neighbour_stats) summed over every particle.
     fn survey(&self) -> QueryStats {
         (0..self.len()).map(|i| self.neighbour_stats(i)).sum()

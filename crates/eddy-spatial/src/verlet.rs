@@ -22,7 +22,7 @@
 use glam::Vec3;
 
 use crate::geometry::padding;
-use crate::{Neighbour, NeighbourSearch, Neighbours, squared_distance};
+use crate::{Neighbour, NeighbourSearch, Neighbours, PeriodicBox, squared_distance};
 
 /// The SIMD vector of one cluster, a lane per member: eight lanes where
 /// the build targets AVX (one 256-bit register; `-C target-cpu=native`,
@@ -156,6 +156,7 @@ pub struct VerletLists {
     reference: Vec<Vec3>,
     h: f32,
     skin: f32,
+    periodic: Option<PeriodicBox>,
 }
 
 impl VerletLists {
@@ -163,7 +164,7 @@ impl VerletLists {
     /// on these positions with support `h + skin`; queries answer for
     /// support `h`. Reuses the allocations of the last build.
     pub fn build(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], h: f32, skin: f32) {
-        self.prepare(positions, h, skin);
+        self.prepare(s, positions, h, skin);
         for (b, block) in self.blocks.iter_mut().enumerate() {
             block.fill(s, positions, b * BLOCK);
         }
@@ -174,16 +175,17 @@ impl VerletLists {
     #[cfg(feature = "rayon")]
     pub fn par_build(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], h: f32, skin: f32) {
         use rayon::prelude::*;
-        self.prepare(positions, h, skin);
+        self.prepare(s, positions, h, skin);
         self.blocks
             .par_iter_mut()
             .enumerate()
             .for_each(|(b, block)| block.fill(s, positions, b * BLOCK));
     }
 
-    fn prepare(&mut self, positions: &[Vec3], h: f32, skin: f32) {
+    fn prepare(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], h: f32, skin: f32) {
         self.h = h;
         self.skin = skin;
+        self.periodic = s.periodic().copied();
         self.blocks
             .resize_with(positions.len().div_ceil(BLOCK), Block::default);
         self.reference.clear();
@@ -214,6 +216,21 @@ impl VerletLists {
     /// The positions of the last build.
     pub fn reference(&self) -> &[Vec3] {
         &self.reference
+    }
+
+    /// The periodic box of the structure of the last build: offsets and
+    /// displacements are its minimum images (see [`PeriodicBox::minimum_image`]).
+    pub fn periodic(&self) -> Option<&PeriodicBox> {
+        self.periodic.as_ref()
+    }
+
+    /// `x − y`, by the minimum image in a periodic box.
+    #[inline(always)]
+    fn offset(&self, x: Vec3, y: Vec3) -> Vec3 {
+        match &self.periodic {
+            Some(b) => b.minimum_image(x - y),
+            None => x - y,
+        }
     }
 
     /// The largest squared displacement from the reference positions at
@@ -369,7 +386,7 @@ impl VerletLists {
             let mut d2 = [0.0f32; CLUSTER];
             for (l, d) in d2.iter_mut().enumerate() {
                 let i = (first + l).min(n - 1);
-                *d = (positions[i] - reference[i]).length_squared();
+                *d = self.offset(positions[i], reference[i]).length_squared();
             }
             let moved = Lanes::from(d2).simd_gt(slow2).to_bitmask();
             if moved == 0 {
@@ -395,7 +412,7 @@ impl VerletLists {
     fn pair_holds(&self, positions: &[Vec3], i: usize, j: usize) -> bool {
         let listed =
             |i: usize, j: usize| self.cluster(i / CLUSTER).binary_search(&(j as u32)).is_ok();
-        squared_distance(positions[i] - positions[j]) >= self.h * self.h
+        squared_distance(self.offset(positions[i], positions[j])) >= self.h * self.h
             || (listed(i, j) && listed(j, i))
     }
 
@@ -426,10 +443,9 @@ impl VerletLists {
     /// [`tolerated_displacement2`](Self::tolerated_displacement2).)
     pub fn holds_for(&self, positions: &[Vec3]) -> bool {
         positions.len() == self.reference.len()
-            && positions
-                .iter()
-                .zip(&self.reference)
-                .all(|(x, r)| (*x - *r).length_squared() <= self.tolerated_displacement2())
+            && positions.iter().zip(&self.reference).all(|(x, r)| {
+                self.offset(*x, *r).length_squared() <= self.tolerated_displacement2()
+            })
     }
 
     /// Number of clusters: `len() / CLUSTER`, rounded up.
@@ -514,7 +530,19 @@ impl ListQuery<'_> {
     /// is clear gives the member's bits. Lanes past the last particle
     /// repeat the last particle; ignore their results.
     #[inline(always)]
-    pub fn for_each_candidate_lanes<F>(&self, c: usize, mut f: F)
+    pub fn for_each_candidate_lanes<F>(&self, c: usize, f: F)
+    where
+        F: FnMut(usize, [Lanes; 3], Lanes, Lanes),
+    {
+        // One loop per case, so that open space pays nothing for boxes.
+        match self.lists.periodic {
+            None => self.candidate_lanes(c, |r| r, f),
+            Some(b) => self.candidate_lanes(c, |r| b.minimum_image_lanes(r), f),
+        }
+    }
+
+    #[inline(always)]
+    fn candidate_lanes<F>(&self, c: usize, image: impl Fn([Lanes; 3]) -> [Lanes; 3], mut f: F)
     where
         F: FnMut(usize, [Lanes; 3], Lanes, Lanes),
     {
@@ -527,9 +555,11 @@ impl ListQuery<'_> {
         for &j in self.lists.cluster(c) {
             let j = j as usize;
             let xj = x[j];
-            let rx = qx - Lanes::splat(xj.x);
-            let ry = qy - Lanes::splat(xj.y);
-            let rz = qz - Lanes::splat(xj.z);
+            let [rx, ry, rz] = image([
+                qx - Lanes::splat(xj.x),
+                qy - Lanes::splat(xj.y),
+                qz - Lanes::splat(xj.z),
+            ]);
             // The same sum, in the same order, as `squared_distance`.
             let r2 = rx * rx + ry * ry + rz * rz;
             let mut inside = r2.simd_lt(h2);
@@ -568,7 +598,7 @@ impl Neighbours for ListQuery<'_> {
         let q = x[i];
         for &j in self.lists.cluster(i / CLUSTER) {
             let j = j as usize;
-            let r = q - x[j];
+            let r = self.lists.offset(q, x[j]);
             let r2 = squared_distance(r);
             if r2 < self.h2 && j != i {
                 f(Neighbour { index: j, r, r2 });
