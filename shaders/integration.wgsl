@@ -27,6 +27,9 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
         x = x + half * dt;
         v = half + a * (0.5 * dt);
     }
+    if (params.periodic != 0u) {
+        x = wrap_periodic(x);
+    }
     pos[i] = vec4<f32>(x, 0.0);
     vel[i] = vec4<f32>(v, 0.0);
 }

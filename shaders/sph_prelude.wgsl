@@ -39,10 +39,14 @@ struct Params {
     table_len: u32,
     // The density kernel's σ/h³ (the gradient's σ/h⁵ is gradient_curvature).
     density_value: f32,
+    // The periodic box: bit a set where axis a is periodic (0: open space).
+    periodic: u32,
     _pad0: u32,
     _pad1: u32,
     _pad2: u32,
-    _pad3: u32,
+    // Its lower corner and size (w unused).
+    box_min: vec4<f32>,
+    box_size: vec4<f32>,
 }
 
 // The model's density and pressure-gradient kernels, as
@@ -171,6 +175,35 @@ fn split(c: vec3<i32>) -> vec3<i32> {
 }
 
 // The query box's reach: h plus the round-off padding of eddy_spatial.
+// `x` moved by whole box lengths into the periodic box along its
+// periodic axes: eddy_spatial::PeriodicBox::wrap.
+fn wrap_periodic(x: vec3<f32>) -> vec3<f32> {
+    var y = x;
+    for (var a = 0u; a < 3u; a = a + 1u) {
+        if ((params.periodic >> a & 1u) == 0u) {
+            continue;
+        }
+        let lo = params.box_min[a];
+        let l = params.box_size[a];
+        let hi = lo + l;
+        var v = x[a];
+        if (!(lo <= v && v < hi)) {
+            v = v - l * floor((v - lo) / l);
+            if (v >= hi) {
+                v = v - l;
+            }
+            if (v < lo) {
+                v = v + l;
+                if (v >= hi) {
+                    v = lo;
+                }
+            }
+        }
+        y[a] = v;
+    }
+    return y;
+}
+
 fn query_reach(q: vec3<f32>) -> f32 {
     let m = max(abs(q), abs(params.origin));
     let magnitude = max(m.x, max(m.y, m.z));
@@ -334,6 +367,10 @@ fn is_finite3(v: vec3<f32>) -> bool {
 // after this prelude.
 //     var w = walk_begin(i, q);
 //     while (walk_next(&w)) { ... w.j, w.r (= q − x_j), w.r2 ... }
+//
+// In a periodic box the walk then visits the query's images across the
+// periodic faces it is near (eddy_spatial::Periodic): the same query at
+// q + shift for each combination of those faces, offsets to the image.
 struct Walk {
     b: Query,
     i: u32,
@@ -344,16 +381,59 @@ struct Walk {
     j: u32,
     r: vec3<f32>,
     r2: f32,
+    // The particle's own position, the periodic faces it is near (bits),
+    // the shift across each, and the image being walked (0: itself).
+    home: vec3<f32>,
+    near: u32,
+    step: vec3<f32>,
+    image: u32,
 }
 
 fn walk_begin(i: u32, q: vec3<f32>) -> Walk {
-    return Walk(query_begin(q), i, q, 0u, 0u, 0u, NONE, vec3<f32>(0.0), 0.0);
+    var near = 0u;
+    var step = vec3<f32>(0.0);
+    if (params.periodic != 0u) {
+        let reach = query_reach(q);
+        for (var a = 0u; a < 3u; a = a + 1u) {
+            if ((params.periodic >> a & 1u) == 0u) {
+                continue;
+            }
+            if (q[a] - params.box_min[a] < reach) {
+                step[a] = params.box_size[a];
+                near = near | (1u << a);
+            } else if (params.box_min[a] + params.box_size[a] - q[a] < reach) {
+                step[a] = -params.box_size[a];
+                near = near | (1u << a);
+            }
+        }
+    }
+    return Walk(query_begin(q), i, q, 0u, 0u, 0u, NONE, vec3<f32>(0.0), 0.0, q, near, step, 0u);
+}
+
+// Moves the walk to the next image of its particle; false when none is left.
+fn walk_next_image(w: ptr<function, Walk>) -> bool {
+    var mask = (*w).image + 1u;
+    while (mask < 8u && (mask & ~(*w).near) != 0u) {
+        mask = mask + 1u;
+    }
+    if (mask >= 8u || (*w).near == 0u) {
+        return false;
+    }
+    (*w).image = mask;
+    let pick = vec3<f32>(f32(mask & 1u), f32(mask >> 1u & 1u), f32(mask >> 2u & 1u));
+    (*w).q = (*w).home + pick * (*w).step;
+    (*w).b = query_begin((*w).q);
+    (*w).t = 0u;
+    return true;
 }
 
 fn walk_next(w: ptr<function, Walk>) -> bool {
     loop {
         if ((*w).k >= (*w).end) {
             if ((*w).t >= (*w).b.rows) {
+                if (walk_next_image(w)) {
+                    continue;
+                }
                 return false;
             }
             let range = query_row((*w).b, (*w).t);

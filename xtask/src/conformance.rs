@@ -14,7 +14,7 @@ use std::time::Instant;
 use eddy_rayon::{Rayon, RayonBackend};
 use eddy_scene::{BUILTINS, Scene};
 use eddy_solvers::{Backend, Particles, Serial, SerialBackend, Setup};
-use eddy_spatial::{AnyStructure, NeighbourSearch, StructureKind};
+use eddy_spatial::{AnyStructure, NeighbourSearch, Periodic, StructureKind};
 use eddy_wgpu::{GpuBackend, GpuContext, conformance};
 
 /// Options of `cargo xtask conformance`.
@@ -83,7 +83,7 @@ fn bit_differences(a: &Particles, b: &Particles) -> f64 {
 }
 
 /// Neighbour sets of every particle, sorted.
-fn sets(s: &AnyStructure) -> Vec<Vec<usize>> {
+fn sets(s: &impl NeighbourSearch) -> Vec<Vec<usize>> {
     (0..s.len())
         .map(|i| {
             let mut v = Vec::new();
@@ -162,7 +162,7 @@ fn scene_rows(
     let reference = run(&mut reference, 1)?;
     // Neighbour sets on the state after that step (emitter scenes start empty).
     let positions = &reference.positions;
-    let mut brute = AnyStructure::new(StructureKind::BruteForce);
+    let mut brute = Periodic::new(AnyStructure::new(StructureKind::BruteForce), setup.periodic);
     brute.build(positions, h).map_err(|e| e.to_string())?;
     let truth = sets(&brute);
     for kind in StructureKind::ALL {
@@ -196,7 +196,7 @@ fn scene_rows(
         let mut dropped = std::collections::HashSet::new();
         if kind != StructureKind::BruteForce {
             let start = Instant::now();
-            let mut structure = AnyStructure::new(kind);
+            let mut structure = Periodic::new(AnyStructure::new(kind), setup.periodic);
             structure.build(positions, h).map_err(|e| e.to_string())?;
             dropped = structure.dropped().iter().map(|&d| d as usize).collect();
             let found = sets(&structure);
@@ -226,7 +226,7 @@ fn scene_rows(
                 1,
             )?;
             let (rho, acc) = reference
-                .difference_by_id(&one)
+                .difference_by_id(&one, setup.periodic.as_ref())
                 .map_or((f64::INFINITY, f64::INFINITY), |d| {
                     (d.density_relative, d.acceleration)
                 });

@@ -193,7 +193,7 @@ fn simulate(
         Vec::new()
     };
     let fluids = scene.setup.fluids();
-    let gravity = scene.setup.gravity;
+    let gravity = scene.setup.potential_gravity();
     let mut budget = {
         let masses = sim.particle_masses().to_vec();
         let time = sim.time();
@@ -330,7 +330,7 @@ impl<'a> EnergyBudget<'a> {
 
     fn income_by(scene: &Scene, masses: &[f32], t: f64) -> f64 {
         let s = &scene.setup;
-        eddy_solvers::Energy::emitted(&s.emitters, s.spacing, masses, s.gravity, t)
+        eddy_solvers::Energy::emitted(&s.emitters, s.spacing, masses, s.potential_gravity(), t)
     }
 
     /// The scale a change is measured against: the start's total (or the
@@ -356,9 +356,10 @@ impl<'a> EnergyBudget<'a> {
         self.last = *e;
         self.income = Self::income_by(self.scene, masses, time) - self.start_income;
         let change = self.relative_change();
-        // Force fields do work that no budget term counts (a vortex
-        // stirs energy in): nothing to warn about.
-        let fields = !self.scene.setup.fields.is_empty();
+        // Force fields, and gravity along a periodic axis, do work that no
+        // budget term counts (a vortex stirs energy in, a body force
+        // drives a channel flow): nothing to warn about.
+        let fields = self.driven();
         if change > ENERGY_TOLERANCE && !self.warned && !fields {
             self.warned = true;
             eprintln!(
@@ -373,6 +374,12 @@ impl<'a> EnergyBudget<'a> {
                 self.likely_cause()
             );
         }
+    }
+
+    /// Whether something outside the budget does work on the fluid.
+    fn driven(&self) -> bool {
+        let s = &self.scene.setup;
+        !s.fields.is_empty() || s.potential_gravity() != s.gravity
     }
 
     /// What most likely creates the energy, from what the scene uses.
@@ -398,6 +405,9 @@ impl<'a> EnergyBudget<'a> {
         };
         if !self.scene.setup.fields.is_empty() {
             income.push_str(", force fields did work on the fluid (not counted)");
+        }
+        if self.scene.setup.potential_gravity() != self.scene.setup.gravity {
+            income.push_str(", gravity along a periodic axis did work on the fluid (not counted)");
         }
         format!(
             "total energy {:.4} J at t = {:.3} s, {:.4} J at the end (kinetic {:.4}, potential {:.4}, internal {:.4}){income}; change beyond what it was given: {:+.2} %",

@@ -22,9 +22,10 @@
 
 use std::sync::Arc;
 
+use eddy_solvers::Structure;
 use eddy_solvers::hooks::{max_each_lanes_in, max_pairs};
 use eddy_solvers::{Executor, Simulation};
-use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, SpatialError, VerletLists};
+use eddy_spatial::{CLUSTER, Lanes, NeighbourSearch, SpatialError, VerletLists};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -173,14 +174,14 @@ impl Executor for Rayon {
         })
     }
 
-    fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
+    fn build(&self, s: &mut Structure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
         self.install(|| s.par_build(positions, h))
     }
 
     fn lists_hold(
         &self,
         lists: &VerletLists,
-        s: &AnyStructure,
+        s: &Structure,
         positions: &[Vec3],
         moved2: f32,
     ) -> bool {
@@ -193,7 +194,7 @@ impl Executor for Rayon {
     fn build_lists(
         &self,
         lists: &mut VerletLists,
-        s: &AnyStructure,
+        s: &Structure,
         positions: &[Vec3],
         h: f32,
         skin: f32,

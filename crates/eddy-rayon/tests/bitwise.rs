@@ -120,3 +120,43 @@ fn every_kernel_and_pressure_form_is_bitwise_identical_across_backends() {
         assert_bitwise(&serial, &parallel, kernel.name());
     }
 }
+
+#[test]
+fn a_periodic_box_is_bitwise_identical_across_backends() {
+    use eddy_spatial::PeriodicBox;
+    use glam::Vec3;
+    for kind in [
+        StructureKind::Uniform,
+        StructureKind::Hashed,
+        StructureKind::Sliced,
+    ] {
+        // The dam break, periodic across its z walls (which go).
+        let mut setup = scene(kind);
+        let z: Vec<f32> = setup
+            .walls
+            .planes
+            .iter()
+            .filter(|p| p.normal.z != 0.0)
+            .map(|p| p.point.z)
+            .collect();
+        let (lo, hi) = (
+            z.iter().copied().fold(f32::MAX, f32::min),
+            z.iter().copied().fold(f32::MIN, f32::max),
+        );
+        setup.walls.planes.retain(|p| p.normal.z == 0.0);
+        setup.periodic = Some(
+            PeriodicBox::new(
+                Vec3::new(0.0, 0.0, lo),
+                Vec3::new(0.0, 0.0, hi),
+                [false, false, true],
+            )
+            .unwrap(),
+        );
+        let serial = run(SerialBackend::new(setup.clone(), Serial).unwrap(), 30);
+        let parallel = run(
+            RayonBackend::new(setup, Rayon::with_threads(3).unwrap()).unwrap(),
+            30,
+        );
+        assert_bitwise(&serial, &parallel, &format!("periodic, {}", kind.name()));
+    }
+}

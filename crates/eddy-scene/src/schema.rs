@@ -84,6 +84,7 @@ pub struct RawTank {
     pub boundary: Option<Spanned<String>>,
     pub restitution: Option<Spanned<f32>>,
     pub no_slip: Option<Spanned<bool>>,
+    pub periodic: Option<Spanned<Vec<String>>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -194,3 +194,15 @@ fn scene_keys_take_the_solvers_own_names() {
         BoundaryModel::WallPressure { .. }
     ));
 }
+
+#[test]
+fn periodic_tank_axes_replace_their_walls() {
+    let s = tank_scene("", "", "periodic = [\"x\", \"z\"]");
+    let b = s.periodic.expect("a periodic box");
+    assert_eq!(b.axes(), [true, false, true]);
+    assert_eq!((b.min(), b.max()), (glam::Vec3::ZERO, glam::Vec3::ONE));
+    // Only the floor and the lid are left.
+    assert_eq!(s.walls.planes.len(), 2);
+    assert!(s.walls.planes.iter().all(|p| p.normal.y != 0.0));
+    assert!(tank_scene("", "", "").periodic.is_none());
+}

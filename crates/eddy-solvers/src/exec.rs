@@ -5,7 +5,9 @@
 //! schedule: maps write each output from its own index, and the only
 //! reduction is a maximum with ties broken by the lower index.
 
-use eddy_spatial::{AnyStructure, CLUSTER, Lanes, NeighbourSearch, SpatialError, VerletLists};
+use eddy_spatial::{CLUSTER, Lanes, NeighbourSearch, SpatialError, VerletLists};
+
+use crate::Structure;
 use glam::Vec3;
 
 /// Schedules per-particle work.
@@ -99,14 +101,14 @@ pub trait Executor: Send + Sync {
     ///
     /// # Errors
     /// As [`NeighbourSearch::build`].
-    fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
+    fn build(&self, s: &mut Structure, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
 
     /// Whether `lists` still hold for `positions`, given their largest
     /// squared displacement `moved2` (see [`VerletLists::holds_for_pairs`]).
     fn lists_hold(
         &self,
         lists: &VerletLists,
-        s: &AnyStructure,
+        s: &Structure,
         positions: &[Vec3],
         moved2: f32,
     ) -> bool;
@@ -116,7 +118,7 @@ pub trait Executor: Send + Sync {
     fn build_lists(
         &self,
         lists: &mut VerletLists,
-        s: &AnyStructure,
+        s: &Structure,
         positions: &[Vec3],
         h: f32,
         skin: f32,
@@ -246,14 +248,14 @@ impl Executor for Serial {
         max_each_lanes_in(0..n.div_ceil(CLUSTER), n, f)
     }
 
-    fn build(&self, s: &mut AnyStructure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
+    fn build(&self, s: &mut Structure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
         s.build(positions, h)
     }
 
     fn lists_hold(
         &self,
         lists: &VerletLists,
-        s: &AnyStructure,
+        s: &Structure,
         positions: &[Vec3],
         moved2: f32,
     ) -> bool {
@@ -263,7 +265,7 @@ impl Executor for Serial {
     fn build_lists(
         &self,
         lists: &mut VerletLists,
-        s: &AnyStructure,
+        s: &Structure,
         positions: &[Vec3],
         h: f32,
         skin: f32,

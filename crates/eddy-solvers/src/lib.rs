@@ -78,6 +78,10 @@ pub use sim::Simulation;
 pub use state::{Aggregates, Particles, StateDifference};
 pub use timestep::{DtLimit, Limits, TimeStep};
 
+/// The neighbour structure a simulation searches with: the setup's
+/// structure, in its periodic box if it has one.
+pub type Structure = eddy_spatial::Periodic<eddy_spatial::AnyStructure>;
+
 /// What sibling crates (`eddy-rayon`, `eddy-wgpu`) and the tests use of
 /// the solver's insides besides [`physics`]: the executor's reductions,
 /// the time step's checks and the wall formulas. Not a stable interface:

@@ -56,6 +56,14 @@ pub struct Setup {
     /// every step. Ignored (zero) for [`StructureKind::Buckets`], whose
     /// dropped particles depend on the voxel size and so on the support.
     pub neighbour_skin: f32,
+    /// A periodic box (`None`: open space): along its periodic axes a
+    /// particle leaving through one face comes back through the other and
+    /// neighbours are found across the faces (see
+    /// [`PeriodicBox`](eddy_spatial::PeriodicBox)). Positions are wrapped
+    /// into the box at the start and after every step. The box must be
+    /// longer than `2 h (1 + skin)` along each periodic axis, and no wall
+    /// may face a periodic axis.
+    pub periodic: Option<eddy_spatial::PeriodicBox>,
 }
 
 /// The default [`Setup::neighbour_skin`]: lists hold pairs within
@@ -64,6 +72,60 @@ pub struct Setup {
 pub const DEFAULT_NEIGHBOUR_SKIN: f32 = 0.1;
 
 impl Setup {
+    /// Gravity as the energy budget counts it: its components along
+    /// periodic axes, where a particle can fall for ever, are a body force
+    /// that does work (a driven flow) and carry no potential energy.
+    pub fn potential_gravity(&self) -> Vec3 {
+        let mut g = self.gravity;
+        if let Some(domain) = &self.periodic {
+            for (a, periodic) in domain.axes().into_iter().enumerate() {
+                if periodic {
+                    g[a] = 0.0;
+                }
+            }
+        }
+        g
+    }
+
+    /// `x` wrapped into the periodic box (unchanged in open space, and
+    /// inside the box: the same bits).
+    #[inline]
+    pub fn into_box(&self, x: Vec3) -> Vec3 {
+        self.periodic.map_or(x, |b| b.wrap(x))
+    }
+
+    /// The periodic box is long enough for the neighbour search, and no
+    /// wall faces one of its periodic axes.
+    fn validate_periodic(&self) -> Result<(), SolverError> {
+        let Some(domain) = &self.periodic else {
+            return Ok(());
+        };
+        // The structure's own test, with its padding: refused here, before
+        // anything is built.
+        let reach = self.h * (1.0 + self.effective_skin()) * (1.0 + 1e-3);
+        if let Err(e) = domain.check_reach(reach) {
+            return Err(SolverError::InvalidParameter {
+                name: "periodic",
+                value: e.to_string(),
+                expected: "a box longer than 2 h (1 + neighbour_skin) along every periodic axis",
+            });
+        }
+        let axes = domain.axes();
+        if let Some(k) = self
+            .walls
+            .planes
+            .iter()
+            .position(|p| (0..3).any(|a| axes[a] && p.normal[a] != 0.0))
+        {
+            return Err(SolverError::InvalidParameter {
+                name: "walls",
+                value: format!("wall {k} with normal {}", self.walls.planes[k].normal),
+                expected: "walls whose normals have no component along a periodic axis (a periodic axis has no ends to wall off)",
+            });
+        }
+        Ok(())
+    }
+
     /// The list skin in use, as a fraction of `h` (see
     /// [`neighbour_skin`](Self::neighbour_skin)).
     pub fn effective_skin(&self) -> f32 {
@@ -129,6 +191,7 @@ impl Setup {
             model: crate::Model::default(),
             sort_every: 10,
             neighbour_skin: DEFAULT_NEIGHBOUR_SKIN,
+            periodic: None,
         }
     }
 
@@ -304,6 +367,7 @@ impl Setup {
                 expected: "a fraction of h from 0 (rebuild every step) to 1",
             });
         }
+        self.validate_periodic()?;
         for (name, v) in [
             ("max_density_ratio", self.limits.max_density_ratio),
             ("max_cfl", self.limits.max_cfl),

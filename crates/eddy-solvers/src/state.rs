@@ -173,9 +173,14 @@ impl Particles {
     }
 
     /// How far `other` is from `self` particle by particle, matched by id
-    /// (never by slot: backends order particles differently).
-    /// `None` if the two do not hold the same ids.
-    pub fn difference_by_id(&self, other: &Particles) -> Option<StateDifference> {
+    /// (never by slot: backends order particles differently), positions
+    /// by the minimum image in a `periodic` box. `None` if the two do not
+    /// hold the same ids.
+    pub fn difference_by_id(
+        &self,
+        other: &Particles,
+        periodic: Option<&eddy_spatial::PeriodicBox>,
+    ) -> Option<StateDifference> {
         if self.len() != other.len() {
             return None;
         }
@@ -194,7 +199,8 @@ impl Particles {
             d.largest_acceleration = d
                 .largest_acceleration
                 .max(f64::from(self.accelerations[k].length()));
-            let dx = (self.positions[k] - other.positions[j]).as_dvec3();
+            let r = self.positions[k] - other.positions[j];
+            let dx = periodic.map_or(r, |b| b.minimum_image(r)).as_dvec3();
             d.position = d.position.max(dx.length());
         }
         Some(d)

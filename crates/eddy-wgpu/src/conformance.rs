@@ -67,7 +67,7 @@ pub const AGGREGATE_STEPS: usize = 100;
 /// Per-particle checks after one step (`reference` from the serial
 /// backend) of `setup`. A state with other ids fails every check.
 pub fn one_step(setup: &Setup, reference: &Particles, gpu: &Particles) -> [Check; 2] {
-    let d = reference.difference_by_id(gpu);
+    let d = reference.difference_by_id(gpu, setup.periodic.as_ref());
     let (rho, acc, largest) = d.map_or((f64::INFINITY, f64::INFINITY, 0.0), |d| {
         (d.density_relative, d.acceleration, d.largest_acceleration)
     });
@@ -91,7 +91,8 @@ pub fn one_step(setup: &Setup, reference: &Particles, gpu: &Particles) -> [Check
 /// [`Energy::of`](eddy_solvers::Energy::of) on its state) against the CPU's.
 pub fn energy(setup: &Setup, masses: &[f32], reference: &Particles, gpu: &Particles) -> Check {
     let fluids = setup.fluids();
-    let of = |p: &Particles| eddy_solvers::Energy::of(p, masses, &fluids, setup.gravity);
+    let of =
+        |p: &Particles| eddy_solvers::Energy::of(p, masses, &fluids, setup.potential_gravity());
     let (a, b) = (of(reference), of(gpu));
     let scale = (a.kinetic + a.potential.abs() + a.internal).max(1e-30);
     Check {
@@ -160,7 +161,8 @@ pub fn aggregates(reference: &Aggregates, gpu: &Aggregates, drops: (usize, usize
 /// density, viscosity and surface tension) at once, and the kernels and
 /// walls the default (consistent preset, cubic spline, wall-pressure
 /// walls) does not use: the `muller2003` preset with Harada's push-back,
-/// Wendland C2, spiky density with a poly6 gradient, and no-slip walls. Compared like the
+/// Wendland C2, spiky density with a poly6 gradient, no-slip walls, and a
+/// periodic channel. Compared like the
 /// built-in scenes, by the tests and by `cargo xtask conformance`.
 pub fn variants() -> Vec<(&'static str, Setup)> {
     use eddy_solvers::{
@@ -250,5 +252,23 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     };
     s.walls = tank(BoundaryModel::WallPressure { restitution: 0.0 });
     out.push(("spiky density, poly6 gradient", s));
+
+    // A channel: periodic along x and z, a no-slip floor, driven along x.
+    let mut s = Setup::new(
+        FluidParams::water(),
+        dx,
+        eddy_spatial::samples::lattice_block([10, 8, 8], dx, Vec3::ZERO),
+    );
+    s.fluid.viscosity = 0.1;
+    s.gravity = Vec3::new(2.0, -9.81, 0.0);
+    s.walls = Walls::new(
+        vec![eddy_solvers::Plane::new(Vec3::ZERO, Vec3::Y).with_no_slip(true)],
+        BoundaryModel::WallPressure { restitution: 0.0 },
+    );
+    // (A valid box: `ok` only for the types.)
+    s.periodic =
+        eddy_spatial::PeriodicBox::new(Vec3::ZERO, Vec3::new(0.2, 0.0, 0.16), [true, false, true])
+            .ok();
+    out.push(("periodic in x and z, no-slip floor, driven along x", s));
     out
 }

@@ -124,8 +124,14 @@ pub struct Params {
     pub table_len: u32,
     /// The density kernel's `σ / h³`.
     pub density_value: f32,
-    /// Keeps the struct a multiple of 16 bytes, as WGSL's is.
-    pub pad: [u32; 4],
+    /// The periodic box's axes: bit `a` set where axis `a` is periodic (0: open space).
+    pub periodic: u32,
+    /// Aligns `box_min` as WGSL does.
+    pub pad: [u32; 3],
+    /// The periodic box's lower corner (w unused).
+    pub box_min: [f32; 4],
+    /// The periodic box's size (w unused).
+    pub box_size: [f32; 4],
 }
 
 /// Mirrors WGSL `Fluid`: one fluid's parameters and particle mass.

@@ -7,7 +7,7 @@ use eddy_solvers::{
     BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Model, ModelPreset, Plane,
     PressureForce, Setup, SolverError, TimeStep, Walls,
 };
-use eddy_spatial::StructureKind;
+use eddy_spatial::{PeriodicBox, StructureKind};
 use glam::Vec3;
 use toml::Spanned;
 
@@ -21,7 +21,7 @@ mod fluid;
 mod tables;
 
 use fluid::{fill, fluid_params, resolution_of};
-use tables::{emitters_of, fields_of, model_of, output_of, walls_of};
+use tables::{emitters_of, fields_of, model_of, output_of, periodic_of, walls_of};
 
 /// Builds errors that point into one source.
 struct Ctx<'a> {
@@ -162,6 +162,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     }
 
     let (walls, no_slip_span) = walls_of(&ctx, tank.as_ref(), &raw.walls, spacing)?;
+    let periodic = periodic_of(&ctx, tank.as_ref())?;
 
     let fields = fields_of(&ctx, &raw.fields)?;
 
@@ -215,6 +216,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     setup.phases = phases;
     setup.gravity = gravity;
     setup.walls = walls;
+    setup.periodic = periodic;
     setup.model = model;
     setup.fields = fields;
     setup.emitters = emitters;
@@ -245,6 +247,12 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
                 ("max_cfl", span(&sim.max_cfl)),
                 ("restitution", restitution),
                 ("no_slip", no_slip_span.clone()),
+                (
+                    "periodic",
+                    raw.tank
+                        .as_ref()
+                        .and_then(|t| t.get_ref().periodic.as_ref().map(Spanned::span)),
+                ),
             ],
             fluid_span.clone(),
         )

@@ -124,11 +124,14 @@ pub(super) fn walls_of(
     let mut wall_model = BoundaryModel::WallPressure { restitution: 0.0 };
     // Where the first no-slip wall was asked for (they need a viscosity).
     let mut no_slip_span = None;
+    let axes = periodic_of(ctx, tank)?.map_or([false; 3], |b| b.axes());
     if let Some((min, max, t)) = tank {
         let t = t.get_ref();
+        // A periodic axis has no walls: its faces are identified.
         planes.extend(
             eddy_solvers::Plane::tank(*min, *max)
                 .into_iter()
+                .filter(|p| (0..3).all(|a| !(axes[a] && p.normal[a] != 0.0)))
                 .map(|p| p.with_no_slip(no_slip(&t.no_slip))),
         );
         let restitution = t.restitution.as_ref().map_or(0.0, |r| *r.get_ref());
@@ -156,12 +159,59 @@ pub(super) fn walls_of(
                 "a wall needs a finite point and a non-zero normal",
             ));
         }
+        if (0..3).any(|a| axes[a] && normal[a] != 0.0) {
+            return Err(ctx.error(
+                wall.span(),
+                format!(
+                    "this wall's normal {normal} has a component along a periodic axis of the tank, which has no ends to wall off"
+                ),
+            ));
+        }
         planes.push(Plane::new(point, normal).with_no_slip(no_slip(&w.no_slip)));
         if let Some(n) = w.no_slip.as_ref().filter(|n| *n.get_ref()) {
             no_slip_span.get_or_insert(n.span());
         }
     }
     Ok((Walls::new(planes, wall_model), no_slip_span))
+}
+
+/// The tank's `periodic = ["x", "z"]`: its box, periodic along those axes.
+pub(super) fn periodic_of(
+    ctx: &Ctx<'_>,
+    tank: Option<&(Vec3, Vec3, &Spanned<RawTank>)>,
+) -> Result<Option<PeriodicBox>, SceneError> {
+    let Some((min, max, t)) = tank else {
+        return Ok(None);
+    };
+    let Some(list) = &t.get_ref().periodic else {
+        return Ok(None);
+    };
+    let mut axes = [false; 3];
+    for name in list.get_ref() {
+        let a = match name.as_str() {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            other => {
+                return Err(ctx.error(
+                    list.span(),
+                    format!(
+                        "unknown periodic axis `{other}`; expected a list of \"x\", \"y\" and \"z\""
+                    ),
+                ));
+            }
+        };
+        if axes[a] {
+            return Err(ctx.error(list.span(), format!("axis `{name}` is listed twice")));
+        }
+        axes[a] = true;
+    }
+    PeriodicBox::new(*min, *max, axes).map(Some).map_err(|e| {
+        ctx.error(
+            list.span(),
+            format!("{e}; list at least one of \"x\", \"y\", \"z\""),
+        )
+    })
 }
 
 /// `[[fields]]`.

@@ -41,6 +41,7 @@ impl<E: Executor> Simulation<E> {
     /// [`SolverError::Diverged`] where a new position is not finite.
     pub(super) fn integrate(&mut self, dt: f32) -> Result<(), SolverError> {
         let (scheme, started) = (self.setup.integrator, self.clock.started);
+        let periodic = self.setup.periodic;
         let (exec, p) = (&self.exec, &mut self.particles);
         let a = &p.accelerations;
         // Set by any particle whose new position is not finite; which one
@@ -53,6 +54,9 @@ impl<E: Executor> Simulation<E> {
             &mut p.half_velocities,
             |i, x, v, half| {
                 scheme.advance(dt, a[i], x, v, half, started);
+                if let Some(domain) = &periodic {
+                    *x = domain.wrap(*x);
+                }
                 if !x.is_finite() {
                     broken.store(true, Ordering::Relaxed);
                 }

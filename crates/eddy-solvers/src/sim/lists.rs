@@ -90,12 +90,18 @@ impl<E: Executor> Simulation<E> {
         if lists.len() != x.len() || lists.is_empty() {
             return None;
         }
-        let reference = lists.reference();
-        // `(x − x0).length_squared()` per lane: the same sum, in x, y, z order.
+        let (reference, periodic) = (lists.reference(), lists.periodic());
+        // `(x − x0).length_squared()` per lane: the same sum, in x, y, z
+        // order (by the minimum image in a periodic box, as the lists
+        // measure it).
         let [(moved, _)] = self.exec.max_each_lanes(x.len(), |c| {
             let [x, y, z] = physics::cluster_positions(x, c);
             let [x0, y0, z0] = physics::cluster_positions(reference, c);
-            let [dx, dy, dz] = [x - x0, y - y0, z - z0];
+            let d = [x - x0, y - y0, z - z0];
+            let [dx, dy, dz] = match periodic {
+                Some(domain) => domain.minimum_image_lanes(d),
+                None => d,
+            };
             [dx * dx + dy * dy + dz * dz]
         });
         Some(moved)

@@ -1,7 +1,7 @@
 //! The step loop, generic over the [`Executor`]: the serial reference
 //! backend is `Simulation<Serial>`, the rayon backend `Simulation<Rayon>`.
 
-use eddy_spatial::{AnyStructure, Lanes, NeighbourSearch, VerletLists};
+use eddy_spatial::{AnyStructure, Lanes, NeighbourSearch, Periodic, VerletLists};
 
 use crate::SolverError;
 use crate::backend::{Backend, StepReport};
@@ -27,11 +27,11 @@ pub struct Simulation<E: Executor> {
     exec: E,
     setup: Setup,
     particles: Particles,
-    structure: AnyStructure,
+    structure: crate::Structure,
     /// Where a sort step finds the cell order: `structure` must stay the
     /// one the lists were built from while they hold (see
     /// [`VerletLists::holds_for_pairs`]).
-    sorter: AnyStructure,
+    sorter: crate::Structure,
     /// Every particle's neighbours within `h (1 + skin)`, from `structure`.
     lists: VerletLists,
     /// The step the lists were built at.
@@ -75,15 +75,19 @@ impl<E: Executor> Simulation<E> {
     fn with_particles(
         mut setup: Setup,
         exec: E,
-        particles: Particles,
+        mut particles: Particles,
         clock: Clock,
     ) -> Result<Self, SolverError> {
         drop(setup.take_particles());
+        // Into the periodic box (what is in it already keeps its bits).
+        for x in &mut particles.positions {
+            *x = setup.into_box(*x);
+        }
         let fluids = setup.fluids();
         let masses = setup.particle_masses();
         let wall_table = setup.wall_table(masses[0])?;
         let no_slip_table = setup.no_slip_table(masses[0])?;
-        let mut structure = AnyStructure::new(setup.neighbours);
+        let mut structure = Periodic::new(AnyStructure::new(setup.neighbours), setup.periodic);
         // Fails early on bad positions or a grid over budget.
         exec.build(
             &mut structure,
@@ -103,7 +107,10 @@ impl<E: Executor> Simulation<E> {
             exec,
             setup,
             particles,
-            sorter: AnyStructure::new(structure.kind()),
+            sorter: Periodic::new(
+                AnyStructure::new(structure.kind()),
+                structure.periodic().copied(),
+            ),
             structure,
             lists: VerletLists::default(),
             lists_step: 0,
@@ -115,9 +122,9 @@ impl<E: Executor> Simulation<E> {
     /// Emits every layer due by the current time (a function of time
     /// alone, so a resumed run continues the same schedule).
     fn emit(&mut self) {
-        let p = &mut self.particles;
+        let (p, setup) = (&mut self.particles, &self.setup);
         self.clock
-            .emit_due(&self.setup, |x, v, phase| p.push(x, v, phase));
+            .emit_due(setup, |x, v, phase| p.push(setup.into_box(x), v, phase));
     }
 
     /// Continues a run from a saved state (a checkpoint): `particles` after
@@ -143,7 +150,7 @@ impl<E: Executor> Simulation<E> {
     /// with support `h (1 + skin)` (see [`Setup::neighbour_skin`]) on the
     /// particles as they were then (the lists' reference positions), in
     /// their current slot order.
-    pub fn structure(&self) -> &AnyStructure {
+    pub fn structure(&self) -> &crate::Structure {
         &self.structure
     }
 

@@ -183,7 +183,13 @@ impl GpuBackend {
         let at = |size: usize| (self.n * size) as u64;
         let phases: Vec<u32> = p.phases.iter().map(|&f| u32::from(f)).collect();
         let s = &self.state;
-        q.write_buffer(&s.pos, at(16), bytemuck::cast_slice(&vec4s(&p.positions)));
+        // Into the periodic box, as the CPU puts them.
+        let x: Vec<Vec3> = p
+            .positions
+            .iter()
+            .map(|&x| self.setup.into_box(x))
+            .collect();
+        q.write_buffer(&s.pos, at(16), bytemuck::cast_slice(&vec4s(&x)));
         q.write_buffer(&s.vel, at(16), bytemuck::cast_slice(&vec4s(&p.velocities)));
         q.write_buffer(
             &s.half,

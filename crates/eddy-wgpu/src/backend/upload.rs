@@ -80,7 +80,14 @@ impl GpuBackend {
             table_step,
             table_len: table_len as u32,
             density_value: density.value,
-            pad: [0; 4],
+            periodic: periodic_axes(&setup),
+            pad: [0; 3],
+            box_min: setup
+                .periodic
+                .map_or([0.0; 4], |b| b.min().extend(0.0).to_array()),
+            box_size: setup
+                .periodic
+                .map_or([0.0; 4], |b| b.size().extend(0.0).to_array()),
         };
         let fluid_data = fluid_data(&fluids, &masses);
         let planes = plane_data(&setup.walls.planes);
@@ -238,4 +245,15 @@ fn field_data(fields: &[ForceField]) -> Vec<layout::Field> {
             },
         })
         .collect()
+}
+
+/// The periodic box's axes as `Params::periodic`'s bits (0: open space).
+fn periodic_axes(setup: &Setup) -> u32 {
+    setup.periodic.map_or(0, |b| {
+        b.axes()
+            .into_iter()
+            .enumerate()
+            .map(|(a, on)| u32::from(on) << a)
+            .sum()
+    })
 }
