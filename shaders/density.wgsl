@@ -89,5 +89,8 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgrou
     if (f.clamp_negative != 0u) {
         p = max(p, 0.0);
     }
+    if (f.background_pressure != 0.0) {
+        p = p + f.background_pressure;
+    }
     prs[i] = p;
 }

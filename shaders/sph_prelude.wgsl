@@ -87,9 +87,10 @@ struct Fluid {
     surface_tension: f32,
     surface_threshold: f32,
     clamp_negative: u32,
+    // Added to every pressure, after the clamp.
+    background_pressure: f32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
 }
 
 struct Plane {

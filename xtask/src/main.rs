@@ -12,7 +12,12 @@
 //! - `cargo xtask validate [--quick] [--markdown FILE]`: the dam-break front
 //!   against Martin & Moyce 1952 and Koshizuka & Oka 1996, a collision's
 //!   energy and a tank's hydrostatics, default model beside `muller2003`.
+//! - `cargo xtask accuracy [--quick] [--json] [--problem NAME] [--out DIR]`:
+//!   error against run time on the hydrostatic tank, the dam break, the
+//!   Taylor–Green vortex and Poiseuille flow, swept over resolution, time
+//!   step, model preset, neighbour structure and backend.
 
+mod accuracy;
 mod bench;
 mod conformance;
 mod machine;
@@ -41,6 +46,8 @@ enum Command {
     Conformance(conformance::Args),
     /// The models against measured and analytic answers.
     Validate(validate::Args),
+    /// Error against run time on problems with known answers.
+    Accuracy(accuracy::Args),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +57,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => bench::run(&args),
         Command::Conformance(args) => conformance::run_all(&args),
         Command::Validate(args) => validate::run(&args),
+        Command::Accuracy(args) => accuracy::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -41,7 +41,7 @@ pub struct Args {
 /// 312–324: the surge front of the column with `n² = 2` (height 2a) and
 /// `a = 2.25 in`, `(T, Z)`, as digitised in PySPH's dam-break example data
 /// (`pysph/examples/db_exp_data.py`).
-const MARTIN_MOYCE: [(f64, f64); 6] = [
+pub(crate) const MARTIN_MOYCE: [(f64, f64); 6] = [
     (0.832, 1.217),
     (1.219, 1.474),
     (1.997, 2.292),
@@ -53,7 +53,7 @@ const MARTIN_MOYCE: [(f64, f64); 6] = [
 /// Koshizuka & Oka 1996, "Moving-particle semi-implicit method for
 /// fragmentation of incompressible fluid", Nucl. Sci. Eng. 123, 421–434:
 /// their experiment's surge front, `(T, Z)`, from the same source.
-const KOSHIZUKA_OKA: [(f64, f64); 9] = [
+pub(crate) const KOSHIZUKA_OKA: [(f64, f64); 9] = [
     (0.0, 1.000),
     (0.381, 1.111),
     (0.769, 1.252),
@@ -112,7 +112,31 @@ struct Front {
     energy_rise: f64,
 }
 
-fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
+/// The column's width `a`, m (the validation's and the accuracy report's).
+pub(crate) const COLUMN_WIDTH: f32 = 0.2;
+
+/// `√(2g/a)`: `T = t √(2g/a)`.
+pub(crate) fn time_scale(a: f32) -> f64 {
+    (2.0 * 9.81 / f64::from(a)).sqrt()
+}
+
+/// The surge front `x` of a state, m: the farthest particle that is part
+/// of the fluid (at least half the rest density: not a lone drop; any
+/// particle before the first step), plus half a spacing.
+pub(crate) fn front(p: &eddy_solvers::Particles, dx: f32, started: bool) -> f64 {
+    let x = p
+        .positions
+        .iter()
+        .zip(&p.densities)
+        .filter(|(_, rho)| !started || **rho >= 500.0)
+        .map(|(x, _)| x.x)
+        .fold(0.0f32, f32::max);
+    f64::from(x + 0.5 * dx)
+}
+
+/// The dam break: a column `a` wide and `2a` high, 4 spacings deep
+/// between walls, at spacing `dx`, the default model.
+pub(crate) fn dam_break_setup(a: f32, dx: f32) -> Setup {
     let g = 9.81f32;
     let (nx, ny, nz) = (
         (a / dx).round() as usize,
@@ -140,11 +164,16 @@ fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
         cfl: 0.4,
         max_dt: 1e-3,
     };
+    setup
+}
+
+fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
+    let mut setup = dam_break_setup(a, dx);
     (variant.apply)(&mut setup);
     let (fluids, gravity) = (setup.fluids(), setup.gravity);
     let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
     let masses = sim.particle_masses().to_vec();
-    let scale = (2.0 * f64::from(g) / f64::from(a)).sqrt();
+    let scale = time_scale(a);
     let start = Instant::now();
     let mut samples = Vec::new();
     let (mut e0, mut e_max) = (None, f64::MIN);
@@ -153,18 +182,7 @@ fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
         if sim.time() * scale >= next {
             let (time, started) = (sim.time(), sim.steps() > 0);
             let state = sim.read_state().map_err(|e| e.to_string())?;
-            // The front: the farthest particle that is part of the fluid
-            // (at least half the rest density: not a lone drop), plus
-            // half a spacing.
-            let front = state
-                .positions
-                .iter()
-                .zip(&state.densities)
-                .filter(|(_, rho)| !started || **rho >= 500.0)
-                .map(|(x, _)| x.x)
-                .fold(0.0f32, f32::max)
-                + 0.5 * dx;
-            samples.push((time * scale, f64::from(front / a)));
+            samples.push((time * scale, front(state, dx, started) / f64::from(a)));
             let e = Energy::of(state, &masses, &fluids, gravity).total();
             e0.get_or_insert(e);
             e_max = e_max.max(e);
@@ -174,7 +192,7 @@ fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
     }
     let e0 = e0.unwrap_or(1.0);
     Ok(Front {
-        particles: nx * ny * nz,
+        particles: sim.particles().len(),
         steps: sim.steps(),
         seconds: start.elapsed().as_secs_f64(),
         energy_rise: (e_max - e0) / e0.abs(),
@@ -212,7 +230,7 @@ fn late_speed(points: &[(f64, f64)]) -> f64 {
 }
 
 /// Mean relative front error against `data` over `T ≤ T_MAX`.
-fn front_error(samples: &[(f64, f64)], data: &[(f64, f64)]) -> f64 {
+pub(crate) fn front_error(samples: &[(f64, f64)], data: &[(f64, f64)]) -> f64 {
     let points: Vec<f64> = data
         .iter()
         .filter(|(t, _)| *t > 0.0 && *t <= T_MAX)
@@ -325,7 +343,7 @@ fn tank(variant: &Variant, quick: bool) -> Result<(f64, Cost), String> {
 
 /// Runs the report.
 pub fn run(args: &Args) -> Result<(), String> {
-    let a = 0.2f32;
+    let a = COLUMN_WIDTH;
     let dx = args.dx.unwrap_or(if args.quick { 0.02 } else { 0.01 });
     let mut md = String::new();
     let mut line = |s: String| {

@@ -40,6 +40,7 @@ pub struct RawFluid {
     pub surface_tension: Option<Spanned<f32>>,
     pub surface_threshold: Option<Spanned<f32>>,
     pub clamp_negative_pressure: Option<bool>,
+    pub background_pressure: Option<Spanned<f32>>,
     #[serde(default)]
     pub blocks: Vec<Spanned<RawBlock>>,
     #[serde(default)]

@@ -119,12 +119,18 @@ impl FluidParams {
     /// The specific internal energy at density `rho`, J/kg, of the pressure
     /// this fluid actually applies: [`EquationOfState::internal_energy`],
     /// and zero below rest density where negative pressure is clamped
-    /// (the clamped pressure does no work there).
+    /// (the clamped pressure does no work there), plus the background
+    /// pressure's `p_b (1/ρ0 − 1/ρ)`.
     pub fn internal_energy(&self, rho: f32) -> f64 {
+        let (r, r0) = (f64::from(rho), f64::from(self.rest_density));
+        let background = if self.background_pressure == 0.0 || r.is_nan() || r <= 0.0 {
+            0.0
+        } else {
+            f64::from(self.background_pressure) * (1.0 / r0 - 1.0 / r)
+        };
         if self.clamp_negative_pressure && rho <= self.rest_density {
-            return 0.0;
+            return background;
         }
-        self.eos
-            .internal_energy(f64::from(rho), f64::from(self.rest_density))
+        self.eos.internal_energy(r, r0) + background
     }
 }

@@ -143,6 +143,13 @@ pub struct FluidParams {
     /// zero. On by default: negative pressure pulls particles together
     /// into clumps (the tensile instability).
     pub clamp_negative_pressure: bool,
+    /// A background pressure `p_b`, Pa, added to every particle's
+    /// pressure (after the clamp; 0 = none). For confined flows (a
+    /// periodic box, a closed tank): a pressure that stays positive keeps
+    /// particles from pairing where the flow's own pressure falls below
+    /// the mean (the Taylor–Green vortex's cores); at a free surface it
+    /// would push the fluid apart.
+    pub background_pressure: f32,
 }
 
 impl Default for FluidParams {
@@ -166,6 +173,7 @@ impl FluidParams {
             surface_tension: 0.0,
             surface_threshold: 7.065,
             clamp_negative_pressure: true,
+            background_pressure: 0.0,
         }
     }
 
@@ -190,17 +198,23 @@ impl FluidParams {
         (f64::from(self.rest_density) / sum) as f32
     }
 
-    /// Pressure at density `rho`, with the clamp applied; per lane for a
-    /// SIMD `R`.
+    /// Pressure at density `rho`, with the clamp applied, plus the
+    /// background pressure; per lane for a SIMD `R`.
     #[inline]
     pub fn pressure<R: Real>(&self, rho: R) -> R {
         let p = self.eos.pressure(rho, self.rest_density);
-        if self.clamp_negative_pressure {
+        let p = if self.clamp_negative_pressure {
             // `f32::max(p, 0)`: zero for NaN `p` too.
             let zero = R::splat(0.0);
             R::select(p.gt(zero), p, zero)
         } else {
             p
+        };
+        if self.background_pressure == 0.0 {
+            // No addition: the same bits as without the option.
+            p
+        } else {
+            p + R::splat(self.background_pressure)
         }
     }
 
@@ -213,6 +227,7 @@ impl FluidParams {
         non_negative("viscosity", self.viscosity)?;
         non_negative("surface_tension", self.surface_tension)?;
         non_negative("surface_threshold", self.surface_threshold)?;
+        non_negative("background_pressure", self.background_pressure)?;
         match self.eos {
             EquationOfState::Linear { stiffness } => positive("stiffness", stiffness),
             EquationOfState::Tait {

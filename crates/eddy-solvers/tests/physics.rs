@@ -883,3 +883,45 @@ fn the_time_step_says_which_bound_decided_it() {
         0.125 * (2.0 * dx) * (2.0 * dx) / (2000.0 / 1000.0)
     );
 }
+
+/// The internal energy is the integral of `p/ρ²`: its derivative by
+/// central differences is the pressure the solver applies over `ρ²`, for
+/// each equation of state, with and without the clamp and a background
+/// pressure.
+#[test]
+fn internal_energy_is_the_integral_of_the_applied_pressure() {
+    let mut fluids = Vec::new();
+    for eos in [
+        EquationOfState::Linear { stiffness: 400.0 },
+        EquationOfState::Tait {
+            speed_of_sound: 20.0,
+            gamma: 7.0,
+        },
+        EquationOfState::Tait {
+            speed_of_sound: 20.0,
+            gamma: 1.0,
+        },
+    ] {
+        for clamp in [true, false] {
+            for background in [0.0, 5_000.0] {
+                let mut f = FluidParams::water();
+                f.eos = eos;
+                f.clamp_negative_pressure = clamp;
+                f.background_pressure = background;
+                fluids.push(f);
+            }
+        }
+    }
+    for f in fluids {
+        assert_eq!(f.internal_energy(1000.0), 0.0, "{f:?}: zero at rest");
+        for rho in [900.0f32, 990.0, 1010.0, 1100.0] {
+            let d = 0.01f32;
+            let de = (f.internal_energy(rho + d) - f.internal_energy(rho - d)) / f64::from(2.0 * d);
+            let p = f64::from(f.pressure(rho)) / f64::from(rho).powi(2);
+            assert!(
+                (de - p).abs() <= 1e-3 * p.abs().max(1e-3),
+                "{f:?} at {rho}: de/dρ {de}, p/ρ² {p}"
+            );
+        }
+    }
+}

@@ -156,8 +156,10 @@ pub struct Fluid {
     pub surface_threshold: f32,
     /// Whether negative pressure is clamped to zero.
     pub clamp_negative: u32,
+    /// Background pressure, Pa, added after the clamp.
+    pub background_pressure: f32,
     /// Padding to WGSL's 16-byte struct alignment.
-    pub pad: [u32; 3],
+    pub pad: [u32; 2],
 }
 
 /// Mirrors WGSL `Plane`: a wall.

@@ -73,7 +73,7 @@ fn params_matches_its_wgsl_struct() {
             origin, cell, dims, inv_cell, gravity, h, h2, inv_h, inv_h2, poly6_value,
             poly6_curvature, gradient_curvature, viscosity_curvature, dt, integrator, started,
             any_viscosity, restitution, push_distance, table_step, table_len,
-            density_value, pad),
+            density_value, periodic, pad, box_min, box_size),
     );
 }
 
@@ -83,7 +83,7 @@ fn fluid_matches_its_wgsl_struct() {
         "Fluid",
         size_of::<Fluid>(),
         fields!(Fluid: mass, rest_density, eos, stiffness, gamma, viscosity, surface_tension,
-            surface_threshold, clamp_negative, pad),
+            surface_threshold, clamp_negative, background_pressure, pad),
     );
 }
 

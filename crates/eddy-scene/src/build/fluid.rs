@@ -63,6 +63,7 @@ pub(super) fn fluid_params(
     set(&f.viscosity, &mut fluid.viscosity);
     set(&f.surface_tension, &mut fluid.surface_tension);
     set(&f.surface_threshold, &mut fluid.surface_threshold);
+    set(&f.background_pressure, &mut fluid.background_pressure);
     if let Some(e) = &f.eos {
         fluid.eos = match *e.get_ref() {
             RawEos::Linear { stiffness } => EquationOfState::Linear { stiffness },
@@ -88,6 +89,7 @@ pub(super) fn fluid_params(
                 ("viscosity", span(&f.viscosity)),
                 ("surface_tension", span(&f.surface_tension)),
                 ("surface_threshold", span(&f.surface_threshold)),
+                ("background_pressure", span(&f.background_pressure)),
                 ("stiffness", eos.clone()),
                 ("speed_of_sound", eos.clone()),
                 ("gamma", eos.clone()),

@@ -193,7 +193,8 @@ fn fluid_data(fluids: &[FluidParams], masses: &[f32]) -> Vec<layout::Fluid> {
                 surface_tension: f.surface_tension,
                 surface_threshold: f.surface_threshold,
                 clamp_negative: u32::from(f.clamp_negative_pressure),
-                pad: [0; 3],
+                background_pressure: f.background_pressure,
+                pad: [0; 2],
             }
         })
         .collect()

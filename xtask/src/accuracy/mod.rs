@@ -1,0 +1,440 @@
+//! `cargo xtask accuracy`: error against run time, on problems whose
+//! answers are known (see [`problems`]).
+//!
+//! For each problem a sweep: three resolution levels (each doubling the
+//! particles per length) for the default consistent preset and for
+//! `muller2003`, each at two CFL numbers; every neighbour structure at the
+//! middle level (same physics, different time); the serial backend beside
+//! rayon at the first level, and wgpu where an adapter exists. One row per
+//! run; the observed convergence order between levels; a Markdown table,
+//! CSV and JSON; and an SVG plot per problem of error against wall time,
+//! the Pareto front marked. `--quick` runs the first level of each problem
+//! on rayon and fails if its error passes the problem's stated bound.
+
+mod plot;
+pub(crate) mod problems;
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use eddy_rayon::{Rayon, RayonBackend};
+use eddy_solvers::{Backend, ModelPreset, Serial, SerialBackend, Setup, TimeStep};
+use eddy_spatial::StructureKind;
+use eddy_wgpu::{GpuBackend, GpuContext};
+
+use problems::{Measured, Observed, Problem};
+
+/// Options of `cargo xtask accuracy`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The first level of each problem on rayon only, each error checked
+    /// against its bound (CI).
+    #[arg(long)]
+    quick: bool,
+    /// Print the rows as JSON instead of the Markdown table.
+    #[arg(long)]
+    json: bool,
+    /// Only this problem (hydrostatic, dam-break, taylor-green, poiseuille).
+    #[arg(long)]
+    problem: Option<String>,
+    /// Only this resolution level (0, 1 or 2; with --quick in place of 0).
+    #[arg(long)]
+    level: Option<usize>,
+    /// Write docs/accuracy.md-style Markdown, CSV, JSON and SVG plots into
+    /// this directory (the plots as `accuracy-PROBLEM.svg`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Which backend ran a row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum BackendKind {
+    Serial,
+    Rayon,
+    Wgpu,
+}
+
+impl BackendKind {
+    fn name(self) -> &'static str {
+        match self {
+            BackendKind::Serial => "serial",
+            BackendKind::Rayon => "rayon",
+            BackendKind::Wgpu => "wgpu",
+        }
+    }
+}
+
+/// One configuration of a problem.
+#[derive(Debug, Clone, Copy)]
+struct Config {
+    level: usize,
+    preset: ModelPreset,
+    cfl: f32,
+    structure: StructureKind,
+    backend: BackendKind,
+}
+
+impl Config {
+    /// The family a row belongs to in the plots: what changes between
+    /// levels stays.
+    fn family(&self) -> String {
+        format!(
+            "{}, CFL {}, {}, {}",
+            self.preset.name(),
+            self.cfl,
+            self.structure.name(),
+            self.backend.name()
+        )
+    }
+}
+
+/// One run.
+#[derive(Debug, Clone, serde::Serialize)]
+pub(crate) struct Row {
+    pub problem: &'static str,
+    pub family: String,
+    pub preset: &'static str,
+    pub cfl: f32,
+    pub structure: &'static str,
+    pub backend: &'static str,
+    pub level: usize,
+    pub resolution: usize,
+    pub particles: usize,
+    pub steps: u64,
+    pub seconds: f64,
+    pub error: f64,
+    pub secondary: f64,
+    /// `log2(error(level − 1) / error(level))` within the family.
+    pub order: Option<f64>,
+}
+
+/// The configurations of a full sweep (or `--quick`'s one).
+fn configs(quick: bool, gpu: bool) -> Vec<Config> {
+    let base = Config {
+        level: 0,
+        preset: ModelPreset::Consistent,
+        cfl: TimeStep::DEFAULT_CFL,
+        structure: StructureKind::Uniform,
+        backend: BackendKind::Rayon,
+    };
+    if quick {
+        return vec![base];
+    }
+    let mut out = Vec::new();
+    for preset in [ModelPreset::Consistent, ModelPreset::Muller2003] {
+        for cfl in [TimeStep::DEFAULT_CFL, 0.5 * TimeStep::DEFAULT_CFL] {
+            for level in 0..3 {
+                out.push(Config {
+                    level,
+                    preset,
+                    cfl,
+                    ..base
+                });
+            }
+        }
+    }
+    for structure in [
+        StructureKind::Hashed,
+        StructureKind::Buckets,
+        StructureKind::Sliced,
+    ] {
+        out.push(Config {
+            level: 1,
+            structure,
+            ..base
+        });
+    }
+    out.push(Config {
+        structure: StructureKind::BruteForce,
+        ..base
+    });
+    out.push(Config {
+        backend: BackendKind::Serial,
+        ..base
+    });
+    if gpu {
+        for level in 0..2 {
+            out.push(Config {
+                level,
+                backend: BackendKind::Wgpu,
+                ..base
+            });
+        }
+    }
+    out
+}
+
+/// The problem's setup for a configuration.
+fn setup_of(problem: &Problem, c: &Config) -> Setup {
+    let mut s = (problem.setup)(problem.levels[c.level]);
+    s.model = c.preset.model();
+    if c.preset == ModelPreset::Muller2003 && !s.walls.planes.is_empty() {
+        // The paper's walls (its no-slip flags stay).
+        s.walls.model = eddy_solvers::BoundaryModel::Harada {
+            push_distance: 0.5 * s.spacing,
+        };
+    }
+    if let TimeStep::Adaptive { max_dt, .. } = s.time_step {
+        s.time_step = TimeStep::Adaptive { cfl: c.cfl, max_dt };
+    }
+    s.neighbours = c.structure;
+    s
+}
+
+/// Steps `sim` to each of `times` and keeps the state there.
+fn observe(mut sim: impl Backend, times: &[f64]) -> Result<(Observed, u64), String> {
+    let mut states = Vec::new();
+    for &t in times {
+        while sim.time() < t - 1e-9 {
+            sim.step().map_err(|e| e.to_string())?;
+        }
+        states.push((
+            sim.time(),
+            sim.read_state().map_err(|e| e.to_string())?.clone(),
+        ));
+    }
+    Ok((Observed { states }, sim.steps()))
+}
+
+fn run_one(problem: &Problem, c: &Config, gpu: Option<&GpuContext>) -> Result<Row, String> {
+    let setup = setup_of(problem, c);
+    let times = (problem.times)(&setup);
+    let particles = setup.positions.len();
+    let start = Instant::now();
+    let (observed, steps) = match c.backend {
+        BackendKind::Serial => observe(
+            SerialBackend::new(setup.clone(), Serial).map_err(|e| e.to_string())?,
+            &times,
+        )?,
+        BackendKind::Rayon => observe(
+            RayonBackend::new(setup.clone(), Rayon::global()).map_err(|e| e.to_string())?,
+            &times,
+        )?,
+        BackendKind::Wgpu => {
+            let gpu = gpu.ok_or("no GPU adapter")?;
+            observe(
+                GpuBackend::new(setup.clone(), gpu.clone()).map_err(|e| e.to_string())?,
+                &times,
+            )?
+        }
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    let Measured { error, secondary } = (problem.measure)(&setup, &observed);
+    Ok(Row {
+        problem: problem.name,
+        family: c.family(),
+        preset: c.preset.name(),
+        cfl: c.cfl,
+        structure: c.structure.name(),
+        backend: c.backend.name(),
+        level: c.level,
+        resolution: problem.levels[c.level],
+        particles,
+        steps,
+        seconds,
+        error,
+        secondary,
+        order: None,
+    })
+}
+
+/// Fills each row's observed order from the level below it in its family.
+fn convergence_orders(rows: &mut [Row]) {
+    for k in 0..rows.len() {
+        let below = rows[..k].iter().rev().find(|r| {
+            r.problem == rows[k].problem
+                && r.family == rows[k].family
+                && r.level + 1 == rows[k].level
+        });
+        rows[k].order = below.map(|b| (b.error / rows[k].error).log2());
+    }
+}
+
+/// Runs the sweep.
+pub fn run(args: &Args) -> Result<(), String> {
+    let problems: Vec<Problem> = problems::all()
+        .into_iter()
+        .filter(|p| args.problem.as_deref().is_none_or(|n| n == p.name))
+        .collect();
+    if problems.is_empty() {
+        let names: Vec<&str> = problems::all().iter().map(|p| p.name).collect();
+        return Err(format!(
+            "unknown problem `{}`; expected one of: {}",
+            args.problem.as_deref().unwrap_or(""),
+            names.join(", ")
+        ));
+    }
+    let gpu = if args.quick {
+        None
+    } else {
+        eddy_wgpu::context_or_skip("the wgpu rows of cargo xtask accuracy")
+            .map_err(|e| e.to_string())?
+    };
+    let mut configs = configs(args.quick, gpu.is_some());
+    if let Some(level) = args.level {
+        if level > 2 {
+            return Err(format!("--level {level}: the levels are 0, 1 and 2"));
+        }
+        if args.quick {
+            configs.iter_mut().for_each(|c| c.level = level);
+        }
+        configs.retain(|c| c.level == level);
+    }
+    let mut rows = Vec::new();
+    let mut failures = Vec::new();
+    for problem in &problems {
+        for c in &configs {
+            let row = run_one(problem, c, gpu.as_ref())
+                .map_err(|e| format!("{} ({}): {e}", problem.name, c.family()))?;
+            eprintln!(
+                "{:<13} {:<48} level {} ({:>3}/unit, {:>6} particles): error {:.4}, {:.1} s",
+                row.problem,
+                row.family,
+                row.level,
+                row.resolution,
+                row.particles,
+                row.error,
+                row.seconds
+            );
+            // (A NaN error fails too.)
+            if args.quick && (row.error.is_nan() || row.error > problem.quick_bound) {
+                failures.push(format!(
+                    "{}: error {:.4} at level 0 is over its bound {}",
+                    problem.name, row.error, problem.quick_bound
+                ));
+            }
+            rows.push(row);
+        }
+    }
+    convergence_orders(&mut rows);
+    let machine = crate::machine::describe();
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{}", markdown(&problems, &rows, &machine, None));
+    }
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let mut plots = Vec::new();
+        for p in &problems {
+            let ours: Vec<&Row> = rows.iter().filter(|r| r.problem == p.name).collect();
+            let file = format!("accuracy-{}.svg", p.name);
+            plot::error_against_time(&dir.join(&file), p, &ours)?;
+            plots.push((p.name, file));
+        }
+        let write = |name: &str, text: String| {
+            std::fs::write(dir.join(name), text).map_err(|e| format!("{name}: {e}"))
+        };
+        write(
+            "accuracy.md",
+            markdown(&problems, &rows, &machine, Some(&plots)),
+        )?;
+        write("accuracy.csv", csv(&rows))?;
+        write(
+            "accuracy.json",
+            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?,
+        )?;
+    }
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(failures.join("; "))
+    }
+}
+
+fn csv(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "problem,preset,cfl,structure,backend,level,resolution,particles,steps,seconds,error,secondary,order\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{:.3},{:.6},{:.6},{}",
+            r.problem,
+            r.preset,
+            r.cfl,
+            r.structure,
+            r.backend,
+            r.level,
+            r.resolution,
+            r.particles,
+            r.steps,
+            r.seconds,
+            r.error,
+            r.secondary,
+            r.order.map_or(String::new(), |o| format!("{o:.2}"))
+        );
+    }
+    s
+}
+
+/// Rows on the Pareto front of error against time: none both faster and
+/// more accurate.
+pub(crate) fn pareto(rows: &[&Row]) -> Vec<usize> {
+    (0..rows.len())
+        .filter(|&i| {
+            !rows.iter().any(|o| {
+                o.seconds <= rows[i].seconds
+                    && o.error <= rows[i].error
+                    && (o.seconds < rows[i].seconds || o.error < rows[i].error)
+            })
+        })
+        .collect()
+}
+
+fn markdown(
+    problems: &[Problem],
+    rows: &[Row],
+    machine: &str,
+    plots: Option<&[(&str, String)]>,
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "Machine: {machine}.\n");
+    for p in problems {
+        let ours: Vec<&Row> = rows.iter().filter(|r| r.problem == p.name).collect();
+        let front = pareto(&ours);
+        let _ = writeln!(s, "## {}\n", p.name);
+        let _ = writeln!(
+            s,
+            "Answer: {}. Error: {}; secondary: {}. Goal at the finest level: {:.0} %.\n",
+            p.answer,
+            p.error_is,
+            p.secondary_is,
+            100.0 * p.goal
+        );
+        if let Some(plots) = plots
+            && let Some((_, file)) = plots.iter().find(|(n, _)| *n == p.name)
+        {
+            let _ = writeln!(s, "![error against wall time, {}]({file})\n", p.name);
+        }
+        let _ = writeln!(
+            s,
+            "| preset | CFL | structure | backend | per unit | particles | steps | wall s | error | secondary | order | Pareto |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+        for (k, r) in ours.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.2} % | {:.4} | {} | {} |",
+                r.preset,
+                r.cfl,
+                r.structure,
+                r.backend,
+                r.resolution,
+                r.particles,
+                r.steps,
+                r.seconds,
+                100.0 * r.error,
+                r.secondary,
+                r.order.map_or("".into(), |o| format!("{o:.2}")),
+                if front.contains(&k) { "yes" } else { "" }
+            );
+        }
+        s.push('\n');
+    }
+    s
+}
