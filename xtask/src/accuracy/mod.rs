@@ -41,6 +41,10 @@ pub struct Args {
     /// Only this resolution level (0, 1 or 2; with --quick in place of 0).
     #[arg(long)]
     level: Option<usize>,
+    /// Make the report from the rows of an earlier run's accuracy.json
+    /// instead of running (with --out: the Markdown and plots again).
+    #[arg(long)]
+    from: Option<PathBuf>,
     /// Write docs/accuracy.md-style Markdown, CSV, JSON and SVG plots into
     /// this directory (the plots as `accuracy-PROBLEM.svg`).
     #[arg(long)]
@@ -90,14 +94,14 @@ impl Config {
 }
 
 /// One run.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Row {
-    pub problem: &'static str,
+    pub problem: String,
     pub family: String,
-    pub preset: &'static str,
+    pub preset: String,
     pub cfl: f32,
-    pub structure: &'static str,
-    pub backend: &'static str,
+    pub structure: String,
+    pub backend: String,
     pub level: usize,
     pub resolution: usize,
     pub particles: usize,
@@ -222,12 +226,12 @@ fn run_one(problem: &Problem, c: &Config, gpu: Option<&GpuContext>) -> Result<Ro
     let seconds = start.elapsed().as_secs_f64();
     let Measured { error, secondary } = (problem.measure)(&setup, &observed);
     Ok(Row {
-        problem: problem.name,
+        problem: problem.name.into(),
         family: c.family(),
-        preset: c.preset.name(),
+        preset: c.preset.name().into(),
         cfl: c.cfl,
-        structure: c.structure.name(),
-        backend: c.backend.name(),
+        structure: c.structure.name().into(),
+        backend: c.backend.name().into(),
         level: c.level,
         resolution: problem.levels[c.level],
         particles,
@@ -264,6 +268,24 @@ pub fn run(args: &Args) -> Result<(), String> {
             args.problem.as_deref().unwrap_or(""),
             names.join(", ")
         ));
+    }
+    if let Some(file) = &args.from {
+        let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
+        // A report, or the bare rows of one (measured here).
+        let report: Report = serde_json::from_str(&text)
+            .or_else(|_| {
+                serde_json::from_str(&text).map(|rows| Report {
+                    machine: crate::machine::describe(),
+                    rows,
+                })
+            })
+            .map_err(|e| format!("{}: {e}", file.display()))?;
+        let rows: Vec<Row> = report
+            .rows
+            .into_iter()
+            .filter(|r| problems.iter().any(|p| p.name == r.problem))
+            .collect();
+        return write_reports(args, &problems, &rows, &report.machine);
     }
     let gpu = if args.quick {
         None
@@ -308,19 +330,44 @@ pub fn run(args: &Args) -> Result<(), String> {
         }
     }
     convergence_orders(&mut rows);
-    let machine = crate::machine::describe();
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
-        );
+    write_reports(args, &problems, &rows, &crate::machine::describe())?;
+    if failures.is_empty() {
+        Ok(())
     } else {
-        print!("{}", markdown(&problems, &rows, &machine, None));
+        Err(failures.join("; "))
+    }
+}
+
+/// What accuracy.json holds: the machine and the rows.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Report {
+    machine: String,
+    rows: Vec<Row>,
+}
+
+/// Prints the table (or JSON) and, with `--out`, writes every report.
+fn write_reports(
+    args: &Args,
+    problems: &[Problem],
+    rows: &[Row],
+    machine: &str,
+) -> Result<(), String> {
+    let json = || {
+        serde_json::to_string_pretty(&Report {
+            machine: machine.to_owned(),
+            rows: rows.to_vec(),
+        })
+        .map_err(|e| e.to_string())
+    };
+    if args.json {
+        println!("{}", json()?);
+    } else {
+        print!("{}", markdown(problems, rows, machine, None));
     }
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let mut plots = Vec::new();
-        for p in &problems {
+        for p in problems {
             let ours: Vec<&Row> = rows.iter().filter(|r| r.problem == p.name).collect();
             let file = format!("accuracy-{}.svg", p.name);
             plot::error_against_time(&dir.join(&file), p, &ours)?;
@@ -331,19 +378,12 @@ pub fn run(args: &Args) -> Result<(), String> {
         };
         write(
             "accuracy.md",
-            markdown(&problems, &rows, &machine, Some(&plots)),
+            markdown(problems, rows, machine, Some(&plots)),
         )?;
-        write("accuracy.csv", csv(&rows))?;
-        write(
-            "accuracy.json",
-            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?,
-        )?;
+        write("accuracy.csv", csv(rows))?;
+        write("accuracy.json", json()?)?;
     }
-    if failures.is_empty() {
-        Ok(())
-    } else {
-        Err(failures.join("; "))
-    }
+    Ok(())
 }
 
 fn csv(rows: &[Row]) -> String {
@@ -386,6 +426,103 @@ pub(crate) fn pareto(rows: &[&Row]) -> Vec<usize> {
         .collect()
 }
 
+/// A reading of one problem's rows, from the rows: what resolution
+/// buys and costs, whether the default preset beats `muller2003`, what the
+/// time step and the structures change, and the goal.
+fn reading(p: &Problem, rows: &[&Row]) -> String {
+    let find = |preset: &str, cfl: f32, structure: &str, backend: &str, level: usize| {
+        rows.iter().find(|r| {
+            r.preset == preset
+                && r.cfl == cfl
+                && r.structure == structure
+                && r.backend == backend
+                && r.level == level
+        })
+    };
+    let (d, m) = (
+        ModelPreset::Consistent.name(),
+        ModelPreset::Muller2003.name(),
+    );
+    let cfl = TimeStep::DEFAULT_CFL;
+    let mut out = Vec::new();
+    if let (Some(a), Some(b)) = (
+        find(d, cfl, "uniform", "rayon", 1),
+        find(d, cfl, "uniform", "rayon", 2),
+    ) {
+        out.push(format!(
+            "With the default preset, doubling the particles per length (level 1 to 2) costs {:.1}× the wall time and {} the error ({:.2} % to {:.2} %, observed order {:.2}).",
+            b.seconds / a.seconds.max(1e-9),
+            if b.error < a.error { "lowers" } else { "does not lower" },
+            100.0 * a.error,
+            100.0 * b.error,
+            (a.error / b.error).log2()
+        ));
+    }
+    let wins = (0..3)
+        .filter(|&l| {
+            matches!((find(d, cfl, "uniform", "rayon", l), find(m, cfl, "uniform", "rayon", l)),
+                (Some(a), Some(b)) if a.error < b.error)
+        })
+        .count();
+    out.push(format!(
+        "The default preset has the lower error at {wins} of 3 levels against `muller2003`."
+    ));
+    if let (Some(a), Some(b)) = (
+        find(d, cfl, "uniform", "rayon", 2),
+        find(d, 0.5 * cfl, "uniform", "rayon", 2),
+    ) {
+        out.push(format!(
+            "Halving the CFL number at the finest level costs {:.1}× the time and moves the error from {:.2} % to {:.2} %.",
+            b.seconds / a.seconds.max(1e-9),
+            100.0 * a.error,
+            100.0 * b.error
+        ));
+    }
+    let level1: Vec<&&Row> = rows
+        .iter()
+        .filter(|r| r.level == 1 && r.preset == d && r.cfl == cfl && r.backend == "rayon")
+        .collect();
+    if level1.len() > 1 {
+        let (lo, hi) = level1.iter().fold((f64::MAX, f64::MIN), |(a, b), r| {
+            (a.min(r.error), b.max(r.error))
+        });
+        let (tlo, thi) = level1.iter().fold((f64::MAX, f64::MIN), |(a, b), r| {
+            (a.min(r.seconds), b.max(r.seconds))
+        });
+        out.push(format!(
+            "At level 1 the {} structures give errors from {:.2} % to {:.2} % in {:.1} to {:.1} s: the structure changes the time{}.",
+            level1.len(),
+            100.0 * lo,
+            100.0 * hi,
+            tlo,
+            thi,
+            if hi - lo <= 0.01 * hi.max(1e-12) + 1e-4 {
+                ", not the error"
+            } else {
+                " and, through the order of its sums or the buckets' drops, the error too"
+            }
+        ));
+    }
+    if let Some(best) = rows
+        .iter()
+        .filter(|r| r.level == 2)
+        .min_by(|a, b| a.error.total_cmp(&b.error))
+    {
+        out.push(format!(
+            "Goal at the finest level, {:.0} %: {} (best {:.2} %, {}).",
+            100.0 * p.goal,
+            if best.error <= p.goal {
+                "met"
+            } else {
+                "not met"
+            },
+            100.0 * best.error,
+            best.family
+        ));
+    }
+    out.join(" ")
+}
+
 fn markdown(
     problems: &[Problem],
     rows: &[Row],
@@ -393,6 +530,22 @@ fn markdown(
     plots: Option<&[(&str, String)]>,
 ) -> String {
     let mut s = String::new();
+    if plots.is_some() {
+        let _ = writeln!(
+            s,
+            "# Accuracy: error against run time\n\n\
+             Generated by `cargo xtask accuracy --out docs` (re-rendered from its JSON with `--from \
+             docs/accuracy.json`). Each problem has an answer known independently of Eddy; each row \
+             is one run: model preset, CFL number, neighbour structure, backend and resolution \
+             (particles per length unit of the problem, doubling from level to level), its \
+             particles, steps and wall time, its error, a secondary figure, and the observed \
+             convergence order from the level below in the same family (`log2` of the error \
+             ratio). The plots show error against wall time on log–log axes, one colour and \
+             marker per family, joined across levels; the dashed line is the Pareto front (no run \
+             both faster and more accurate). Wall times are whole runs on a shared machine: \
+             single measurements, good to about 10 %.\n"
+        );
+    }
     let _ = writeln!(s, "Machine: {machine}.\n");
     for p in problems {
         let ours: Vec<&Row> = rows.iter().filter(|r| r.problem == p.name).collect();
@@ -410,6 +563,10 @@ fn markdown(
             && let Some((_, file)) = plots.iter().find(|(n, _)| *n == p.name)
         {
             let _ = writeln!(s, "![error against wall time, {}]({file})\n", p.name);
+        }
+        let _ = writeln!(s, "{}\n", reading(p, &ours));
+        if !p.notes.is_empty() {
+            let _ = writeln!(s, "{}\n", p.notes);
         }
         let _ = writeln!(
             s,

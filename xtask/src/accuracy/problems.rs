@@ -44,6 +44,8 @@ pub struct Problem {
     pub quick_bound: f64,
     /// The goal for the finest level.
     pub goal: f64,
+    /// What limits the error, as far as we know (for the report).
+    pub notes: &'static str,
     /// The setup at a resolution.
     pub setup: fn(usize) -> Setup,
     /// The times to observe at, s.
@@ -64,6 +66,7 @@ pub fn all() -> Vec<Problem> {
             // Measured 0.34 at level 0 (the floor layer packs densest).
             quick_bound: 0.45,
             goal: 0.02,
+            notes: "Most of the error is the floor layer: the wall-pressure walls' force is the gradient of the wall density's internal energy, half what a mirrored wall pressure would give, so the bottom layer settles about a quarter spacing above the floor instead of half and reads tens of percent high; from four spacings up every layer is within about 2 % (crates/eddy-solvers/tests/hydrostatic.rs).",
             setup: hydrostatic_setup,
             times: hydrostatic_times,
             measure: hydrostatic_measure,
@@ -77,6 +80,7 @@ pub fn all() -> Vec<Problem> {
             // Measured 0.173 at level 0.
             quick_bound: 0.25,
             goal: 0.10,
+            notes: "The front leads the laboratory's from the start (an early offset; its late speed is close to theirs): see docs/validation.md for what was tried.",
             setup: dam_break_setup,
             times: dam_break_times,
             measure: dam_break_measure,
@@ -91,6 +95,7 @@ pub fn all() -> Vec<Problem> {
             // (see docs/accuracy.md); a regression bound only.
             quick_bound: 3.0,
             goal: 0.05,
+            notes: "Plain weakly compressible SPH loses this vortex: its strain stretches the particle lattice (by e^(kUt)), the density sum of a stretched arrangement reads several percent high, and the pressure that follows turns the vortex's kinetic energy into compression within 0.1 s (with ν = 0 total energy is kept to 2 % while the kinetic energy falls by 80 % and rings back); viscosity then damps the particle noise far faster than the smooth field. Tried without a cure: a background pressure up to ρ0 c², CFL 0.1, Wendland C2, a support of 3 spacings (best, 51 %). What cures it in the literature is a transport-velocity or particle-shifting correction (Adami et al. 2013), which Eddy does not have yet.",
             setup: taylor_green_setup,
             times: taylor_green_times,
             measure: taylor_green_measure,
@@ -104,6 +109,7 @@ pub fn all() -> Vec<Problem> {
             // Measured 0.119 at level 0.
             quick_bound: 0.16,
             goal: 0.02,
+            notes: "The no-slip plates are Müller's viscosity against the walls at rest with Morris et al.'s mirrored velocity (a table of the wall lattice); the steady centre-line speed comes out a few percent high (the effective plates sit a little outside the geometric ones).",
             setup: poiseuille_setup,
             times: poiseuille_times,
             measure: poiseuille_measure,
