@@ -3,7 +3,8 @@
 //!
 //! For each problem a sweep: three resolution levels (each doubling the
 //! particles per length) for the default consistent preset and for
-//! `muller2003`, each at two CFL numbers; every neighbour structure at the
+//! `muller2003`, each at two CFL numbers, and the consistent preset with
+//! Wendland C2 in place of the cubic spline; every neighbour structure at the
 //! middle level (same physics, different time); the serial backend beside
 //! rayon at the first level, and wgpu where an adapter exists. One row per
 //! run; the observed convergence order between levels; a Markdown table,
@@ -19,6 +20,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use eddy_rayon::{Rayon, RayonBackend};
+use eddy_solvers::eddy_kernels::KernelKind;
 use eddy_solvers::{Backend, ModelPreset, Serial, SerialBackend, Setup, TimeStep};
 use eddy_spatial::StructureKind;
 use eddy_wgpu::{GpuBackend, GpuContext};
@@ -35,7 +37,7 @@ pub struct Args {
     /// Print the rows as JSON instead of the Markdown table.
     #[arg(long)]
     json: bool,
-    /// Only this problem (hydrostatic, dam-break, taylor-green, poiseuille).
+    /// Only this problem (hydrostatic, dam-break, taylor-green, poiseuille, laplace).
     #[arg(long)]
     problem: Option<String>,
     /// Only this resolution level (0, 1 or 2; with --quick in place of 0).
@@ -74,6 +76,8 @@ impl BackendKind {
 struct Config {
     level: usize,
     preset: ModelPreset,
+    /// A kernel for density and gradient in place of the preset's.
+    kernel: Option<KernelKind>,
     cfl: f32,
     structure: StructureKind,
     backend: BackendKind,
@@ -84,8 +88,10 @@ impl Config {
     /// levels stays.
     fn family(&self) -> String {
         format!(
-            "{}, CFL {}, {}, {}",
+            "{}{}, CFL {}, {}, {}",
             self.preset.name(),
+            self.kernel
+                .map_or(String::new(), |k| format!(" ({})", k.name())),
             self.cfl,
             self.structure.name(),
             self.backend.name()
@@ -102,6 +108,9 @@ pub(crate) struct Row {
     pub cfl: f32,
     pub structure: String,
     pub backend: String,
+    /// The kernel for density and gradient where it is not the preset's.
+    #[serde(default)]
+    pub kernel_override: Option<String>,
     pub level: usize,
     pub resolution: usize,
     pub particles: usize,
@@ -118,6 +127,7 @@ fn configs(quick: bool, gpu: bool) -> Vec<Config> {
     let base = Config {
         level: 0,
         preset: ModelPreset::Consistent,
+        kernel: None,
         cfl: TimeStep::DEFAULT_CFL,
         structure: StructureKind::Uniform,
         backend: BackendKind::Rayon,
@@ -137,6 +147,15 @@ fn configs(quick: bool, gpu: bool) -> Vec<Config> {
                 });
             }
         }
+    }
+    // The kernel choice where it differs: Wendland C2 for density and
+    // gradient in the consistent preset.
+    for level in 0..3 {
+        out.push(Config {
+            level,
+            kernel: Some(KernelKind::WendlandC2),
+            ..base
+        });
     }
     for structure in [
         StructureKind::Hashed,
@@ -173,6 +192,10 @@ fn configs(quick: bool, gpu: bool) -> Vec<Config> {
 fn setup_of(problem: &Problem, c: &Config) -> Setup {
     let mut s = (problem.setup)(problem.levels[c.level]);
     s.model = c.preset.model();
+    if let Some(k) = c.kernel {
+        s.model.density_kernel = k;
+        s.model.gradient_kernel = k;
+    }
     if c.preset == ModelPreset::Muller2003 && !s.walls.planes.is_empty() {
         // The paper's walls (its no-slip flags stay).
         s.walls.model = eddy_solvers::BoundaryModel::Harada {
@@ -232,6 +255,7 @@ fn run_one(problem: &Problem, c: &Config, gpu: Option<&GpuContext>) -> Result<Ro
         cfl: c.cfl,
         structure: c.structure.name().into(),
         backend: c.backend.name().into(),
+        kernel_override: c.kernel.map(|k| k.name().to_owned()),
         level: c.level,
         resolution: problem.levels[c.level],
         particles,
@@ -388,14 +412,15 @@ fn write_reports(
 
 fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
-        "problem,preset,cfl,structure,backend,level,resolution,particles,steps,seconds,error,secondary,order\n",
+        "problem,preset,kernel_override,cfl,structure,backend,level,resolution,particles,steps,seconds,error,secondary,order\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{:.3},{:.6},{:.6},{}",
+            "{},{},{},{},{},{},{},{},{},{},{:.3},{:.6},{:.6},{}",
             r.problem,
             r.preset,
+            r.kernel_override.as_deref().unwrap_or(""),
             r.cfl,
             r.structure,
             r.backend,
@@ -437,6 +462,7 @@ fn reading(p: &Problem, rows: &[&Row]) -> String {
                 && r.structure == structure
                 && r.backend == backend
                 && r.level == level
+                && r.kernel_override.is_none()
         })
     };
     let (d, m) = (
@@ -478,9 +504,28 @@ fn reading(p: &Problem, rows: &[&Row]) -> String {
             100.0 * b.error
         ));
     }
+    if let (Some(a), Some(b)) = (
+        find(d, cfl, "uniform", "rayon", 2),
+        rows.iter()
+            .find(|r| r.level == 2 && r.kernel_override.is_some() && r.cfl == cfl),
+    ) {
+        out.push(format!(
+            "With {} in place of the cubic spline the finest level's error is {:.2} % (cubic spline: {:.2} %), in {:.1}× the time.",
+            b.kernel_override.as_deref().unwrap_or("another kernel"),
+            100.0 * b.error,
+            100.0 * a.error,
+            b.seconds / a.seconds.max(1e-9)
+        ));
+    }
     let level1: Vec<&&Row> = rows
         .iter()
-        .filter(|r| r.level == 1 && r.preset == d && r.cfl == cfl && r.backend == "rayon")
+        .filter(|r| {
+            r.level == 1
+                && r.preset == d
+                && r.cfl == cfl
+                && r.backend == "rayon"
+                && r.kernel_override.is_none()
+        })
         .collect();
     if level1.len() > 1 {
         let (lo, hi) = level1.iter().fold((f64::MAX, f64::MIN), |(a, b), r| {
@@ -577,7 +622,9 @@ fn markdown(
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.2} % | {:.4} | {} | {} |",
-                r.preset,
+                r.kernel_override
+                    .as_ref()
+                    .map_or(r.preset.clone(), |k| format!("{} ({k})", r.preset)),
                 r.cfl,
                 r.structure,
                 r.backend,

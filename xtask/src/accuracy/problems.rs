@@ -114,6 +114,21 @@ pub fn all() -> Vec<Problem> {
             times: poiseuille_times,
             measure: poiseuille_measure,
         },
+        Problem {
+            name: "laplace",
+            error_is: "relative error of the pressure inside a drop at rest against Laplace's jump 2σ/R, averaged over 0.5–1 s",
+            secondary_is: "the inside pressure, Pa (Laplace: 100 Pa)",
+            answer: "Δp = 2σ/R for a sphere (Young–Laplace), σ = 5 N/m, R = 0.1 m, no gravity",
+            levels: [5, 10, 20],
+            // Measured 1.72 at level 0 (the force does not converge: see
+            // the notes); a regression bound.
+            quick_bound: 2.3,
+            goal: 0.05,
+            notes: "Surface tension is Müller's colour-field force, `−σ ∇²c n/|n|` where `|n|` passes the threshold: the colour field's Laplacian is summed with the poly6 kernel over a surface that SPH smears over a support, so the force per area is only roughly `σ κ`. Worse, `∇²c = −|n| κ + ∂|n|/∂n`, and the second term, of order `1/h²` across a surface whose outer half SPH does not see, does not cancel: the force per area grows as the spacing shrinks, and so does the error (with σ = 0 the inside pressure is exactly 0). A convergent form (CSF with the curvature `−∇·(n/|n|)`, or Akinci et al. 2013) is future work.",
+            setup: laplace_setup,
+            times: laplace_times,
+            measure: laplace_measure,
+        },
     ]
 }
 
@@ -434,5 +449,66 @@ fn dam_break_measure(setup: &Setup, o: &Observed) -> Measured {
     Measured {
         error: validate::front_error(&samples, &validate::MARTIN_MOYCE),
         secondary: validate::front_error(&samples, &validate::KOSHIZUKA_OKA),
+    }
+}
+
+// --- Laplace's pressure jump -----------------------------------------------
+
+/// Drop radius, m; surface tension, N/m.
+const DROP_R: f32 = 0.1;
+const DROP_SIGMA: f32 = 5.0;
+
+fn laplace_setup(n: usize) -> Setup {
+    let dx = DROP_R / n as f32;
+    let mut fluid = FluidParams::water();
+    fluid.surface_tension = DROP_SIGMA;
+    // Twenty times what the jump alone would need (100 Pa is 0.4 % of
+    // ρ0 c²), and a viscosity that damps the drop's oscillation
+    // (period about 1 s) within the run.
+    fluid.eos = EquationOfState::Tait {
+        speed_of_sound: 5.0,
+        gamma: 7.0,
+    };
+    fluid.viscosity = 10.0;
+    let k = n + 1;
+    let corner = Vec3::splat(-(k as f32) * dx);
+    let x: Vec<Vec3> = samples::lattice_block([2 * k; 3], dx, corner)
+        .into_iter()
+        .filter(|p| p.length() < DROP_R)
+        .collect();
+    let mut s = Setup::new(fluid, dx, x);
+    s.gravity = Vec3::ZERO;
+    s.time_step = TimeStep::Adaptive {
+        cfl: TimeStep::DEFAULT_CFL,
+        max_dt: 1e-3,
+    };
+    s
+}
+
+fn laplace_times(_: &Setup) -> Vec<f64> {
+    (10..=20).map(|k| 0.05 * f64::from(k)).collect()
+}
+
+fn laplace_measure(_: &Setup, o: &Observed) -> Measured {
+    let exact = 2.0 * f64::from(DROP_SIGMA) / f64::from(DROP_R);
+    let inside: Vec<f64> = o
+        .states
+        .iter()
+        .map(|(_, p)| {
+            let n = p.len().max(1) as f64;
+            let centre: DVec3 = p.positions.iter().map(|x| x.as_dvec3()).sum::<DVec3>() / n;
+            let (sum, count) = p
+                .positions
+                .iter()
+                .zip(&p.pressures)
+                .filter(|(x, _)| (x.as_dvec3() - centre).length() < 0.5 * f64::from(DROP_R))
+                .fold((0.0, 0usize), |(s, c), (_, &pr)| (s + f64::from(pr), c + 1));
+            sum / count.max(1) as f64
+        })
+        .collect();
+    let mean = inside.iter().sum::<f64>() / inside.len().max(1) as f64;
+    Measured {
+        error: (mean / exact - 1.0).abs(),
+        secondary: mean,
     }
 }
