@@ -35,6 +35,7 @@
 mod build;
 mod error;
 mod schema;
+mod suggest;
 
 use std::path::Path;
 
@@ -107,7 +108,7 @@ impl Scene {
     pub fn parse(source: &str, file: &str) -> Result<Scene, SceneError> {
         let raw: schema::RawScene = toml::from_str(source).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
-            let mut message = e.message().trim().to_owned();
+            let mut message = suggest::did_you_mean(e.message().trim());
             // Keys that moved to another table say where they went.
             for (key, home) in MOVED_KEYS {
                 if message.starts_with(&format!("unknown field `{key}`")) {

@@ -79,10 +79,12 @@ impl Ctx<'_> {
             .map(|(_, t)| *t)
             .ok_or_else(|| {
                 let names: Vec<&str> = options.iter().map(|(n, _)| *n).collect();
+                let hint = crate::suggest::closest(v.get_ref(), names.iter().copied())
+                    .map_or(String::new(), |best| format!("; did you mean `{best}`?"));
                 self.error(
                     v.span(),
                     format!(
-                        "unknown {what} `{}`; expected one of: {}",
+                        "unknown {what} `{}`; expected one of: {}{hint}",
                         v.get_ref(),
                         names.join(", ")
                     ),
