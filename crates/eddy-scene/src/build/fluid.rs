@@ -137,8 +137,9 @@ pub(super) fn fill(
             ));
         }
         let count = ((hi - lo) / spacing).floor().as_dvec3();
-        if count.x * count.y * count.z > MAX_PARTICLES as f64 {
-            return Err(ctx.error(block.span(), format!("the block would hold more than {MAX_PARTICLES} particles; is the spacing too small?")));
+        let need = count.x * count.y * count.z;
+        if need > MAX_PARTICLES as f64 {
+            return Err(ctx.error(block.span(), format!("the block would hold {need:.3e} particles, more than a scene may make ({MAX_PARTICLES}); is the spacing too small?")));
         }
         let filled = fill_block(b, spacing);
         velocities.extend(std::iter::repeat_n(vec3(b.velocity), filled.len()));
@@ -160,8 +161,11 @@ pub(super) fn fill(
         if s.radius < spacing {
             return Err(ctx.error(sphere.span(), format!("the sphere's radius {} is below the spacing {spacing}: it would hold no particles", s.radius)));
         }
-        if (2.0 * s.radius / spacing).powi(3) > MAX_PARTICLES as f32 {
-            return Err(ctx.error(sphere.span(), format!("the sphere would hold more than {MAX_PARTICLES} particles; is the spacing too small?")));
+        // The sphere's volume in lattice cells.
+        let need =
+            4.0 / 3.0 * std::f64::consts::PI * (f64::from(s.radius) / f64::from(spacing)).powi(3);
+        if need > MAX_PARTICLES as f64 {
+            return Err(ctx.error(sphere.span(), format!("the sphere would hold about {need:.3e} particles, more than a scene may make ({MAX_PARTICLES}); is the spacing too small?")));
         }
         if !inside(c - Vec3::splat(s.radius), c + Vec3::splat(s.radius)) {
             return Err(ctx.error(sphere.span(), "the sphere is not inside the tank"));
