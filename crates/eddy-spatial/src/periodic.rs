@@ -19,7 +19,7 @@ use std::borrow::Cow;
 
 use glam::Vec3;
 
-use crate::geometry::padding;
+use crate::geometry::{padding, validate};
 use crate::verlet::Lanes;
 use crate::{
     Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind, squared_distance,
@@ -274,18 +274,9 @@ impl<S: NeighbourSearch> Periodic<S> {
         let Some(domain) = self.domain else {
             return build(&mut self.inner, positions, h);
         };
-        if !(h.is_finite() && h > 0.0) {
-            return Err(SpatialError::InvalidSupport { h });
-        }
-        if let Some(index) = positions.iter().position(|p| !p.is_finite()) {
-            let p = positions[index];
-            return Err(SpatialError::NonFinitePosition {
-                index,
-                x: p.x,
-                y: p.y,
-                z: p.z,
-            });
-        }
+        // The structures' own checks, on the positions as given (wrapping
+        // would turn an infinite coordinate into a NaN).
+        validate(positions, h, false)?;
         let magnitude = domain.min.abs().max(domain.max.abs()).max_element();
         let reach = h + 2.0 * padding(h, magnitude);
         domain.check_reach(reach)?;
