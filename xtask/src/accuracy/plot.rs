@@ -99,7 +99,7 @@ pub fn error_against_time(path: &Path, problem: &Problem, rows: &[&Row]) -> Resu
             .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
     }
     // The Pareto front: no run both faster and more accurate.
-    let mut front: Vec<(f64, f64)> = super::pareto(&finite)
+    let mut front: Vec<(f64, f64)> = super::report::pareto(&finite)
         .into_iter()
         .map(|i| (finite[i].seconds, finite[i].error))
         .collect();
