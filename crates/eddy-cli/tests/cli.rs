@@ -399,3 +399,89 @@ fn a_run_reports_its_energy_budget_and_warns_when_it_rises() {
     assert!(stderr.contains("by frame"), "{stderr}");
     assert!(stderr.contains("model = \"consistent\""), "{stderr}");
 }
+
+/// A channel periodic along x and z, driven along x by gravity, between
+/// no-slip plates: every frame's particles lie in the primary box, the
+/// fluid moves along x, and the summary says gravity did work along the
+/// periodic axis instead of warning that energy rose.
+#[test]
+fn a_periodic_channel_keeps_its_frames_in_the_box() {
+    let dir = temp("periodic");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("channel.toml");
+    std::fs::write(
+        &scene,
+        r#"name = "channel"
+[fluid]
+spacing = 0.01
+viscosity = 1.0
+eos = { kind = "tait", speed_of_sound = 10.0 }
+blocks = [{ min = [0.0, 0.0, 0.0], max = [0.12, 0.1, 0.08] }]
+[tank]
+min = [0.0, 0.0, 0.0]
+max = [0.12, 0.1, 0.08]
+no_slip = true
+periodic = ["x", "z"]
+[simulation]
+gravity = [2.0, 0.0, 0.0]
+[output]
+frames = 6
+frame_time = 0.05
+formats = ["vtk", "csv"]
+"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = eddy(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    );
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stdout.contains("gravity along a periodic axis did work"),
+        "{stdout}"
+    );
+    assert!(!stderr.contains("warning: total energy"), "{stderr}");
+    let written = frames(&out);
+    assert_eq!(written.len(), 6);
+    let mut mean_u = 0.0;
+    for frame in &written {
+        let text = std::fs::read_to_string(frame).unwrap();
+        let points = text
+            .split(r#"Name="position""#)
+            .nth(1)
+            .and_then(|s| s.split_once('\n'))
+            .map(|(_, rest)| rest.split("</DataArray>").next().unwrap_or(""))
+            .unwrap();
+        let mut count = 0;
+        for line in points.lines() {
+            let x: Vec<f32> = line.split(' ').map(|v| v.parse().unwrap()).collect();
+            assert!(
+                (0.0..0.12).contains(&x[0]) && (0.0..0.08).contains(&x[2]),
+                "{}: {line} is outside the periodic box",
+                frame.display()
+            );
+            count += 1;
+        }
+        assert_eq!(count, 12 * 10 * 8, "{}", frame.display());
+        let velocities = text
+            .split(r#"Name="velocity""#)
+            .nth(1)
+            .and_then(|s| s.split_once('\n'))
+            .map(|(_, rest)| rest.split("</DataArray>").next().unwrap_or(""))
+            .unwrap();
+        mean_u = velocities
+            .lines()
+            .map(|l| l.split(' ').next().unwrap().parse::<f64>().unwrap())
+            .sum::<f64>()
+            / count as f64;
+    }
+    // Driven along x from rest: the last frame flows along +x.
+    assert!(mean_u > 0.01, "mean speed along x {mean_u}");
+}
