@@ -130,6 +130,19 @@ fn check(name: &str) -> ExitCode {
         setup.walls.model.name(),
         setup.walls.model
     );
+    if let Some(b) = &setup.periodic {
+        let axes: Vec<&str> = ["x", "y", "z"]
+            .into_iter()
+            .zip(b.axes())
+            .filter_map(|(name, on)| on.then_some(name))
+            .collect();
+        println!(
+            "  periodic    along {} in the box {} to {}",
+            axes.join(", "),
+            b.min(),
+            b.max()
+        );
+    }
     println!(
         "  model       density {}, pressure gradient {}, {} pressure force{}",
         setup.model.density_kernel,

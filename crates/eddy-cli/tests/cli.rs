@@ -431,6 +431,12 @@ formats = ["vtk", "csv"]
 "#,
     )
     .unwrap();
+    let check = eddy(&["check", scene.to_str().unwrap()]);
+    let shown = String::from_utf8_lossy(&check.stdout);
+    assert!(
+        shown.contains("periodic    along x, z") && shown.contains("2 planes"),
+        "{shown}"
+    );
     let out = dir.join("out");
     let o = eddy(&[
         "run",
