@@ -317,6 +317,22 @@ fn ctrl_c_stops_after_a_whole_frame_and_the_run_resumes() {
 }
 
 /// Two blocks colliding in free space, with the given `[simulation]` lines.
+/// `eddy run SCENE --out OUT`, which must succeed: its stdout and stderr.
+fn run_scene(scene: &Path, out: &Path) -> (String, String) {
+    let o = eddy(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    );
+    assert!(o.status.success(), "{stderr}");
+    (stdout, stderr)
+}
+
 fn collision_scene(dir: &Path, simulation: &str) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     let path = dir.join("collision.toml");
@@ -349,17 +365,7 @@ fn a_run_reports_its_energy_budget_and_warns_when_it_rises() {
     // The default model: the summary's change is within a percent, no warning.
     let scene = collision_scene(&dir, "");
     let out = dir.join("default");
-    let o = eddy(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    );
-    assert!(o.status.success(), "{stderr}");
+    let (stdout, stderr) = run_scene(&scene, &out);
     let summary = stdout
         .lines()
         .find(|l| l.starts_with("total energy"))
@@ -384,14 +390,7 @@ fn a_run_reports_its_energy_budget_and_warns_when_it_rises() {
     // The paper's model gains energy: a warning naming the frame and the cause.
     let scene = collision_scene(&dir, "model = \"muller2003\"");
     let out = dir.join("paper");
-    let o = eddy(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert!(o.status.success(), "{stderr}");
+    let (_, stderr) = run_scene(&scene, &out);
     assert!(
         stderr.contains("warning: total energy has risen"),
         "{stderr}"
@@ -438,17 +437,7 @@ formats = ["vtk", "csv"]
         "{shown}"
     );
     let out = dir.join("out");
-    let o = eddy(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    );
-    assert!(o.status.success(), "{stderr}");
+    let (stdout, stderr) = run_scene(&scene, &out);
     assert!(
         stdout.contains("gravity along a periodic axis did work"),
         "{stdout}"
