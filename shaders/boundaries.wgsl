@@ -2,6 +2,11 @@
 // eddy_solvers::WallWeightTable, interpolated the same way) and push-back,
 // and Müller's clamp-and-reflect: the GPU twin of eddy_solvers::boundary.
 
+// Signed distance from wall k, positive on the fluid side.
+fn wall_distance(k: u32, x: vec3<f32>) -> f32 {
+    return dot(x - planes[k].point.xyz, planes[k].normal.xyz);
+}
+
 fn wall_weight(d: f32) -> f32 {
     return wall_weight_at(0u, d);
 }

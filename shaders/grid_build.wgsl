@@ -6,9 +6,8 @@
 //   slice_sizes     sliced grid: cells per slice (then prefix-summed by
 //                   prefix_sum.wgsl into each slice's offset);
 //   cell_keys       each particle's cell index;
-//   (counting_sort.wgsl then sorts particle indices by key, stably)
-//   gather_*        reorder the particle arrays by cell, through a
-//                   scratch buffer the host copies back;
+//   (counting_sort.wgsl then sorts particle indices by key, stably, and
+//   reorder.wgsl puts the particle arrays in that order)
 //   fill_slots      buckets: the first `slots` particles of each voxel.
 
 var<workgroup> lows: array<vec3<u32>, 256>;
@@ -90,48 +89,6 @@ fn cell_keys(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     let i = thread_index(gid, nwg);
     if (i < params.n) {
         keys[i] = cell_key(pos[i].xyz);
-    }
-}
-
-// Gathers into `acc` (recomputed every step, so free as scratch) or
-// `keys` (no longer needed once sorted); the host copies them back.
-@compute @workgroup_size(256)
-fn gather_pos(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let k = thread_index(gid, nwg);
-    if (k < params.n) {
-        acc[k] = pos[order[k]];
-    }
-}
-
-@compute @workgroup_size(256)
-fn gather_vel(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let k = thread_index(gid, nwg);
-    if (k < params.n) {
-        acc[k] = vel[order[k]];
-    }
-}
-
-@compute @workgroup_size(256)
-fn gather_half(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let k = thread_index(gid, nwg);
-    if (k < params.n) {
-        acc[k] = half_vel[order[k]];
-    }
-}
-
-@compute @workgroup_size(256)
-fn gather_phase(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let k = thread_index(gid, nwg);
-    if (k < params.n) {
-        keys[k] = phase[order[k]];
-    }
-}
-
-@compute @workgroup_size(256)
-fn gather_ids(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let k = thread_index(gid, nwg);
-    if (k < params.n) {
-        keys[k] = ids[order[k]];
     }
 }
 

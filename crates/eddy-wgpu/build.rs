@@ -10,26 +10,68 @@ use std::path::Path;
 #[allow(dead_code)]
 mod compose;
 
-fn validate(name: &str, source: &str) -> bool {
-    match naga::front::wgsl::parse_str(source) {
+/// The module and its analysis, or the error printed with its place.
+fn validate(name: &str, source: &str) -> Option<(naga::Module, naga::valid::ModuleInfo)> {
+    let module = match naga::front::wgsl::parse_str(source) {
+        Ok(m) => m,
         Err(e) => {
             eprintln!("{}", e.emit_to_string_with_path(source, name));
-            false
+            return None;
         }
-        Ok(module) => {
-            let mut validator = naga::valid::Validator::new(
-                naga::valid::ValidationFlags::all(),
-                naga::valid::Capabilities::default(),
-            );
-            match validator.validate(&module) {
-                Ok(_) => true,
-                Err(e) => {
-                    eprintln!("{}", e.emit_to_string_with_path(source, name));
-                    false
-                }
-            }
+    };
+    let mut validator = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    );
+    match validator.validate(&module) {
+        Ok(info) => Some((module, info)),
+        Err(e) => {
+            eprintln!("{}", e.emit_to_string_with_path(source, name));
+            None
         }
     }
+}
+
+/// Whether the bindings the composition declares are what its entry
+/// points do: each used by some entry point, each writable one written by
+/// some entry point (atomics excepted: WGSL allows them only writable). A declaration the pass does
+/// not need, or a buffer declared writable that it only reads, is an error
+/// in `compose::SPH_PASSES`. (One it needs but lacks fails the parse.)
+fn bindings_match(name: &str, module: &naga::Module, info: &naga::valid::ModuleInfo) -> bool {
+    use naga::valid::GlobalUse;
+    let mut ok = true;
+    for (handle, var) in module.global_variables.iter() {
+        if var.binding.is_none() {
+            continue;
+        }
+        let used = (0..module.entry_points.len())
+            .map(|e| info.get_entry_point(e)[handle])
+            .fold(GlobalUse::empty(), |a, b| a | b);
+        let var_name = var.name.as_deref().unwrap_or("?");
+        let writable = matches!(
+            var.space,
+            naga::AddressSpace::Storage { access } if access.contains(naga::StorageAccess::STORE)
+        );
+        // Atomics need read_write storage even where only loaded.
+        let atomic = match &module.types[var.ty].inner {
+            naga::TypeInner::Array { base, .. } => {
+                matches!(module.types[*base].inner, naga::TypeInner::Atomic(_))
+            }
+            _ => false,
+        };
+        if used.is_empty() {
+            eprintln!(
+                "{name}: binds `{var_name}` but no entry point uses it (compose::SPH_PASSES)"
+            );
+            ok = false;
+        } else if writable && !atomic && !used.contains(GlobalUse::WRITE) {
+            eprintln!(
+                "{name}: binds `{var_name}` read_write but only reads it: list it in `reads` (compose::SPH_PASSES)"
+            );
+            ok = false;
+        }
+    }
+    ok
 }
 
 fn main() {
@@ -46,7 +88,7 @@ fn main() {
     let mut failed = false;
     for name in compose::STANDALONE {
         match read(name) {
-            Some(source) => failed |= !validate(&format!("shaders/{name}.wgsl"), &source),
+            Some(source) => failed |= validate(&format!("shaders/{name}.wgsl"), &source).is_none(),
             None => {
                 eprintln!("shaders/{name}.wgsl is missing");
                 failed = true;
@@ -55,10 +97,19 @@ fn main() {
     }
     for structure in compose::STRUCTURES {
         for pass in compose::SPH_PASSES {
-            let name =
-                format!("shaders/sph_prelude.wgsl + neighbours_{structure}.wgsl + {pass}.wgsl");
-            match compose::compose(read, structure, pass) {
-                Some(source) => failed |= !validate(&name, &source),
+            let name = if pass.neighbours {
+                format!("shaders/{}.wgsl composed for {structure}", pass.name)
+            } else if structure == compose::STRUCTURES[0] {
+                format!("shaders/{}.wgsl", pass.name)
+            } else {
+                // The same module for every structure: checked once.
+                continue;
+            };
+            match compose::compose(read, structure, pass.name) {
+                Some(source) => match validate(&name, &source) {
+                    Some((module, info)) => failed |= !bindings_match(&name, &module, &info),
+                    None => failed = true,
+                },
                 None => {
                     eprintln!("{name}: a file is missing");
                     failed = true;

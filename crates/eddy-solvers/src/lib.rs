@@ -1,5 +1,7 @@
 //! SPH physics after Müller, Charypar & Gross 2003 and Harada et al. 2007,
-//! and the serial reference backend.
+//! and the serial reference backend. It is not the parallel backend
+//! (`eddy-rayon`), the GPU backend (`eddy-wgpu`), a scene format
+//! (`eddy-scene`) or an output writer (`eddy-io`).
 //!
 //! A [`Setup`] (fluid parameters, particles, walls, fields, integrator,
 //! time-step policy, neighbour structure) is validated once into a
@@ -73,7 +75,7 @@ pub use integrate::Integrator;
 pub use model::{Model, ModelPreset};
 pub use params::{EquationOfState, FluidParams, PressureForce};
 pub use pipeline::Pass;
-pub use setup::{DEFAULT_NEIGHBOUR_SKIN, Setup, colliding_blocks, dam_break_benchmark};
+pub use setup::{DEFAULT_NEIGHBOUR_SKIN, MAX_FLUIDS, Setup, colliding_blocks, dam_break_benchmark};
 pub use sim::Simulation;
 pub use state::{Aggregates, Particles, StateDifference};
 pub use timestep::{DtLimit, Limits, TimeStep};

@@ -66,6 +66,10 @@ pub struct Setup {
     pub periodic: Option<eddy_spatial::PeriodicBox>,
 }
 
+/// The most fluids one simulation may hold (phases are bytes, and the GPU
+/// keeps every fluid's parameters in one uniform of this many entries).
+pub const MAX_FLUIDS: usize = 256;
+
 /// The default [`Setup::neighbour_skin`]: lists hold pairs within
 /// `1.1 h`, about 1.3 times the true neighbours, and last about
 /// `0.05 h / (v_max dt)` steps.
@@ -312,11 +316,11 @@ impl Setup {
                 });
             }
         }
-        if fluids > 256 {
+        if fluids > MAX_FLUIDS {
             return Err(SolverError::InvalidParameter {
                 name: "fluids",
                 value: fluids.to_string(),
-                expected: "at most 256 fluids",
+                expected: "at most 256 fluids (MAX_FLUIDS)",
             });
         }
         for f in &self.more_fluids {

@@ -204,19 +204,18 @@ impl GpuContext {
             })
     }
 
-    /// A bind group layout of `kinds` at bindings 0, 1, ..., and the
-    /// pipeline layout made of it: for shaders whose entry points use
-    /// different subsets of one set of bindings (an automatic layout only
-    /// has the bindings its entry point uses).
+    /// A bind group layout of `(binding, kind)` entries, and the pipeline
+    /// layout made of it: for shaders whose entry points use different
+    /// subsets of one set of bindings (an automatic layout only has the
+    /// bindings its entry point uses).
     pub(crate) fn layout(
         &self,
-        kinds: &[Binding],
+        kinds: &[(u32, Binding)],
     ) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
         let entries: Vec<wgpu::BindGroupLayoutEntry> = kinds
             .iter()
-            .enumerate()
             .map(|(i, kind)| wgpu::BindGroupLayoutEntry {
-                binding: i as u32,
+                binding: *i,
                 visibility: wgpu::ShaderStages::COMPUTE,
                 ty: match kind {
                     Binding::Uniform => wgpu::BindingType::Buffer {
@@ -295,17 +294,16 @@ impl GpuContext {
             })
     }
 
-    /// A bind group of `buffers` at bindings 0, 1, ... for `layout`.
+    /// A bind group of `(binding, buffer)` entries for `layout`.
     pub(crate) fn bind(
         &self,
         layout: &wgpu::BindGroupLayout,
-        buffers: &[&wgpu::Buffer],
+        buffers: &[(u32, &wgpu::Buffer)],
     ) -> wgpu::BindGroup {
         let entries: Vec<wgpu::BindGroupEntry<'_>> = buffers
             .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
+            .map(|&(i, b)| wgpu::BindGroupEntry {
+                binding: i,
                 resource: b.as_entire_binding(),
             })
             .collect();
@@ -442,4 +440,10 @@ pub fn context_or_skip(what: &str) -> Result<Option<GpuContext>, GpuError> {
             Ok(None)
         }
     }
+}
+
+/// `items` at bindings 0, 1, ... (for [`GpuContext::layout`] and
+/// [`GpuContext::bind`] where a shader binds in order).
+pub(crate) fn numbered<T: Copy>(items: &[T]) -> Vec<(u32, T)> {
+    (0u32..).zip(items.iter().copied()).collect()
 }

@@ -10,6 +10,8 @@
 //! with the neighbour module of the setup's structure ([`compose`]);
 //! `build.rs` validates every composition with naga, so a shader error
 //! fails `cargo build`. The GPU prefix sum and counting sort are public too.
+//! It is not a CPU fallback: without an adapter it says so and suggests
+//! `eddy-rayon`.
 //!
 //! # Example
 //!
@@ -62,7 +64,7 @@ pub use scan::exclusive_scan;
 pub use sort::counting_sort;
 
 /// Every WGSL file of `shaders/`, by name (the file name without `.wgsl`).
-pub const SHADERS: [(&str, &str); 14] = [
+pub const SHADERS: [(&str, &str); 16] = [
     shader_file!("prefix_sum"),
     shader_file!("counting_sort"),
     shader_file!("sph_prelude"),
@@ -71,7 +73,9 @@ pub const SHADERS: [(&str, &str); 14] = [
     shader_file!("neighbours_hashed"),
     shader_file!("neighbours_buckets"),
     shader_file!("neighbours_sliced"),
+    shader_file!("walk"),
     shader_file!("grid_build"),
+    shader_file!("reorder"),
     shader_file!("density"),
     shader_file!("forces"),
     shader_file!("boundaries"),

@@ -52,7 +52,7 @@ impl ScanKernels {
         let sums = gpu.storage("block sums", &vec![0; blocks]);
         let params = gpu.uniform("scan params", [n as u32, 0, 0, 0]);
         let layout = self.scan_blocks.get_bind_group_layout(0);
-        let bind = gpu.bind(&layout, &[data, &sums, &params]);
+        let bind = gpu.bind(&layout, &crate::context::numbered(&[data, &sums, &params]));
         gpu.dispatch(encoder, &self.scan_blocks, &bind, blocks as u32);
         if blocks == 1 {
             // One block: its total is the whole total.
@@ -60,7 +60,7 @@ impl ScanKernels {
         }
         let total = self.encode(gpu, encoder, &sums, blocks);
         let layout = self.add_offsets.get_bind_group_layout(0);
-        let bind = gpu.bind(&layout, &[data, &sums, &params]);
+        let bind = gpu.bind(&layout, &crate::context::numbered(&[data, &sums, &params]));
         gpu.dispatch(encoder, &self.add_offsets, &bind, blocks as u32);
         total
     }

@@ -1,6 +1,6 @@
 //! Counting sort by cell key on the GPU (`shaders/counting_sort.wgsl`).
 
-use crate::context::Binding;
+use crate::context::{Binding, numbered};
 use crate::scan::ScanKernels;
 use crate::{GpuContext, GpuError};
 
@@ -34,7 +34,8 @@ impl SortKernels {
         let module = gpu.module("counting_sort");
         let read = Binding::Storage { read_only: true };
         let write = Binding::Storage { read_only: false };
-        let (group, layout) = gpu.layout(&[read, write, write, read, Binding::Uniform, write]);
+        let kinds = [read, write, write, read, Binding::Uniform, write];
+        let (group, layout) = gpu.layout(&numbered(&kinds));
         SortKernels {
             histogram: gpu.pipeline(&module, "histogram", Some(&layout)),
             scatter: gpu.pipeline(&module, "scatter", Some(&layout)),
@@ -69,7 +70,12 @@ impl SortKernels {
                    pipeline: &wgpu::ComputePipeline,
                    buffers: &[&wgpu::Buffer],
                    items: usize| {
-            gpu.dispatch_items(encoder, pipeline, &gpu.bind(&self.group, buffers), items)
+            gpu.dispatch_items(
+                encoder,
+                pipeline,
+                &gpu.bind(&self.group, &numbered(buffers)),
+                items,
+            )
         };
         // Every entry point binds the same six buffers; `counts` is the
         // histogram, then (a copy of) the scan is the cursor.

@@ -129,6 +129,7 @@ fn codes_match_their_wgsl_constants() {
         ("EOS_TAIT", code::EOS_TAIT),
         ("FIELD_UNIFORM", code::FIELD_UNIFORM),
         ("FIELD_VORTEX", code::FIELD_VORTEX),
+        ("MAX_FLUIDS", eddy_solvers::MAX_FLUIDS as u32),
     ] {
         assert_eq!(value(name), host, "{name}");
     }
@@ -147,5 +148,47 @@ fn codes_match_their_wgsl_constants() {
             .iter()
             .any(|(_, o)| o.name.as_deref() == Some("PRESSURE_FORM")),
         "PRESSURE_FORM is an override"
+    );
+}
+
+/// Each pass's layout as `compose::bindings` gives it: the buffers the
+/// pass file names, read-only unless it writes them (`build.rs` checks
+/// the table against naga's analysis of every entry point; this checks
+/// what the host derives from it). The `fluids` uniform holds every fluid
+/// the solver allows, so the host's buffer is as large as the shader's.
+#[test]
+fn every_pass_binds_params_and_reads_what_it_only_reads() {
+    use eddy_wgpu::compose::{self, Access, Buffer};
+    for structure in compose::STRUCTURES {
+        for spec in &compose::SPH_PASSES {
+            let b = compose::bindings(structure, spec);
+            assert_eq!(b[0], (Buffer::Params, Access::Uniform), "{}", spec.name);
+            let mut numbers: Vec<u32> = b.iter().map(|(x, _)| x.binding()).collect();
+            numbers.dedup();
+            assert_eq!(
+                numbers.len(),
+                b.len(),
+                "{}: a buffer bound twice",
+                spec.name
+            );
+            for (buffer, access) in &b {
+                if spec.writes.contains(buffer) {
+                    assert_eq!(*access, Access::ReadWrite, "{}: {buffer:?}", spec.name);
+                } else if !matches!(buffer, Buffer::SliceBounds | Buffer::Stats) {
+                    assert_ne!(*access, Access::ReadWrite, "{}: {buffer:?}", spec.name);
+                }
+            }
+            // The neighbour walk reads the structure's arrays.
+            if spec.neighbours {
+                for x in compose::structure_buffers(structure) {
+                    assert!(b.iter().any(|(y, _)| y == x), "{}: {x:?}", spec.name);
+                }
+            }
+        }
+    }
+    assert_eq!(
+        size_of::<Fluid>() * eddy_solvers::MAX_FLUIDS,
+        256 * 48,
+        "the fluids uniform stays within 16 KiB, WebGPU's smallest uniform limit"
     );
 }

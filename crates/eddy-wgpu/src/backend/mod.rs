@@ -26,7 +26,8 @@ mod neighbours;
 mod resources;
 mod upload;
 
-use resources::{Pipelines, STORAGE_BINDINGS, State, buffer, vec4s};
+use crate::compose::Buffer;
+use resources::{Kernel, Pipelines, State, buffer, vec4s};
 
 /// The SPH step on a GPU through wgpu: the same physics as the CPU
 /// backends (`eddy_solvers::physics`), written in WGSL, for every neighbour
@@ -64,7 +65,6 @@ pub struct GpuBackend {
     planes: wgpu::Buffer,
     fields: wgpu::Buffer,
     table: wgpu::Buffer,
-    group: wgpu::BindGroupLayout,
     pipelines: Pipelines,
     sort: SortKernels,
     scan: ScanKernels,
@@ -230,34 +230,51 @@ impl GpuBackend {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor::default())
     }
 
-    fn bind_group(&self) -> wgpu::BindGroup {
+    /// The buffer bound as `b`.
+    fn buffer(&self, b: Buffer) -> &wgpu::Buffer {
         let s = &self.state;
-        self.gpu.bind(
-            &self.group,
-            &[
-                &self.params_buffer,
-                &s.pos,
-                &s.vel,
-                &s.half,
-                &s.acc,
-                &s.rho,
-                &s.prs,
-                &s.phase,
-                &s.ids,
-                &self.fluids,
-                &self.planes,
-                &self.fields,
-                &self.table,
-                &self.cell_start,
-                &self.slots,
-                &self.slice_bounds,
-                &self.slice_offsets,
-                &s.keys,
-                &s.order,
-                &self.stats,
-                &s.inv_kappa,
-            ],
-        )
+        match b {
+            Buffer::Params => &self.params_buffer,
+            Buffer::Pos => &s.pos,
+            Buffer::Vel => &s.vel,
+            Buffer::HalfVel => &s.half,
+            Buffer::Acc => &s.acc,
+            Buffer::Rho => &s.rho,
+            Buffer::Prs => &s.prs,
+            Buffer::Phase => &s.phase,
+            Buffer::Ids => &s.ids,
+            Buffer::Fluids => &self.fluids,
+            Buffer::Planes => &self.planes,
+            Buffer::Fields => &self.fields,
+            Buffer::WallTable => &self.table,
+            Buffer::CellStart => &self.cell_start,
+            Buffer::Slots => &self.slots,
+            Buffer::SliceBounds => &self.slice_bounds,
+            Buffer::SliceOffsets => &self.slice_offsets,
+            Buffer::Keys => &s.keys,
+            Buffer::Order => &s.order,
+            Buffer::Stats => &self.stats,
+            Buffer::InvKappa => &s.inv_kappa,
+        }
+    }
+
+    /// The bind group of `kernel`'s pass: the buffers its layout lists
+    /// (made afresh, since buffers are replaced as they grow).
+    fn bind_group(&self, kernel: &Kernel) -> wgpu::BindGroup {
+        let pass = &self.pipelines.passes[kernel.pass];
+        let buffers: Vec<(u32, &wgpu::Buffer)> = pass
+            .bindings
+            .iter()
+            .map(|&(b, _)| (b.binding(), self.buffer(b)))
+            .collect();
+        self.gpu.bind(&pass.group, &buffers)
+    }
+
+    /// Records `kernel` over `items` threads.
+    fn dispatch(&self, encoder: &mut wgpu::CommandEncoder, kernel: &Kernel, items: usize) {
+        let bind = self.bind_group(kernel);
+        self.gpu
+            .dispatch_items(encoder, &kernel.pipeline, &bind, items);
     }
 
     fn write_params(&self) {
@@ -266,13 +283,12 @@ impl GpuBackend {
             .write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
     }
 
-    /// Runs `pipelines` one after another over `items` threads each, and
+    /// Runs `kernels` one after another over `items` threads each, and
     /// (with per-pass waits) waits for them.
-    fn run(&self, pipelines: &[&wgpu::ComputePipeline], items: usize) -> Result<(), GpuError> {
-        let bind = self.bind_group();
+    fn run(&self, kernels: &[&Kernel], items: usize) -> Result<(), GpuError> {
         let mut encoder = self.encoder();
-        for p in pipelines {
-            self.gpu.dispatch_items(&mut encoder, p, &bind, items);
+        for k in kernels {
+            self.dispatch(&mut encoder, k, items);
         }
         self.gpu.queue().submit([encoder.finish()]);
         if self.pass_waits {

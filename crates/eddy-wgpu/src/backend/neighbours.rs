@@ -97,13 +97,10 @@ impl GpuBackend {
                     .queue()
                     .write_buffer(&self.slice_bounds, 0, bytemuck::cast_slice(&empty));
                 self.write_params();
-                let bind = self.bind_group();
                 let mut encoder = self.encoder();
                 let p = &self.pipelines;
-                self.gpu
-                    .dispatch_items(&mut encoder, &p.slice_bounds, &bind, self.n);
-                self.gpu
-                    .dispatch_items(&mut encoder, &p.slice_sizes, &bind, count + 1);
+                self.dispatch(&mut encoder, &p.slice_bounds, self.n);
+                self.dispatch(&mut encoder, &p.slice_sizes, count + 1);
                 let _ = self
                     .scan
                     .encode(&self.gpu, &mut encoder, &self.slice_offsets, count + 1);
@@ -141,12 +138,10 @@ impl GpuBackend {
         self.params.cells = cells as u32;
         self.write_params();
         let n = self.n;
-        let bind = self.bind_group();
         let mut encoder = self.encoder();
         let p = &self.pipelines;
         let s = &self.state;
-        self.gpu
-            .dispatch_items(&mut encoder, &p.cell_keys, &bind, n);
+        self.dispatch(&mut encoder, &p.cell_keys, n);
         let buffers = SortBuffers {
             keys: &s.keys,
             counts: &self.cell_start,
@@ -165,8 +160,8 @@ impl GpuBackend {
             (&s.phase, 4),
             (&s.ids, 4),
         ];
-        for (pipeline, (target, size)) in p.gather.iter().zip(targets) {
-            self.gpu.dispatch_items(&mut encoder, pipeline, &bind, n);
+        for (kernel, (target, size)) in p.gather.iter().zip(targets) {
+            self.dispatch(&mut encoder, kernel, n);
             let scratch = if size == 16 { &s.acc } else { &s.keys };
             encoder.copy_buffer_to_buffer(scratch, 0, target, 0, (n * size) as u64);
         }
@@ -177,8 +172,7 @@ impl GpuBackend {
                 (stat::DROPPED * 4) as u64,
                 bytemuck::bytes_of(&initial[stat::DROPPED]),
             );
-            self.gpu
-                .dispatch_items(&mut encoder, &p.fill_slots, &bind, cells);
+            self.dispatch(&mut encoder, &p.fill_slots, cells);
         }
         self.gpu.queue().submit([encoder.finish()]);
         if self.kind == StructureKind::Buckets {

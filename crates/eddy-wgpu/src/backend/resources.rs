@@ -1,62 +1,58 @@
-//! The backend's GPU resources: its pipelines, the particle buffers and
+//! The backend's GPU resources: its pipelines (one bind group layout per
+//! pass file, from `compose::SPH_PASSES`), the particle buffers and
 //! buffer helpers.
 
 use super::*;
+use crate::compose::{self, Access, Buffer};
 
-/// Storage buffers the SPH passes bind at once (bindings 1–20 of the prelude).
-pub(super) const STORAGE_BINDINGS: u32 = 20;
+/// One entry point's pipeline and the pass file it belongs to (whose
+/// bindings its bind group holds).
+#[derive(Debug)]
+pub(super) struct Kernel {
+    pub(super) pipeline: wgpu::ComputePipeline,
+    /// Index into [`Pipelines::passes`].
+    pub(super) pass: usize,
+}
+
+/// A pass file's bind group layout: the buffers it binds, as
+/// `compose::bindings` lists them for the structure.
+#[derive(Debug)]
+pub(super) struct PassLayout {
+    pub(super) bindings: Vec<(Buffer, Access)>,
+    pub(super) group: wgpu::BindGroupLayout,
+}
 
 /// Every compute pipeline of the step, compiled once for the setup's
-/// neighbour structure.
+/// neighbour structure, each with its pass's own bind group layout.
 #[derive(Debug)]
 pub(super) struct Pipelines {
-    pub(super) bounds: wgpu::ComputePipeline,
-    pub(super) slice_bounds: wgpu::ComputePipeline,
-    pub(super) slice_sizes: wgpu::ComputePipeline,
-    pub(super) cell_keys: wgpu::ComputePipeline,
-    pub(super) gather: [wgpu::ComputePipeline; 5],
-    pub(super) fill_slots: wgpu::ComputePipeline,
-    pub(super) density: wgpu::ComputePipeline,
-    pub(super) renormalisation: wgpu::ComputePipeline,
-    pub(super) pressure: wgpu::ComputePipeline,
-    pub(super) forces: wgpu::ComputePipeline,
-    pub(super) surface_tension: wgpu::ComputePipeline,
-    pub(super) external_fields: wgpu::ComputePipeline,
-    pub(super) wall_density: wgpu::ComputePipeline,
-    pub(super) push_back: wgpu::ComputePipeline,
-    pub(super) wall_pressure: wgpu::ComputePipeline,
-    pub(super) wall_viscosity: wgpu::ComputePipeline,
-    pub(super) collide: wgpu::ComputePipeline,
-    pub(super) integrate: wgpu::ComputePipeline,
-    pub(super) maxima: wgpu::ComputePipeline,
-    pub(super) arg_maxima: wgpu::ComputePipeline,
+    pub(super) passes: Vec<PassLayout>,
+    pub(super) bounds: Kernel,
+    pub(super) slice_bounds: Kernel,
+    pub(super) slice_sizes: Kernel,
+    pub(super) cell_keys: Kernel,
+    pub(super) gather: [Kernel; 5],
+    pub(super) fill_slots: Kernel,
+    pub(super) density: Kernel,
+    pub(super) renormalisation: Kernel,
+    pub(super) pressure: Kernel,
+    pub(super) forces: Kernel,
+    pub(super) surface_tension: Kernel,
+    pub(super) external_fields: Kernel,
+    pub(super) wall_density: Kernel,
+    pub(super) push_back: Kernel,
+    pub(super) wall_pressure: Kernel,
+    pub(super) wall_viscosity: Kernel,
+    pub(super) collide: Kernel,
+    pub(super) integrate: Kernel,
+    pub(super) maxima: Kernel,
+    pub(super) arg_maxima: Kernel,
 }
 
 impl Pipelines {
     /// Every pipeline for `structure`, specialised for `model`'s kernels
-    /// (the prelude's `DENSITY_KERNEL` and `GRADIENT_KERNEL`).
-    pub(super) fn new(
-        gpu: &GpuContext,
-        layout: &wgpu::PipelineLayout,
-        structure: &str,
-        model: eddy_solvers::Model,
-    ) -> Self {
-        let module = |pass: &str| {
-            let source = crate::compose::compose(
-                |name| crate::shader(name).map(str::to_owned),
-                structure,
-                pass,
-            )
-            .unwrap_or_default();
-            gpu.device()
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(pass),
-                    source: wgpu::ShaderSource::Wgsl(source.into()),
-                })
-        };
-        let (grid, density, forces) = (module("grid_build"), module("density"), module("forces"));
-        let (walls, integration) = (module("boundaries"), module("integration"));
-        let statistics = module("statistics");
+    /// and pressure form (the prelude's overridable constants).
+    pub(super) fn new(gpu: &GpuContext, structure: &str, model: eddy_solvers::Model) -> Self {
         let constants = [
             ("DENSITY_KERNEL", f64::from(model.density_kernel.code())),
             ("GRADIENT_KERNEL", f64::from(model.gradient_kernel.code())),
@@ -65,37 +61,95 @@ impl Pipelines {
                 f64::from(crate::layout::code::pressure_force(model.pressure_force)),
             ),
         ];
-        let p = |m: &wgpu::ShaderModule, entry: &str| {
-            gpu.pipeline_with(m, entry, Some(layout), &constants)
+        let (mut passes, mut modules, mut layouts) = (Vec::new(), Vec::new(), Vec::new());
+        for spec in &compose::SPH_PASSES {
+            let source = compose::compose(
+                |name| crate::shader(name).map(str::to_owned),
+                structure,
+                spec.name,
+            )
+            .unwrap_or_default();
+            modules.push(
+                gpu.device()
+                    .create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some(spec.name),
+                        source: wgpu::ShaderSource::Wgsl(source.into()),
+                    }),
+            );
+            let bindings = compose::bindings(structure, spec);
+            let kinds: Vec<(u32, Binding)> = bindings
+                .iter()
+                .map(|(b, access)| {
+                    let kind = match access {
+                        Access::Uniform => Binding::Uniform,
+                        Access::Read => Binding::Storage { read_only: true },
+                        Access::ReadWrite => Binding::Storage { read_only: false },
+                    };
+                    (b.binding(), kind)
+                })
+                .collect();
+            let (group, layout) = gpu.layout(&kinds);
+            passes.push(PassLayout { bindings, group });
+            layouts.push(layout);
+        }
+        let k = |pass: &str, entry: &str| {
+            let index = compose::SPH_PASSES
+                .iter()
+                .position(|p| p.name == pass)
+                .unwrap_or_default();
+            Kernel {
+                pipeline: gpu.pipeline_with(
+                    &modules[index],
+                    entry,
+                    Some(&layouts[index]),
+                    &constants,
+                ),
+                pass: index,
+            }
         };
         Pipelines {
-            bounds: p(&grid, "bounds"),
-            slice_bounds: p(&grid, "slice_bounds_of"),
-            slice_sizes: p(&grid, "slice_sizes"),
-            cell_keys: p(&grid, "cell_keys"),
+            bounds: k("grid_build", "bounds"),
+            slice_bounds: k("grid_build", "slice_bounds_of"),
+            slice_sizes: k("grid_build", "slice_sizes"),
+            cell_keys: k("grid_build", "cell_keys"),
             gather: [
-                p(&grid, "gather_pos"),
-                p(&grid, "gather_vel"),
-                p(&grid, "gather_half"),
-                p(&grid, "gather_phase"),
-                p(&grid, "gather_ids"),
+                k("reorder", "gather_pos"),
+                k("reorder", "gather_vel"),
+                k("reorder", "gather_half"),
+                k("reorder", "gather_phase"),
+                k("reorder", "gather_ids"),
             ],
-            fill_slots: p(&grid, "fill_slots"),
-            density: p(&density, "density"),
-            renormalisation: p(&density, "renormalisation"),
-            pressure: p(&density, "pressure"),
-            forces: p(&forces, "forces"),
-            surface_tension: p(&forces, "surface_tension"),
-            external_fields: p(&forces, "external_fields"),
-            wall_density: p(&walls, "wall_density"),
-            push_back: p(&walls, "push_back"),
-            wall_pressure: p(&walls, "wall_pressure"),
-            wall_viscosity: p(&walls, "wall_viscosity"),
-            collide: p(&walls, "collide"),
-            integrate: p(&integration, "integrate"),
-            maxima: p(&statistics, "maxima"),
-            arg_maxima: p(&statistics, "arg_maxima"),
+            fill_slots: k("grid_build", "fill_slots"),
+            density: k("density", "density"),
+            renormalisation: k("density", "renormalisation"),
+            pressure: k("density", "pressure"),
+            forces: k("forces", "forces"),
+            surface_tension: k("forces", "surface_tension"),
+            external_fields: k("forces", "external_fields"),
+            wall_density: k("boundaries", "wall_density"),
+            push_back: k("boundaries", "push_back"),
+            wall_pressure: k("boundaries", "wall_pressure"),
+            wall_viscosity: k("boundaries", "wall_viscosity"),
+            collide: k("boundaries", "collide"),
+            integrate: k("integration", "integrate"),
+            maxima: k("statistics", "maxima"),
+            arg_maxima: k("statistics", "arg_maxima"),
+            passes,
         }
+    }
+
+    /// The most storage buffers any pass binds for `structure`.
+    pub(super) fn storage_buffers(structure: &str) -> u32 {
+        compose::SPH_PASSES
+            .iter()
+            .map(|spec| {
+                compose::bindings(structure, spec)
+                    .iter()
+                    .filter(|(_, a)| *a != Access::Uniform)
+                    .count() as u32
+            })
+            .max()
+            .unwrap_or(0)
     }
 }
 
@@ -163,15 +217,22 @@ pub(super) fn buffer(gpu: &GpuContext, label: &str, bytes: usize) -> wgpu::Buffe
     })
 }
 
-/// A read-only storage buffer holding `data` (padded to 16 bytes).
-pub(super) fn constant(gpu: &GpuContext, label: &str, data: &[u8]) -> wgpu::Buffer {
+/// A read-only buffer holding `data`, zero-padded to `len` bytes (at
+/// least 16), for `usage` (storage or uniform).
+pub(super) fn constant(
+    gpu: &GpuContext,
+    label: &str,
+    data: &[u8],
+    len: usize,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
     let mut bytes = data.to_vec();
-    bytes.resize(data.len().max(16), 0);
+    bytes.resize(data.len().max(len).max(16), 0);
     gpu.device()
         .create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
             contents: &bytes,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
         })
 }
 

@@ -16,9 +16,11 @@ impl GpuBackend {
     ) -> Result<Self, GpuError> {
         drop(setup.take_particles());
         let limits = gpu.device().limits();
-        if limits.max_storage_buffers_per_shader_stage < STORAGE_BINDINGS {
+        let needed = Pipelines::storage_buffers(setup.neighbours.name());
+        if limits.max_storage_buffers_per_shader_stage < needed {
             return Err(GpuError::Device(format!(
-                "the SPH passes bind {STORAGE_BINDINGS} storage buffers at once; adapter {} allows {}",
+                "the SPH passes bind up to {needed} storage buffers a stage with the {} structure; adapter {} allows {}",
+                setup.neighbours.name(),
                 gpu.adapter_name(),
                 limits.max_storage_buffers_per_shader_stage
             )));
@@ -93,14 +95,7 @@ impl GpuBackend {
         let planes = plane_data(&setup.walls.planes);
         let fields = field_data(&setup.fields);
 
-        let read = Binding::Storage { read_only: true };
-        let write = Binding::Storage { read_only: false };
-        let mut kinds = vec![Binding::Uniform];
-        kinds.extend([write; 8]);
-        kinds.extend([read; 4]);
-        kinds.extend([write; 8]);
-        let (group, pipeline_layout) = gpu.layout(&kinds);
-        let pipelines = Pipelines::new(&gpu, &pipeline_layout, kind.name(), model);
+        let pipelines = Pipelines::new(&gpu, kind.name(), model);
         let params_buffer = gpu
             .device()
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -109,11 +104,25 @@ impl GpuBackend {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             });
         let state = State::new(&gpu, particles.len().max(1));
+        let (uniform, storage) = (wgpu::BufferUsages::UNIFORM, wgpu::BufferUsages::STORAGE);
         let mut sim = GpuBackend {
-            fluids: constant(&gpu, "fluids", bytemuck::cast_slice(&fluid_data)),
-            planes: constant(&gpu, "planes", bytemuck::cast_slice(&planes)),
-            fields: constant(&gpu, "fields", bytemuck::cast_slice(&fields)),
-            table: constant(&gpu, "wall table", bytemuck::cast_slice(&table_values)),
+            // A uniform of all MAX_FLUIDS entries, as the shaders declare it.
+            fluids: constant(
+                &gpu,
+                "fluids",
+                bytemuck::cast_slice(&fluid_data),
+                eddy_solvers::MAX_FLUIDS * std::mem::size_of::<layout::Fluid>(),
+                uniform,
+            ),
+            planes: constant(&gpu, "planes", bytemuck::cast_slice(&planes), 0, storage),
+            fields: constant(&gpu, "fields", bytemuck::cast_slice(&fields), 0, storage),
+            table: constant(
+                &gpu,
+                "wall table",
+                bytemuck::cast_slice(&table_values),
+                0,
+                storage,
+            ),
             cell_start: buffer(&gpu, "cell start", 16),
             cursor: buffer(&gpu, "cursor", 16),
             slots: buffer(&gpu, "slots", 16),
@@ -124,7 +133,6 @@ impl GpuBackend {
             slice_capacity: 0,
             sort: SortKernels::new(&gpu),
             scan: ScanKernels::new(&gpu),
-            group,
             pipelines,
             params_buffer,
             state,
