@@ -5,6 +5,8 @@
 //! Markdown tables `cargo bench -p eddy-rayon`, `cargo bench -p eddy-wgpu`
 //! and `cargo xtask bench` print. Harness code, kept out of the physics
 //! crates; it knows backends only through [`eddy_solvers::Backend`].
+//! It is not a timing framework (divan and `cargo xtask bench` drive it)
+//! and holds no physics.
 //!
 //! # Example
 //!

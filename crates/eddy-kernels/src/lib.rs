@@ -1,4 +1,6 @@
-//! Smoothing kernels for Smoothed Particle Hydrodynamics (SPH).
+//! Smoothing kernels for Smoothed Particle Hydrodynamics (SPH): values,
+//! gradients and Laplacians, scalar and in SIMD lanes. It knows nothing of
+//! particles, neighbours or fluids.
 //!
 //! Every kernel here is radial and has compact support: it is zero at and
 //! beyond the **support radius `h`** (the convention of Müller, Charypar &

@@ -2,7 +2,8 @@
 //! `eddy-solvers`, scheduled with rayon, and the neighbour structures built
 //! in parallel. Each particle gathers from its neighbours and the only
 //! reductions are maxima with index tie-breaks, so results are bitwise
-//! identical to the serial backend for any thread count.
+//! identical to the serial backend for any thread count. It holds no
+//! physics of its own: only the schedule (`eddy-solvers` has the physics).
 //!
 //! # Example
 //!

@@ -1,6 +1,7 @@
 //! Neighbour search for particle methods: "the particles within `h` of
 //! particle `i`, or of a point", answered by five classic structures behind
-//! one trait, [`NeighbourSearch`].
+//! one trait, [`NeighbourSearch`]. It knows nothing of SPH: positions in,
+//! indices and offsets out.
 //!
 //! | structure | from | memory | can miss? | can alias? |
 //! |---|---|---|---|---|

@@ -212,7 +212,11 @@ impl PeriodicBox {
 const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 
 /// A neighbour structure in a periodic box (or, without one, the structure
-/// itself, answer for answer): see the [module](self) documentation.
+/// itself, answer for answer). It builds its structure on the positions
+/// wrapped into the box and asks it, besides the query, at the query's
+/// images across the periodic faces it is near; each hit is measured by
+/// the minimum image and kept where it is within `h`, so every structure
+/// finds exactly the brute-force minimum-image neighbours.
 ///
 /// ```
 /// use eddy_spatial::{NeighbourSearch, Periodic, PeriodicBox, UniformGrid};
