@@ -1,4 +1,6 @@
-//! `eddy`: run SPH scenes.
+//! `eddy`: run SPH scenes, built in or from a TOML file, on any backend,
+//! writing frames, statistics and checkpoints. A thin front end: the
+//! physics, scenes and output are the library crates'.
 //!
 //! ```text
 //! eddy run <built-in name | file.toml> [--backend serial|rayon|wgpu]
@@ -12,6 +14,7 @@
 //! could not be written); 2 bad input (a scene error, an unknown name, a
 //! bad flag); 130 stopped by Ctrl-C (after writing the current frame).
 
+mod lock;
 mod run;
 
 use std::process::ExitCode;

@@ -16,6 +16,7 @@ use eddy_solvers::{Backend, BoundaryModel, Energy, Serial, Simulation, StepRepor
 use eddy_wgpu::{GpuBackend, GpuContext};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::lock::OutputLock;
 use crate::{BAD_INPUT, BackendChoice, StructureParser, load};
 
 /// Exit code when the simulation fails.
@@ -125,9 +126,20 @@ pub fn run(args: &RunArgs) -> ExitCode {
         );
         return ExitCode::from(FAILED);
     }
+    // Held until the run ends: no second run writes here meanwhile.
+    let _lock = match OutputLock::take(&out) {
+        Ok(lock) => lock,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(FAILED);
+        }
+    };
     let checkpoint_path = out.join("checkpoint.bin");
     let checkpoint = if args.resume {
-        match read_checkpoint(&checkpoint_path) {
+        match read_checkpoint(&checkpoint_path)
+            .map_err(|e| e.to_string())
+            .and_then(|c| resumable(&scene, c, &out))
+        {
             Ok(c) => Some(c),
             Err(e) => {
                 eprintln!("error: cannot resume: {e} (run without --resume to start afresh)");
@@ -135,8 +147,20 @@ pub fn run(args: &RunArgs) -> ExitCode {
             }
         }
     } else {
+        clear_earlier_run(&out, &scene.name);
         None
     };
+    if let Some(c) = &checkpoint
+        && c.frames >= scene.output.frames
+    {
+        println!(
+            "nothing to do: {} already holds {} of {} frames; ask for more with --frames",
+            out.display(),
+            c.frames,
+            scene.output.frames
+        );
+        return ExitCode::SUCCESS;
+    }
     let built = match args.backend {
         BackendChoice::Serial => make(&scene, Serial, checkpoint.as_ref()),
         BackendChoice::Rayon => make(&scene, Rayon::global(), checkpoint.as_ref()),
@@ -149,11 +173,13 @@ pub fn run(args: &RunArgs) -> ExitCode {
             return ExitCode::from(BAD_INPUT);
         }
     };
+    let resume_hint = format!("eddy run {} --out {} --resume", args.scene, out.display());
     match simulate(
         &scene,
         &mut sim,
         &out,
         checkpoint.as_ref().map_or(0, |c| c.frames),
+        &resume_hint,
     ) {
         Ok(summary) => summary,
         Err(message) => {
@@ -163,12 +189,75 @@ pub fn run(args: &RunArgs) -> ExitCode {
     }
 }
 
+/// `c` if it continues this scene's run: written by the same scene and
+/// settings (else the message lists what changed), at a time that fits
+/// its frame count.
+fn resumable(
+    scene: &Scene,
+    c: eddy_io::Checkpoint,
+    out: &Path,
+) -> Result<eddy_io::Checkpoint, String> {
+    let changes = eddy_scene::identity_changes(&c.scene, &scene.identity());
+    if !changes.is_empty() {
+        return Err(format!(
+            "the checkpoint in {} was written by another scene or settings; what changed:\n  {}\n",
+            out.display(),
+            changes.join("\n  ")
+        ));
+    }
+    let due = f64::from(c.frames) * f64::from(scene.output.frame_time);
+    if !(c.time.is_finite() && c.time >= 0.0 && c.time >= due * (1.0 - 1e-9)) {
+        return Err(format!(
+            "the checkpoint's time {} s does not fit its {} frames of {} s",
+            c.time, c.frames, scene.output.frame_time
+        ));
+    }
+    Ok(c)
+}
+
+/// Removes what an earlier run left in `out` under the names a run
+/// writes (frames, the series, statistics, checkpoint), so a shorter run
+/// does not leave stale frames beside its own series.
+fn clear_earlier_run(out: &Path, name: &str) {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return;
+    };
+    let pvd = format!("{name}.pvd");
+    let ours = |file: &str| {
+        let frame = file.strip_prefix("frame_").and_then(|rest| {
+            rest.strip_suffix(".vtp")
+                .or_else(|| rest.strip_suffix(".ply"))
+        });
+        frame.is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+            || file == pvd
+            || file == "stats.csv"
+            || file == "checkpoint.bin"
+    };
+    let mut removed = 0;
+    for entry in entries.filter_map(Result::ok) {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let plain = entry.file_type().is_ok_and(|t| t.is_file());
+        if plain && ours(&file) && std::fs::remove_file(entry.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    if removed > 0 {
+        eprintln!(
+            "note: removed {removed} files of an earlier run from {} (use --resume to continue one instead)",
+            out.display()
+        );
+    }
+}
+
 fn simulate(
     scene: &Scene,
     sim: &mut Box<dyn Backend>,
     out: &Path,
     mut written: u32,
+    resume_hint: &str,
 ) -> Result<ExitCode, String> {
+    let first_frame = written;
+    let identity = scene.identity();
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -217,6 +306,26 @@ fn simulate(
     while written < spec.frames {
         let target = f64::from(written + 1) * f64::from(spec.frame_time);
         while sim.time() < target {
+            if stop.load(Ordering::SeqCst) {
+                // Ctrl-C mid-frame: keep the state reached, not the frame.
+                let (steps, time) = (sim.steps(), sim.time());
+                let state = sim.read_state().map_err(|e| e.to_string())?;
+                write_checkpoint(
+                    &out.join("checkpoint.bin"),
+                    state,
+                    steps,
+                    time,
+                    written,
+                    &identity,
+                )
+                .map_err(|e| e.to_string())?;
+                bar.abandon();
+                eprintln!(
+                    "stopped by Ctrl-C at t = {time:.4} s, after {written} of {} frames; continue with `{resume_hint}`",
+                    spec.frames
+                );
+                return Ok(ExitCode::from(INTERRUPTED));
+            }
             let report = sim.step().map_err(|e| e.to_string())?;
             last = Some(report);
             let elapsed = start.elapsed().as_secs_f64().max(1e-9);
@@ -257,15 +366,22 @@ fn simulate(
         written += 1;
         let interrupted = stop.load(Ordering::SeqCst);
         if written.is_multiple_of(spec.checkpoint_every) || written == spec.frames || interrupted {
-            write_checkpoint(&out.join("checkpoint.bin"), state, steps, time, written)
-                .map_err(|e| e.to_string())?;
+            write_checkpoint(
+                &out.join("checkpoint.bin"),
+                state,
+                steps,
+                time,
+                written,
+                &identity,
+            )
+            .map_err(|e| e.to_string())?;
         }
         bar.set_position(u64::from(written));
         if interrupted {
             bar.abandon();
             eprintln!(
-                "stopped by Ctrl-C after writing frame {written} of {}; continue with `eddy run {} --resume`",
-                spec.frames, scene.name
+                "stopped by Ctrl-C after writing frame {written} of {}; continue with `{resume_hint}`",
+                spec.frames
             );
             return Ok(ExitCode::from(INTERRUPTED));
         }
@@ -278,8 +394,17 @@ fn simulate(
     } else {
         0.0
     };
+    let this_run = written - first_frame;
+    let of = if first_frame > 0 {
+        format!(
+            " (frames {} to {written} of the run, resumed)",
+            first_frame + 1
+        )
+    } else {
+        String::new()
+    };
     println!(
-        "{}: {written} frames, {steps} steps in {:.2} s ({per_step:.2} ms per step, {} backend), output in {}",
+        "{}: {this_run} frames{of}, {steps} steps in {:.2} s ({per_step:.2} ms per step, {} backend), output in {}",
         scene.name,
         wall.as_secs_f64(),
         sim.name(),

@@ -480,3 +480,142 @@ formats = ["vtk", "csv"]
     // Driven along x from rest: the last frame flows along +x.
     assert!(mean_u > 0.01, "mean speed along x {mean_u}");
 }
+
+/// A small scene file in `dir` named `file`, with `extra` appended.
+fn small_scene(dir: &Path, file: &str, extra: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join(file);
+    std::fs::write(
+        &path,
+        format!(
+            "[fluid]\nspacing = 0.02\nblocks = [{{ min = [0, 0, 0], max = [0.1, 0.1, 0.1] }}]\n\
+             [tank]\nmin = [0, 0, 0]\nmax = [0.2, 0.2, 0.2]\n{extra}"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+fn run_args(args: &[&str]) -> (Option<i32>, String, String) {
+    let o = eddy(args);
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// Output goes into `--out` under the scene file's stem wherever the file
+/// lies; a second run into a folder a live run holds stops at once; a
+/// fresh run clears a longer earlier run's frames.
+#[test]
+fn the_output_folder_is_the_runs_own() {
+    let dir = temp("folder");
+    let scene = small_scene(
+        &dir.join("scenes"),
+        "my.toml",
+        "[output]\nframes = 3\nframe_time = 0.002\n",
+    );
+    let out = dir.join("results");
+    let s = scene.to_str().unwrap();
+    let o = out.to_str().unwrap();
+    let (code, _, err) = run_args(&["run", s, "--out", o]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.join("my.pvd").exists());
+    assert_eq!(frames(&out).len(), 3);
+    assert!(!out.join(".eddy.lock").exists(), "the lock is released");
+
+    // A shorter fresh run leaves no stale frames beside its series.
+    let (code, _, err) = run_args(&["run", s, "--out", o, "--frames", "1"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(frames(&out).len(), 1, "{err}");
+    assert!(err.contains("removed"), "{err}");
+
+    // A live run's lock (this test's own process) keeps a second run out.
+    std::fs::write(out.join(".eddy.lock"), std::process::id().to_string()).unwrap();
+    let (code, _, err) = run_args(&["run", s, "--out", o]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("another eddy run"), "{err}");
+    assert_eq!(frames(&out).len(), 1, "nothing was written");
+    // A dead run's lock is taken over (where /proc shows processes).
+    if Path::new("/proc/self").exists() {
+        std::fs::write(out.join(".eddy.lock"), u32::MAX.to_string()).unwrap();
+        let (code, _, err) = run_args(&["run", s, "--out", o]);
+        assert_eq!(code, Some(0), "{err}");
+    }
+}
+
+/// A checkpoint resumes only the run that wrote it: another scene or
+/// setting is refused with what changed.
+#[test]
+fn a_resume_refuses_a_changed_scene() {
+    let dir = temp("identity");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let output = "[output]\nframes = 2\nframe_time = 0.002\n";
+    let scene = small_scene(&dir, "same.toml", output);
+    let s = scene.to_str().unwrap();
+    assert_eq!(run_args(&["run", s, "--out", o]).0, Some(0));
+    // More frames continue it; a different density or frame time does not.
+    let (code, _, err) = run_args(&["run", s, "--out", o, "--frames", "3", "--resume"]);
+    assert_eq!(code, Some(0), "{err}");
+    let changed = small_scene(
+        &dir,
+        "same.toml",
+        "[output]\nframes = 4\nframe_time = 0.004\n",
+    );
+    let (code, _, err) = run_args(&["run", changed.to_str().unwrap(), "--out", o, "--resume"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("[output] frame_time: 0.002 → 0.004"), "{err}");
+    let (code, _, err) = run_args(&["run", s, "--out", o, "--resume", "--neighbours", "hashed"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("neighbours: \"uniform\" → \"hashed\""),
+        "{err}"
+    );
+    assert_eq!(frames(&out).len(), 3, "no frame was overwritten");
+}
+
+/// Ctrl-C is honoured within a step, not only between frames: a run whose
+/// first frame takes far longer than the test stops before writing it,
+/// keeps the state it reached, and the hint it prints resumes it.
+#[test]
+fn ctrl_c_is_honoured_within_a_frame() {
+    let dir = temp("ctrlc-frame");
+    let scene = small_scene(
+        &dir,
+        "slow.toml",
+        "[output]\nframes = 1\nframe_time = 300.0\n",
+    );
+    let out = dir.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_eddy"))
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(frames(&out).is_empty(), "no frame was due yet");
+    assert!(out.join("checkpoint.bin").exists());
+    let hint = err
+        .split('`')
+        .nth(1)
+        .unwrap_or_else(|| panic!("no hint in {err}"));
+    assert!(
+        hint.contains("slow.toml") && hint.contains("--out") && hint.ends_with("--resume"),
+        "{hint}"
+    );
+}

@@ -1,7 +1,9 @@
-//! Checkpoints: the full particle state, step and time, little-endian
-//! binary with a magic number and version.
+//! Checkpoints: the full particle state, step and time, and the identity
+//! of the run that wrote it (for Eddy's CLI, the scene), little-endian
+//! binary with a magic number and version, ending in a checksum of all
+//! that comes before it.
 
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::Path;
 
 use eddy_solvers::Particles;
@@ -10,7 +12,15 @@ use glam::Vec3;
 use crate::{IoError, write_atomic};
 
 const MAGIC: &[u8; 8] = b"EDDYCKPT";
-const VERSION: u32 = 2;
+const VERSION: u32 = 3;
+
+/// FNV-1a, 64 bits: enough to catch a damaged or edited file (it is no
+/// defence against someone who recomputes it).
+fn checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
 
 /// A restored checkpoint.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,9 +33,12 @@ pub struct Checkpoint {
     pub time: f64,
     /// Frames written so far.
     pub frames: u32,
+    /// What made the run (for `eddy run`, its scene's identity), so that a
+    /// resume can refuse another; opaque here.
+    pub scene: String,
 }
 
-/// Saves the state.
+/// Saves the state, and `scene`, what made the run.
 ///
 /// # Errors
 /// If the file cannot be written.
@@ -35,13 +48,20 @@ pub fn write_checkpoint(
     steps: u64,
     time: f64,
     frames: u32,
+    scene: &str,
 ) -> Result<(), IoError> {
-    write_atomic(path, |w| {
+    write_atomic(path, |out| {
+        // Into memory first, for the checksum (the state is a few tens of
+        // bytes a particle).
+        let mut buffer = Vec::with_capacity(64 + scene.len() + 66 * particles.len());
+        let w = &mut buffer;
         w.write_all(MAGIC)?;
         w.write_all(&VERSION.to_le_bytes())?;
         w.write_all(&steps.to_le_bytes())?;
         w.write_all(&time.to_le_bytes())?;
         w.write_all(&frames.to_le_bytes())?;
+        w.write_all(&(scene.len() as u64).to_le_bytes())?;
+        w.write_all(scene.as_bytes())?;
         w.write_all(&(particles.len() as u64).to_le_bytes())?;
         for v in [
             &particles.positions,
@@ -62,7 +82,9 @@ pub fn write_checkpoint(
             w.write_all(&id.to_le_bytes())?;
         }
         w.write_all(&particles.phases)?;
-        Ok(())
+        let sum = checksum(&buffer);
+        out.write_all(&buffer)?;
+        out.write_all(&sum.to_le_bytes())
     })
 }
 
@@ -73,12 +95,31 @@ fn invalid(message: &str) -> std::io::Error {
 /// Restores a checkpoint.
 ///
 /// # Errors
-/// If the file is missing, truncated, or not an Eddy checkpoint of this version.
+/// If the file is missing, truncated, damaged (its checksum does not
+/// match), or not an Eddy checkpoint of this version.
 pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, IoError> {
     let read = || -> std::io::Result<Checkpoint> {
         let mut bytes = Vec::new();
         std::fs::File::open(path)?.read_to_end(&mut bytes)?;
-        let mut r = bytes.as_slice();
+        if bytes.len() >= 12 && &bytes[..8] == MAGIC {
+            let version = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+            if version != VERSION {
+                return Err(invalid(&format!(
+                    "checkpoint version {version} is not this eddy's ({VERSION}); start afresh"
+                )));
+            }
+        }
+        let Some(split) = bytes.len().checked_sub(8) else {
+            return Err(invalid("the checkpoint is truncated"));
+        };
+        let (body, sum) = bytes.split_at(split);
+        let sum = u64::from_le_bytes(sum.try_into().map_err(|_| invalid("truncated"))?);
+        if &body[..body.len().min(8)] == MAGIC && checksum(body) != sum {
+            return Err(invalid(
+                "the checkpoint is damaged or was edited (its checksum does not match)",
+            ));
+        }
+        let mut r = body;
         let mut take = |n: usize| -> std::io::Result<&[u8]> {
             if r.len() < n {
                 return Err(invalid("the checkpoint is truncated"));
@@ -99,6 +140,10 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, IoError> {
         let steps = u64_of(take(8)?);
         let time = f64::from_bits(u64_of(take(8)?));
         let frames = u32_of(take(4)?);
+        let scene_len =
+            usize::try_from(u64_of(take(8)?)).map_err(|_| invalid("scene too large"))?;
+        let scene = String::from_utf8(take(scene_len)?.to_vec())
+            .map_err(|_| invalid("the checkpoint's scene is not UTF-8"))?;
         let n =
             usize::try_from(u64_of(take(8)?)).map_err(|_| invalid("particle count too large"))?;
         if n > bytes.len() {
@@ -141,6 +186,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, IoError> {
             steps,
             time,
             frames,
+            scene,
         })
     };
     read().map_err(|e| IoError::new(path, e))

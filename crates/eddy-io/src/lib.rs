@@ -1,6 +1,7 @@
 //! Output for Eddy simulations: frames ParaView opens (VTK XML PolyData,
 //! `.vtp`, with a `.pvd` series), PLY point clouds (Blender, MeshLab), a
-//! per-frame CSV of statistics, and checkpoints to resume from.
+//! per-frame CSV of statistics, and checkpoints to resume from. It does
+//! not read scenes (that is `eddy-scene`) or step simulations.
 //!
 //! Every file is written atomically: to a temporary file beside the
 //! target, then renamed over it, so an interrupted run never leaves a

@@ -158,19 +158,37 @@ fn ply_and_csv() {
 fn checkpoints_restore_every_bit() {
     let dir = temp_dir("ckpt");
     let p = shuffled();
-    write_checkpoint(&dir.join("c.bin"), &p, 123, 0.456, 7).unwrap();
+    let scene = "name = \"ckpt\"\n[fluid]\nspacing = 0.02\n";
+    write_checkpoint(&dir.join("c.bin"), &p, 123, 0.456, 7, scene).unwrap();
     let c = read_checkpoint(&dir.join("c.bin")).unwrap();
     assert_eq!((c.steps, c.time, c.frames), (123, 0.456, 7));
     assert_eq!(c.particles, p);
-    // Truncated and foreign files are errors, not panics.
+    assert_eq!(c.scene, scene);
+    // Truncated, edited and foreign files are errors, not panics.
     let bytes = std::fs::read(dir.join("c.bin")).unwrap();
     std::fs::write(dir.join("short.bin"), &bytes[..bytes.len() / 2]).unwrap();
-    assert!(
-        read_checkpoint(&dir.join("short.bin"))
-            .unwrap_err()
-            .to_string()
-            .contains("truncated")
-    );
+    let short = read_checkpoint(&dir.join("short.bin"))
+        .unwrap_err()
+        .to_string();
+    assert!(short.contains("damaged"), "{short}");
+    // The frame count in the header, edited from 7 to 0.
+    let mut edited = bytes.clone();
+    let frames_at = 8 + 4 + 8 + 8;
+    assert_eq!(edited[frames_at], 7);
+    edited[frames_at] = 0;
+    std::fs::write(dir.join("edited.bin"), &edited).unwrap();
+    let err = read_checkpoint(&dir.join("edited.bin"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("checksum"), "{err}");
+    // An older version says so.
+    let mut old = bytes.clone();
+    old[8] = 2;
+    std::fs::write(dir.join("old.bin"), &old).unwrap();
+    let err = read_checkpoint(&dir.join("old.bin"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("version 2"), "{err}");
     std::fs::write(dir.join("other.bin"), b"hello").unwrap();
     assert!(read_checkpoint(&dir.join("other.bin")).is_err());
 }
@@ -188,4 +206,27 @@ fn an_interrupted_write_leaves_no_partial_file() {
     assert_eq!(std::fs::read_to_string(&target).unwrap(), "previous frame");
     let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
     assert_eq!(leftovers.len(), 1, "the temporary file was removed");
+}
+
+/// A link planted where a temporary file could go is never written
+/// through: its target keeps its contents, the write still lands.
+#[cfg(unix)]
+#[test]
+fn planted_links_at_temporary_names_are_not_followed() {
+    let dir = temp_dir("links");
+    let victim = dir.join("victim.txt");
+    std::fs::write(&victim, "precious").unwrap();
+    let target = dir.join("frame_0000.vtp");
+    let pid = std::process::id();
+    // The old fixed name, and the first names this process would try.
+    for name in [
+        ".frame_0000.vtp.tmp".to_owned(),
+        format!(".frame_0000.vtp.{pid}.0.tmp"),
+        format!(".frame_0000.vtp.{pid}.1.tmp"),
+    ] {
+        std::os::unix::fs::symlink(&victim, dir.join(name)).unwrap();
+    }
+    write_atomic(&target, |w| w.write_all(b"frame")).unwrap();
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "frame");
 }

@@ -1,4 +1,6 @@
 //! Scene files: TOML in, a validated [`Setup`](eddy_solvers::Setup) out.
+//! It neither runs simulations nor writes output (the `eddy` command and
+//! `eddy-io` do).
 //!
 //! A scene describes the fluid (parameters; blocks and spheres filled at
 //! its spacing), the tank and extra walls, force fields, the simulation
@@ -76,6 +78,8 @@ pub struct Scene {
     pub setup: eddy_solvers::Setup,
     /// What to write.
     pub output: OutputSpec,
+    /// The TOML it was read from.
+    pub source: String,
 }
 
 /// The built-in scenes: `(name, TOML source)`.
@@ -100,6 +104,47 @@ const MOVED_KEYS: [(&str, &str); 1] = [(
     "is a [simulation] key now: one pressure force for the whole run, beside `model`",
 )];
 
+/// What differs between two [`Scene::identity`]s, one line a key
+/// (`[simulation] dt: 0.0005 → 0.001`); empty when they describe the same
+/// run.
+pub fn identity_changes(saved: &str, current: &str) -> Vec<String> {
+    let parse = |s: &str| toml::from_str::<toml::Table>(s).unwrap_or_default();
+    let (a, b) = (parse(saved), parse(current));
+    let mut changes = Vec::new();
+    let show = |v: Option<&toml::Value>| {
+        let text = v.map_or_else(|| "(absent)".to_owned(), |v| v.to_string());
+        if text.chars().count() > 60 {
+            format!("{}…", text.chars().take(60).collect::<String>())
+        } else {
+            text
+        }
+    };
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    for key in keys {
+        match (a.get(key), b.get(key)) {
+            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
+                let mut inner: Vec<&String> = x.keys().chain(y.keys()).collect();
+                inner.sort();
+                inner.dedup();
+                for k in inner {
+                    if x.get(k) != y.get(k) {
+                        changes.push(format!(
+                            "[{key}] {k}: {} → {}",
+                            show(x.get(k)),
+                            show(y.get(k))
+                        ));
+                    }
+                }
+            }
+            (x, y) if x != y => changes.push(format!("{key}: {} → {}", show(x), show(y))),
+            _ => {}
+        }
+    }
+    changes
+}
+
 impl Scene {
     /// Parses and validates a scene from TOML source; `file` names it in errors.
     ///
@@ -118,6 +163,30 @@ impl Scene {
             SceneError::at(file, source, span, message)
         })?;
         build::build(raw, file, source)
+    }
+
+    /// What identifies the run this scene makes, for a checkpoint to be
+    /// tied to it: its TOML in canonical form, without `description` and
+    /// `output.frames` (a run may be extended, or described anew), and
+    /// with the neighbour structure the setup really uses (a command-line
+    /// choice may differ from the file's). Compare two with
+    /// [`identity_changes`].
+    pub fn identity(&self) -> String {
+        let mut table: toml::Table = toml::from_str(&self.source).unwrap_or_default();
+        table.remove("description");
+        if let Some(toml::Value::Table(output)) = table.get_mut("output") {
+            output.remove("frames");
+        }
+        let simulation = table
+            .entry("simulation")
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        if let toml::Value::Table(sim) = simulation {
+            sim.insert(
+                "neighbours".into(),
+                toml::Value::String(self.setup.neighbours.name().into()),
+            );
+        }
+        toml::to_string(&table).unwrap_or_default()
     }
 
     /// A built-in scene by name, or a `.toml` file by path.

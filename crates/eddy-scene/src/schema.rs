@@ -4,13 +4,24 @@
 use serde::Deserialize;
 use toml::Spanned;
 
-/// `[x, y, z]`.
-pub type Vector = [f32; 3];
+/// `[x, y, z]`: exactly three numbers (a longer or shorter array is an
+/// error at its place, never cut or padded).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Vector(pub [f32; 3]);
+
+impl<'de> Deserialize<'de> for Vector {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Vec::<f32>::deserialize(d)?;
+        <[f32; 3]>::try_from(v.as_slice())
+            .map(Vector)
+            .map_err(|_| serde::de::Error::invalid_length(v.len(), &"three numbers [x, y, z]"))
+    }
+}
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawScene {
-    pub name: Option<String>,
+    pub name: Option<Spanned<String>>,
     pub description: Option<String>,
     pub fluid: Spanned<RawFluid>,
     #[serde(default)]
@@ -113,7 +124,7 @@ pub enum RawField {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSimulation {
-    pub gravity: Option<Vector>,
+    pub gravity: Option<Spanned<Vector>>,
     pub integrator: Option<Spanned<String>>,
     pub time_step: Option<Spanned<String>>,
     pub dt: Option<Spanned<f32>>,

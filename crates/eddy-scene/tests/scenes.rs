@@ -206,3 +206,34 @@ fn periodic_tank_axes_replace_their_walls() {
     assert!(s.walls.planes.iter().all(|p| p.normal.y != 0.0));
     assert!(tank_scene("", "", "").periodic.is_none());
 }
+
+/// A scene without `name` is named after its file's stem, wherever the
+/// file lies, so its output lands in `--out` itself; a name that is not a
+/// plain file name is refused.
+#[test]
+fn scene_names_are_plain_file_names() {
+    let body = "[fluid]\nspacing = 0.02\nblocks = [{ min = [0, 0, 0], max = [0.1, 0.1, 0.1] }]\n";
+    for file in ["my.toml", "scenes/my.toml", "/abs/dir/my.toml"] {
+        assert_eq!(Scene::parse(body, file).unwrap().name, "my", "{file}");
+    }
+    let long = "x".repeat(300);
+    for bad in [
+        "a/b",
+        "..",
+        ".hidden",
+        "",
+        long.as_str(),
+        "tab\there",
+        "a b",
+    ] {
+        let source = format!("name = {bad:?}\n{body}");
+        let err = Scene::parse(&source, "s.toml").unwrap_err();
+        assert!(
+            err.message.contains("cannot name output files"),
+            "{bad:?}: {err}"
+        );
+        assert_eq!(err.line, 1, "{bad:?}");
+    }
+    let err = Scene::parse(body, "dir/bad name.toml").unwrap_err();
+    assert!(err.message.contains("set `name`"), "{err}");
+}

@@ -79,11 +79,11 @@ impl Particles {
             }
             fresh
         });
-        if lengths.iter().any(|&l| l != n) || !ids_ok || !time.is_finite() {
+        if lengths.iter().any(|&l| l != n) || !ids_ok || !(time.is_finite() && time >= 0.0) {
             return Err(crate::SolverError::InvalidParameter {
                 name: "checkpoint",
                 value: format!("{n} particles"),
-                expected: "arrays of equal length, ids a permutation of 0..n, and a finite time",
+                expected: "arrays of equal length, ids a permutation of 0..n, and a finite time of at least 0",
             });
         }
         Ok(())

@@ -1,6 +1,7 @@
 //! Raw scene → validated [`Scene`]: every check points at the offending text.
 
 use std::ops::Range;
+use std::path::Path;
 
 use eddy_solvers::eddy_kernels::KernelKind;
 use eddy_solvers::{
@@ -13,7 +14,7 @@ use toml::Spanned;
 
 use crate::schema::{
     RawBlock, RawEmitter, RawEos, RawField, RawFluid, RawOutput, RawScene, RawSimulation,
-    RawSphere, RawTank, RawWall,
+    RawSphere, RawTank, RawWall, Vector,
 };
 use crate::{Format, OutputSpec, Scene, SceneError};
 
@@ -93,8 +94,47 @@ impl Ctx<'_> {
     }
 }
 
-fn vec3(v: [f32; 3]) -> Vec3 {
-    Vec3::from_array(v)
+fn vec3(v: Vector) -> Vec3 {
+    Vec3::from_array(v.0)
+}
+
+/// The longest scene name: it names the output folder and the `.pvd`.
+const MAX_NAME: usize = 64;
+
+/// The scene's name: the `name` key, or the file's stem. It names files
+/// in the output folder, so it must be a plain file name: letters, digits,
+/// `-`, `_` and `.`, not starting with `.`, at most [`MAX_NAME`] long.
+fn name_of(
+    ctx: &Ctx<'_>,
+    name: Option<&Spanned<String>>,
+    file: &str,
+) -> Result<String, SceneError> {
+    let (value, span) = match name {
+        Some(n) => (n.get_ref().clone(), n.span()),
+        None => (
+            Path::new(file)
+                .file_stem()
+                .map_or_else(|| "scene".to_owned(), |s| s.to_string_lossy().into_owned()),
+            0..0,
+        ),
+    };
+    let plain = value
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    if value.is_empty() || value.len() > MAX_NAME || !plain || value.starts_with('.') {
+        let what = if name.is_some() {
+            "the scene's `name`"
+        } else {
+            "the scene file's name (used as the scene's name; set `name` to choose another)"
+        };
+        return Err(ctx.error(
+            span,
+            format!(
+                "{what} {value:?} cannot name output files: use 1 to {MAX_NAME} letters, digits, `-`, `_` or `.`, not starting with `.`"
+            ),
+        ));
+    }
+    Ok(value)
 }
 
 /// The most particles a scene may make (a typo in a spacing should fail
@@ -103,6 +143,7 @@ const MAX_PARTICLES: usize = 50_000_000;
 
 pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, SceneError> {
     let ctx = Ctx { file, source };
+    let name = name_of(&ctx, raw.name.as_ref(), file)?;
     let fluid_span = raw.fluid.span();
     let f = raw.fluid.into_inner();
 
@@ -207,9 +248,13 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         )?,
         None => StructureKind::Uniform,
     };
-    let gravity = sim.gravity.map_or(Vec3::new(0.0, -9.81, 0.0), vec3);
+    let gravity = sim
+        .gravity
+        .as_ref()
+        .map_or(Vec3::new(0.0, -9.81, 0.0), |g| vec3(*g.get_ref()));
     if !gravity.is_finite() {
-        return Err(ctx.error(0..0, "gravity must be finite"));
+        let span = sim.gravity.as_ref().map_or(0..0, Spanned::span);
+        return Err(ctx.error(span, format!("gravity {gravity} must be finite")));
     }
     let mut setup = Setup::new(fluid, spacing, positions);
     setup.h = h;
@@ -262,11 +307,10 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
 
     let output = output_of(&ctx, &raw.output)?;
     Ok(Scene {
-        name: raw
-            .name
-            .unwrap_or_else(|| file.trim_end_matches(".toml").to_owned()),
+        name,
         description: raw.description.unwrap_or_default(),
         setup,
         output,
+        source: source.to_owned(),
     })
 }
