@@ -98,13 +98,17 @@ impl clap::builder::TypedValueParser for StructureParser {
 
 /// Loads a scene, printing a located error.
 pub fn load(name: &str) -> Result<Scene, ExitCode> {
-    Scene::load(name).map_err(|e| {
+    let scene = Scene::load(name).map_err(|e| {
         match &e {
             LoadError::Invalid(err) => eprintln!("error: {err}"),
             other => eprintln!("error: {other}"),
         }
         ExitCode::from(BAD_INPUT)
-    })
+    })?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scene)
 }
 
 fn check(name: &str) -> ExitCode {
@@ -126,6 +130,12 @@ fn check(name: &str) -> ExitCode {
         );
     }
     println!("  h           {} m (spacing {} m)", setup.h, setup.spacing);
+    println!(
+        "  steps       at least {:.0} for {} frames of {} s",
+        scene.estimated_steps().ceil(),
+        scene.output.frames,
+        scene.output.frame_time
+    );
     let no_slip = setup.walls.planes.iter().filter(|p| p.no_slip).count();
     println!(
         "  walls       {} planes ({no_slip} no-slip), {} ({:?})",

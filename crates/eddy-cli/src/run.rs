@@ -114,6 +114,14 @@ pub fn run(args: &RunArgs) -> ExitCode {
             return ExitCode::from(BAD_INPUT);
         }
         scene.output.frames = frames;
+        let steps = scene.estimated_steps();
+        if steps > eddy_scene::MAX_STEPS {
+            eprintln!(
+                "error: --frames {frames} would take at least {steps:.2e} steps, more than {:.0e}",
+                eddy_scene::MAX_STEPS
+            );
+            return ExitCode::from(BAD_INPUT);
+        }
     }
     let out = args
         .out

@@ -41,6 +41,7 @@ mod suggest;
 
 use std::path::Path;
 
+pub use build::{MAX_PARTICLES, MAX_STEPS, estimated_steps};
 pub use error::{LoadError, SceneError};
 
 /// An output format.
@@ -80,6 +81,9 @@ pub struct Scene {
     pub output: OutputSpec,
     /// The TOML it was read from.
     pub source: String,
+    /// What is valid but likely not what was meant (e.g. a start near the
+    /// speed of sound), for the user to see before running.
+    pub warnings: Vec<String>,
 }
 
 /// The built-in scenes: `(name, TOML source)`.
@@ -103,6 +107,38 @@ const MOVED_KEYS: [(&str, &str); 1] = [(
     "pressure_force",
     "is a [simulation] key now: one pressure force for the whole run, beside `model`",
 )];
+
+/// The largest scene file read: scenes are a few kilobytes; anything near
+/// this is not a scene.
+pub const MAX_SCENE_BYTES: u64 = 4 << 20;
+
+/// A scene file's text: only a regular file (not a device such as
+/// `/dev/zero` or a FIFO, which could be read forever or block), of at
+/// most [`MAX_SCENE_BYTES`].
+fn read_scene_file(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file",
+        ));
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(MAX_SCENE_BYTES + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_SCENE_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "larger than {} MiB: not a scene file",
+                MAX_SCENE_BYTES >> 20
+            ),
+        ));
+    }
+    Ok(text)
+}
 
 /// What differs between two [`Scene::identity`]s, one line a key
 /// (`[simulation] dt: 0.0005 → 0.001`); empty when they describe the same
@@ -146,6 +182,12 @@ pub fn identity_changes(saved: &str, current: &str) -> Vec<String> {
 }
 
 impl Scene {
+    /// The fewest steps its run can take (see [`estimated_steps`]).
+    pub fn estimated_steps(&self) -> f64 {
+        let run_time = f64::from(self.output.frames) * f64::from(self.output.frame_time);
+        estimated_steps(&self.setup, run_time)
+    }
+
     /// Parses and validates a scene from TOML source; `file` names it in errors.
     ///
     /// # Errors
@@ -202,7 +244,7 @@ impl Scene {
         if path.extension().is_none_or(|e| e != "toml") && !path.exists() {
             return Err(LoadError::UnknownScene(name_or_path.to_owned()));
         }
-        let source = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+        let source = read_scene_file(path).map_err(|source| LoadError::Io {
             path: name_or_path.to_owned(),
             source,
         })?;

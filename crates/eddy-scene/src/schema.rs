@@ -146,7 +146,7 @@ pub struct RawSimulation {
 pub struct RawOutput {
     pub frames: Option<Spanned<u32>>,
     pub frame_time: Option<Spanned<f32>>,
-    pub formats: Option<Vec<Spanned<String>>>,
+    pub formats: Option<Spanned<Vec<Spanned<String>>>>,
     pub checkpoint_every: Option<Spanned<u32>>,
 }
 

@@ -237,3 +237,29 @@ fn scene_names_are_plain_file_names() {
     let err = Scene::parse(body, "dir/bad name.toml").unwrap_err();
     assert!(err.message.contains("set `name`"), "{err}");
 }
+
+/// A start near the speed of sound is valid but warned about: two blocks
+/// meeting at 50 m/s with c = 25 m/s (Mach 2); at 1 m/s nothing is said.
+#[test]
+fn a_start_near_the_speed_of_sound_is_warned_about() {
+    let scene = |speed: f32| {
+        format!(
+            "[fluid]\nspacing = 0.02\neos = {{ kind = \"tait\", speed_of_sound = 25.0, gamma = 7.0 }}\n\
+             blocks = [{{ min = [0, 0, 0], max = [0.1, 0.1, 0.1], velocity = [{speed}, 0, 0] }},\n\
+             {{ min = [0.2, 0, 0], max = [0.3, 0.1, 0.1], velocity = [-{speed}, 0, 0] }}]\n"
+        )
+    };
+    let fast = Scene::parse(&scene(50.0), "fast.toml").unwrap();
+    assert_eq!(fast.warnings.len(), 1, "{:?}", fast.warnings);
+    assert!(
+        fast.warnings[0].contains("Mach 2.00"),
+        "{:?}",
+        fast.warnings
+    );
+    assert!(
+        Scene::parse(&scene(1.0), "slow.toml")
+            .unwrap()
+            .warnings
+            .is_empty()
+    );
+}

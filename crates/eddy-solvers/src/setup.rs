@@ -301,6 +301,9 @@ impl Setup {
         phases: &[u8],
     ) -> Result<(), SolverError> {
         Setup::check_resolution(self.h, self.spacing)?;
+        // Kernels f32 cannot represent at this h fail here, not at the
+        // first step.
+        crate::physics::Kernels::new(self.h, self.model)?;
         self.fluid.validate()?;
         if positions.is_empty() && self.emitters.is_empty() {
             return Err(SolverError::NoParticles);
@@ -377,6 +380,38 @@ impl Setup {
             ("max_cfl", self.limits.max_cfl),
         ] {
             crate::params::positive(name, v)?;
+        }
+        self.fit_structure(positions)
+    }
+
+    /// Whether the neighbour structure fits the particles' box: a dense
+    /// structure over its memory budget fails here, with the error its
+    /// first build would give, not at the first step.
+    fn fit_structure(&self, positions: &[Vec3]) -> Result<(), SolverError> {
+        use eddy_spatial::{
+            Aabb, Buckets, BucketsConfig, DenseLayout, SliceLayout, SlicedGridConfig,
+            UniformGridConfig,
+        };
+        let Some(&first) = positions.first() else {
+            return Ok(());
+        };
+        let (min, max) = positions
+            .iter()
+            .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+        let aabb = Aabb { min, max };
+        // The support the structure is built for: h with the lists' skin.
+        let support = self.h * (1.0 + self.effective_skin());
+        match self.neighbours {
+            StructureKind::Uniform => {
+                DenseLayout::fit_box(&UniformGridConfig::default(), &aabb, support)?;
+            }
+            StructureKind::Buckets => {
+                Buckets::fit_box(&BucketsConfig::default(), &aabb, support)?;
+            }
+            StructureKind::Sliced => {
+                SliceLayout::fit_box(&SlicedGridConfig::default(), &aabb, support)?;
+            }
+            StructureKind::BruteForce | StructureKind::Hashed => {}
         }
         Ok(())
     }

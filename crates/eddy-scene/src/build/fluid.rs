@@ -100,12 +100,150 @@ pub(super) fn fluid_params(
     Ok(fluid)
 }
 
-/// Fills a fluid's blocks and spheres with particles.
+/// A filled region, for the overlap check: a box or a ball, and where the
+/// scene file gives it.
+#[derive(Debug, Clone)]
+pub(super) struct Region {
+    shape: Shape,
+    span: std::ops::Range<usize>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Shape {
+    Block { lo: Vec3, hi: Vec3 },
+    Sphere { centre: Vec3, radius: f32 },
+}
+
+impl Shape {
+    /// Whether the two regions share more than a sliver (half a spacing
+    /// deep), where their particles would sit on top of each other;
+    /// blocks that only touch are fine.
+    fn overlaps(&self, other: &Shape, spacing: f32) -> bool {
+        let depth = 0.5 * spacing;
+        match (*self, *other) {
+            (Shape::Block { lo: a0, hi: a1 }, Shape::Block { lo: b0, hi: b1 }) => {
+                (a1.min(b1) - a0.max(b0)).min_element() > depth
+            }
+            (
+                Shape::Sphere {
+                    centre: c,
+                    radius: r,
+                },
+                Shape::Block { lo, hi },
+            )
+            | (
+                Shape::Block { lo, hi },
+                Shape::Sphere {
+                    centre: c,
+                    radius: r,
+                },
+            ) => c.clamp(lo, hi).distance(c) < r - depth && (hi - lo).min_element() > depth,
+            (
+                Shape::Sphere {
+                    centre: a,
+                    radius: ra,
+                },
+                Shape::Sphere {
+                    centre: b,
+                    radius: rb,
+                },
+            ) => a.distance(b) < ra + rb - depth,
+        }
+    }
+
+    /// The largest coordinate magnitude it reaches.
+    fn reach(&self) -> f32 {
+        match *self {
+            Shape::Block { lo, hi } => lo.abs().max(hi.abs()).max_element(),
+            Shape::Sphere { centre, radius } => centre.abs().max_element() + radius,
+        }
+    }
+}
+
+/// Refuses `shape` where it overlaps a region filled before, or lies so
+/// far from the origin that f32 positions cannot resolve the spacing.
+fn admit(
+    ctx: &Ctx<'_>,
+    filled: &mut Vec<Region>,
+    shape: Shape,
+    span: std::ops::Range<usize>,
+    spacing: f32,
+) -> Result<(), SceneError> {
+    let what = match shape {
+        Shape::Block { .. } => "block",
+        Shape::Sphere { .. } => "sphere",
+    };
+    if let Some(earlier) = filled.iter().find(|r| r.shape.overlaps(&shape, spacing)) {
+        let line = ctx.source[..earlier.span.start.min(ctx.source.len())]
+            .matches('\n')
+            .count()
+            + 1;
+        return Err(ctx.error(
+            span,
+            format!(
+                "the {what} overlaps the region filled on line {line}: their particles would sit on top of each other (twice the density); move one, or make them only touch"
+            ),
+        ));
+    }
+    // f32 positions: one unit in the last place at this distance from the
+    // origin, against the spacing. Past 1/100 of a spacing, distances
+    // between neighbours (and so densities) lose percents.
+    let reach = shape.reach();
+    let ulp = reach * f32::EPSILON;
+    if ulp > 1e-2 * spacing {
+        return Err(ctx.error(
+            span,
+            format!(
+                "the {what} reaches {reach} m from the origin, where f32 positions are only good to {ulp:.2e} m, more than 1/100 of the spacing {spacing}: move the scene near the origin"
+            ),
+        ));
+    }
+    filled.push(Region { shape, span });
+    Ok(())
+}
+
+/// The particles every block and sphere of `fluids` would hold, counted
+/// before any is filled, so that a scene past [`MAX_PARTICLES`] is refused
+/// without allocating them: the first region at which the running total
+/// passes the limit, with the total so far.
+pub(super) fn over_budget<'a>(
+    fluids: impl IntoIterator<Item = &'a RawFluid>,
+    spacing: f32,
+) -> Option<(std::ops::Range<usize>, f64)> {
+    let mut total = 0.0;
+    for f in fluids {
+        let blocks = f.blocks.iter().map(|b| {
+            let (lo, hi) = (vec3(b.get_ref().min), vec3(b.get_ref().max));
+            let count = ((hi - lo) / spacing).floor().max(Vec3::ZERO).as_dvec3();
+            (b.span(), count.x * count.y * count.z)
+        });
+        let spheres = f.spheres.iter().map(|s| {
+            let r = f64::from(s.get_ref().radius) / f64::from(spacing);
+            (
+                s.span(),
+                4.0 / 3.0 * std::f64::consts::PI * r.max(0.0).powi(3),
+            )
+        });
+        for (span, need) in blocks.chain(spheres) {
+            // NaN counts (non-finite corners) are refused by `fill`.
+            total += if need.is_finite() { need } else { 0.0 };
+            if total > MAX_PARTICLES as f64 {
+                return Some((span, total));
+            }
+        }
+    }
+    None
+}
+
+/// Fills a fluid's blocks and spheres with particles (`filled`: the
+/// regions filled so far, of every fluid; [`over_budget`] has bounded
+/// their count).
 pub(super) fn fill(
     ctx: &Ctx<'_>,
     f: &RawFluid,
     spacing: f32,
     inside: &dyn Fn(Vec3, Vec3) -> bool,
+    filled: &mut Vec<Region>,
     positions: &mut Vec<Vec3>,
     velocities: &mut Vec<Vec3>,
 ) -> Result<(), SceneError> {
@@ -136,11 +274,7 @@ pub(super) fn fill(
                 format!("the block is thinner than one spacing ({spacing}) on some axis: it would hold no particles"),
             ));
         }
-        let count = ((hi - lo) / spacing).floor().as_dvec3();
-        let need = count.x * count.y * count.z;
-        if need > MAX_PARTICLES as f64 {
-            return Err(ctx.error(block.span(), format!("the block would hold {need:.3e} particles, more than a scene may make ({MAX_PARTICLES}); is the spacing too small?")));
-        }
+        admit(ctx, filled, Shape::Block { lo, hi }, block.span(), spacing)?;
         let filled = fill_block(b, spacing);
         velocities.extend(std::iter::repeat_n(vec3(b.velocity), filled.len()));
         positions.extend(filled);
@@ -161,15 +295,19 @@ pub(super) fn fill(
         if s.radius < spacing {
             return Err(ctx.error(sphere.span(), format!("the sphere's radius {} is below the spacing {spacing}: it would hold no particles", s.radius)));
         }
-        // The sphere's volume in lattice cells.
-        let need =
-            4.0 / 3.0 * std::f64::consts::PI * (f64::from(s.radius) / f64::from(spacing)).powi(3);
-        if need > MAX_PARTICLES as f64 {
-            return Err(ctx.error(sphere.span(), format!("the sphere would hold about {need:.3e} particles, more than a scene may make ({MAX_PARTICLES}); is the spacing too small?")));
-        }
         if !inside(c - Vec3::splat(s.radius), c + Vec3::splat(s.radius)) {
             return Err(ctx.error(sphere.span(), "the sphere is not inside the tank"));
         }
+        admit(
+            ctx,
+            filled,
+            Shape::Sphere {
+                centre: c,
+                radius: s.radius,
+            },
+            sphere.span(),
+            spacing,
+        )?;
         let filled = fill_sphere(s, spacing);
         velocities.extend(std::iter::repeat_n(vec3(s.velocity), filled.len()));
         positions.extend(filled);

@@ -21,7 +21,7 @@ use crate::{Format, OutputSpec, Scene, SceneError};
 mod fluid;
 mod tables;
 
-use fluid::{fill, fluid_params, resolution_of};
+use fluid::{fill, fluid_params, over_budget, resolution_of};
 use tables::{emitters_of, fields_of, model_of, output_of, periodic_of, walls_of};
 
 /// Builds errors that point into one source.
@@ -58,11 +58,15 @@ impl Ctx<'_> {
         keys: &[(&str, Option<Range<usize>>)],
         fallback: Range<usize>,
     ) -> SceneError {
+        let key = |name: &str| {
+            keys.iter()
+                .find(|(key, span)| *key == name && span.is_some())
+                .and_then(|(_, span)| span.clone())
+        };
         let span = match e {
-            SolverError::InvalidParameter { name, .. } => keys
-                .iter()
-                .find(|(key, span)| key == name && span.is_some())
-                .and_then(|(_, span)| span.clone()),
+            SolverError::InvalidParameter { name, .. } => key(name),
+            // A structure that does not fit the particles.
+            SolverError::Spatial(_) => key("neighbours"),
             _ => None,
         };
         self.error(span.unwrap_or(fallback), e.to_string())
@@ -137,9 +141,140 @@ fn name_of(
     Ok(value)
 }
 
-/// The most particles a scene may make (a typo in a spacing should fail
-/// here, not exhaust memory).
-const MAX_PARTICLES: usize = 50_000_000;
+/// The most particles a scene may make, at the start and from its
+/// emitters together (a typo in a spacing should fail here, not exhaust
+/// memory).
+pub const MAX_PARTICLES: usize = 50_000_000;
+
+/// The most steps a run may need by the estimate of [`estimated_steps`]:
+/// a typo in `frame_time` or `dt` should fail at once, not run for years.
+pub const MAX_STEPS: f64 = 1e9;
+
+/// The fewest steps a run of `run_time` seconds can take: at the longest
+/// step its time-step policy allows (fixed `dt`, or `max_dt`, the CFL
+/// limit at rest and the viscous limit).
+pub fn estimated_steps(setup: &Setup, run_time: f64) -> f64 {
+    let c = setup.max_speed_of_sound();
+    let nu = setup.max_kinematic_viscosity();
+    let dt = setup.time_step.choose(setup.h, c, 0.0, 0.0, nu);
+    run_time / f64::from(dt)
+}
+
+/// About how many particles the emitters bring in `run_time` seconds:
+/// each layer's disc (π r² / spacing²) times the layers due.
+fn estimated_emission(setup: &Setup, run_time: f64) -> f64 {
+    let dx = f64::from(setup.spacing);
+    setup
+        .emitters
+        .iter()
+        .map(|e| {
+            let r = f64::from(e.radius);
+            let disc = std::f64::consts::PI * (r / dx + 0.5).powi(2);
+            let active = (run_time - f64::from(e.start)).clamp(0.0, f64::from(e.duration));
+            disc * (active * f64::from(e.speed) / dx).ceil()
+        })
+        .sum()
+}
+
+/// The weakly compressible model holds density errors to about a percent
+/// only where the speed of sound is well above the flow's (Mach below
+/// 0.1 to 0.3). A start faster than a third of `c` is a warning (density
+/// errors of several percent); one past ten times `c` is refused.
+fn mach(ctx: &Ctx<'_>, setup: &Setup, span: Range<usize>) -> Result<Vec<String>, SceneError> {
+    let c = f64::from(setup.max_speed_of_sound());
+    // In f64: a speed of 1e20 has a square f32 cannot hold.
+    let fastest = setup
+        .velocities
+        .iter()
+        .map(|v| v.as_dvec3().length())
+        .chain(setup.emitters.iter().map(|e| f64::from(e.speed)))
+        .fold(0.0f64, f64::max);
+    let mach = fastest / c;
+    if mach.is_nan() || mach > 10.0 {
+        return Err(ctx.error(
+            span,
+            format!(
+                "the fastest particle starts at {fastest:.3e} m/s, Mach {mach:.3e} against the speed of sound c = {c} m/s: far outside what a weakly compressible model can follow; raise `speed_of_sound` or lower the speed"
+            ),
+        ));
+    }
+    Ok(if mach > 1.0 / 3.0 {
+        vec![format!(
+            "the fastest particle starts at {fastest} m/s, Mach {mach:.2} against the speed of sound c = {c} m/s: density errors will exceed a few percent (the weakly compressible model wants c ≥ 10 |v|); raise `speed_of_sound`"
+        )]
+    } else {
+        Vec::new()
+    })
+}
+
+/// Refuses keys the scene's other choices make meaningless, so none is
+/// silently ignored: `dt` with the adaptive policy, `cfl` or `max_dt` with
+/// a fixed step, `restitution` with Harada walls (which push back instead),
+/// `neighbour_skin` with buckets (which keep no lists).
+fn conflicts(
+    ctx: &Ctx<'_>,
+    sim: &RawSimulation,
+    tank: Option<&Spanned<RawTank>>,
+    setup: &Setup,
+) -> Result<(), SceneError> {
+    let refuse = |key: &Option<Spanned<f32>>, why: &str| match key {
+        Some(v) => Err(ctx.error(v.span(), why.to_owned())),
+        None => Ok(()),
+    };
+    match setup.time_step {
+        TimeStep::Adaptive { .. } => refuse(
+            &sim.dt,
+            "`dt` is for time_step = \"fixed\"; the adaptive policy chooses dt from `cfl` and `max_dt` (drop `dt`, or set time_step = \"fixed\")",
+        )?,
+        TimeStep::Fixed(_) => {
+            let why =
+                "`cfl` and `max_dt` are for time_step = \"adaptive\"; a fixed step uses `dt` alone";
+            refuse(&sim.cfl, why)?;
+            refuse(&sim.max_dt, why)?;
+        }
+    }
+    if setup.walls.model.collision_restitution().is_none()
+        && let Some(r) = tank.and_then(|t| t.get_ref().restitution.as_ref())
+    {
+        return Err(ctx.error(
+            r.span(),
+            "Harada walls push particles back and have no `restitution` (it is for \"wall-pressure\" and \"muller\" walls)",
+        ));
+    }
+    if setup.neighbours == StructureKind::Buckets {
+        refuse(
+            &sim.neighbour_skin,
+            "buckets keep no Verlet lists, so `neighbour_skin` would do nothing: drop it, or choose another structure",
+        )?;
+    }
+    Ok(())
+}
+
+/// Refuses particles on the far side of a wall (`[[walls]]`; the tank's
+/// walls hold every block by the inside check): they would be pushed
+/// through it, or leak away.
+fn behind_walls(
+    ctx: &Ctx<'_>,
+    setup: &Setup,
+    raw_walls: &[Spanned<RawWall>],
+) -> Result<(), SceneError> {
+    let tank_walls = setup.walls.planes.len().saturating_sub(raw_walls.len());
+    for (wall, plane) in raw_walls.iter().zip(&setup.walls.planes[tank_walls..]) {
+        if let Some(p) = setup
+            .positions
+            .iter()
+            .find(|&&x| (x - plane.point).dot(plane.normal) < 0.0)
+        {
+            return Err(ctx.error(
+                wall.span(),
+                format!(
+                    "there is fluid behind this wall (a particle at {p}): the wall's normal points into the fluid, so fill only its side, or turn the normal round"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
 
 pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, SceneError> {
     let ctx = Ctx { file, source };
@@ -171,9 +306,29 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             .is_none_or(|(min, max, _)| lo.cmpge(*min).all() && hi.cmple(*max).all())
     };
 
+    if let Some((span, total)) = over_budget(
+        std::iter::once(&f).chain(raw.fluids.iter().map(Spanned::get_ref)),
+        spacing,
+    ) {
+        return Err(ctx.error(
+            span,
+            format!(
+                "with this region the scene would hold {total:.3e} particles, more than a scene may make ({MAX_PARTICLES}); is the spacing too small?"
+            ),
+        ));
+    }
     let mut positions = Vec::new();
     let mut velocities = Vec::new();
-    fill(&ctx, &f, spacing, &inside, &mut positions, &mut velocities)?;
+    let mut filled = Vec::new();
+    fill(
+        &ctx,
+        &f,
+        spacing,
+        &inside,
+        &mut filled,
+        &mut positions,
+        &mut velocities,
+    )?;
     let mut phases = vec![0u8; positions.len()];
     let mut names = vec![f.name.clone()];
     let mut more_fluids = Vec::new();
@@ -191,7 +346,15 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         if k + 2 > 256 {
             return Err(ctx.error(extra.span(), "at most 256 fluids"));
         }
-        fill(&ctx, e, spacing, &inside, &mut positions, &mut velocities)?;
+        fill(
+            &ctx,
+            e,
+            spacing,
+            &inside,
+            &mut filled,
+            &mut positions,
+            &mut velocities,
+        )?;
         phases.resize(positions.len(), (k + 1) as u8);
         more_fluids.push(params);
         names.push(e.name.clone());
@@ -292,6 +455,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
                 ("neighbour_skin", span(&sim.neighbour_skin)),
                 ("max_density_ratio", span(&sim.max_density_ratio)),
                 ("max_cfl", span(&sim.max_cfl)),
+                ("neighbours", sim.neighbours.as_ref().map(Spanned::span)),
                 ("restitution", restitution),
                 ("no_slip", no_slip_span.clone()),
                 (
@@ -306,8 +470,41 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     })?;
 
     let output = output_of(&ctx, &raw.output)?;
+    conflicts(&ctx, sim, raw.tank.as_ref(), &setup)?;
+    behind_walls(&ctx, &setup, &raw.walls)?;
+    let run_time = f64::from(output.frames) * f64::from(output.frame_time);
+    let emitted = estimated_emission(&setup, run_time);
+    if setup.positions.len() as f64 + emitted > MAX_PARTICLES as f64 {
+        let span = raw.emitters.first().map_or(0..0, Spanned::span);
+        return Err(ctx.error(
+            span,
+            format!(
+                "the emitters would bring about {emitted:.3e} particles in the run's {run_time:.3e} s (frames × frame_time), past what a scene may hold ({MAX_PARTICLES} with the {} it starts with): give them a duration, or a smaller radius or speed",
+                setup.positions.len()
+            ),
+        ));
+    }
+    let steps = estimated_steps(&setup, run_time);
+    if steps > MAX_STEPS {
+        let span = raw
+            .output
+            .frame_time
+            .as_ref()
+            .or(sim.dt.as_ref())
+            .or(sim.max_dt.as_ref())
+            .map_or(fluid_span.clone(), Spanned::span);
+        return Err(ctx.error(
+            span,
+            format!(
+                "the run would take at least {steps:.2e} steps ({run_time:.3e} s of frames × frame_time at a dt of at most {:.3e} s), more than {MAX_STEPS:.0e}: fewer or shorter frames, or a longer time step",
+                run_time / steps
+            ),
+        ));
+    }
+    let warnings = mach(&ctx, &setup, fluid_span.clone())?;
     Ok(Scene {
         name,
+        warnings,
         description: raw.description.unwrap_or_default(),
         setup,
         output,

@@ -51,23 +51,36 @@ pub(super) fn emitters_of(
     for emitter in raw_emitters {
         let e = emitter.get_ref();
         let (position, direction) = (vec3(e.position), vec3(e.direction));
-        let ok = position.is_finite()
-            && direction.is_finite()
-            && direction.length() > 1e-6
-            && e.speed.is_finite()
-            && e.speed > 0.0
-            && e.radius.is_finite()
-            && e.radius >= 0.5 * spacing
-            && e.start.is_none_or(|s| s.is_finite() && s >= 0.0)
-            && e.duration.is_none_or(|d| d > 0.0);
-        if !ok {
-            return Err(ctx.error(
-                emitter.span(),
-                format!(
-                    "an emitter needs a finite position, a non-zero direction, a speed above zero, a radius of at least \
-                     half the spacing ({}), a start of zero or more and a duration above zero",
-                    0.5 * spacing
-                ),
+        let bad = |message: String| Err(ctx.error(emitter.span(), message));
+        if !(position.is_finite() && direction.is_finite()) {
+            return bad(format!(
+                "the emitter's position {position} and direction {direction} must be finite"
+            ));
+        }
+        if direction.length() <= 1e-6 {
+            return bad("the emitter's direction must not be zero".into());
+        }
+        if !(e.speed.is_finite() && e.speed > 0.0) {
+            return bad(format!(
+                "the emitter's speed {} must be above zero",
+                e.speed
+            ));
+        }
+        if !(e.radius.is_finite() && e.radius >= 0.5 * spacing) {
+            return bad(format!(
+                "the emitter's radius {} must be at least half the spacing ({}), or it emits nothing",
+                e.radius,
+                0.5 * spacing
+            ));
+        }
+        if let Some(start) = e.start.filter(|s| !(s.is_finite() && *s >= 0.0)) {
+            return bad(format!(
+                "the emitter's start {start} must be zero or more (seconds)"
+            ));
+        }
+        if let Some(d) = e.duration.filter(|d| d.is_nan() || *d <= 0.0) {
+            return bad(format!(
+                "the emitter's duration {d} must be above zero (seconds)"
             ));
         }
         let phase = match &e.fluid {
@@ -79,13 +92,15 @@ pub(super) fn emitters_of(
                 Some(k) => k as u8,
                 None => {
                     let known: Vec<&str> = names.iter().flatten().map(String::as_str).collect();
+                    let options = if known.is_empty() {
+                        "no fluid has a name: give [fluid] or a [[fluids]] entry `name = \"...\"`"
+                            .to_owned()
+                    } else {
+                        format!("the fluids are named: {}", known.join(", "))
+                    };
                     return Err(ctx.error(
                         name.span(),
-                        format!(
-                            "no fluid named `{}`; the fluids are named: {}",
-                            name.get_ref(),
-                            known.join(", ")
-                        ),
+                        format!("no fluid named `{}`; {options}", name.get_ref()),
                     ));
                 }
             },
@@ -97,6 +112,20 @@ pub(super) fn emitters_of(
             return Err(ctx.error(
                 emitter.span(),
                 "the emitter is outside the tank or points out of it",
+            ));
+        }
+        // Its disc, of the radius across the direction, inside the tank too.
+        let extent = e.radius
+            * (Vec3::ONE - direction * direction)
+                .max(Vec3::ZERO)
+                .powf(0.5);
+        if !inside(position - extent, position + extent) {
+            return Err(ctx.error(
+                emitter.span(),
+                format!(
+                    "the emitter's disc (radius {}) reaches out of the tank",
+                    e.radius
+                ),
             ));
         }
         emitters.push(eddy_solvers::Emitter {
@@ -256,6 +285,7 @@ pub(super) fn output_of(ctx: &Ctx<'_>, out: &RawOutput) -> Result<OutputSpec, Sc
     };
     let formats = match &out.formats {
         Some(list) => list
+            .get_ref()
             .iter()
             .map(|v| {
                 ctx.choice(
@@ -271,6 +301,12 @@ pub(super) fn output_of(ctx: &Ctx<'_>, out: &RawOutput) -> Result<OutputSpec, Sc
             .collect::<Result<Vec<_>, _>>()?,
         None => vec![Format::Vtk, Format::Csv],
     };
+    if let Some(list) = out.formats.as_ref().filter(|_| formats.is_empty()) {
+        return Err(ctx.error(
+            list.span(),
+            "`formats` is empty: the run would write nothing but its checkpoint; list at least one of \"vtk\", \"ply\", \"csv\"",
+        ));
+    }
     let checkpoint_every = match &out.checkpoint_every {
         Some(v) if *v.get_ref() == 0 => {
             return Err(ctx.error(v.span(), "checkpoint_every must be at least 1 (frames)"));
