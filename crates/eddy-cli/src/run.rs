@@ -99,8 +99,40 @@ fn frame_name(k: u32) -> String {
     format!("frame_{k:04}")
 }
 
+/// Mesa's device-select Vulkan layer prints "error: XDG_RUNTIME_DIR is
+/// invalid or not set" on every start where that variable is unset (a
+/// headless machine, a container), which reads as if the run failed. Only
+/// `NODEVICE_SELECT=1` silences it, and the environment cannot be changed
+/// safely inside a running process, so such a GPU run continues in a
+/// child process with the variable set (wgpu chooses the adapter itself;
+/// the layer only reorders devices). `None` where no child is needed.
+fn quiet_gpu_child(args: &RunArgs) -> Option<ExitCode> {
+    let quiet = std::env::var_os("XDG_RUNTIME_DIR").is_some()
+        || std::env::var_os("NODEVICE_SELECT").is_some();
+    if !matches!(args.backend, BackendChoice::Wgpu) || quiet {
+        return None;
+    }
+    let exe = std::env::current_exe().ok()?;
+    // The child handles Ctrl-C (it reaches the whole process group).
+    let _ = ctrlc::set_handler(|| {});
+    let status = std::process::Command::new(exe)
+        .args(std::env::args_os().skip(1))
+        .env("NODEVICE_SELECT", "1")
+        .status()
+        .ok()?;
+    Some(ExitCode::from(
+        status
+            .code()
+            .and_then(|c| u8::try_from(c).ok())
+            .unwrap_or(FAILED),
+    ))
+}
+
 /// Runs the scene; see the crate docs for exit codes.
 pub fn run(args: &RunArgs) -> ExitCode {
+    if let Some(code) = quiet_gpu_child(args) {
+        return code;
+    }
     let mut scene = match load(&args.scene) {
         Ok(s) => s,
         Err(code) => return code,

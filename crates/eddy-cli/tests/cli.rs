@@ -124,8 +124,25 @@ fn the_wgpu_backend_writes_the_same_kind_of_frames_or_says_why_not() {
             out.to_str().unwrap(),
         ])
     };
-    let o = run("wgpu", &gpu_out);
+    // As on a headless machine: Mesa's device-select layer would print
+    // "XDG_RUNTIME_DIR is invalid" here; the run must not show it.
+    let o = Command::new(env!("CARGO_BIN_EXE_eddy"))
+        .args([
+            "run",
+            "dam-break",
+            "--backend",
+            "wgpu",
+            "--frames",
+            "2",
+            "--out",
+        ])
+        .arg(&gpu_out)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
     if eddy_wgpu::context_or_skip("the CLI wgpu run")
         .unwrap()
         .is_none()
@@ -618,4 +635,27 @@ fn ctrl_c_is_honoured_within_a_frame() {
         hint.contains("slow.toml") && hint.contains("--out") && hint.ends_with("--resume"),
         "{hint}"
     );
+}
+
+/// A `WGPU_BACKEND` wgpu does not know is named, not silently ignored.
+#[test]
+fn an_unknown_wgpu_backend_variable_is_named() {
+    let out = temp("bogus-backend");
+    let o = Command::new(env!("CARGO_BIN_EXE_eddy"))
+        .args([
+            "run",
+            "dam-break",
+            "--backend",
+            "wgpu",
+            "--frames",
+            "1",
+            "--out",
+        ])
+        .arg(&out)
+        .env("WGPU_BACKEND", "bogus")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("WGPU_BACKEND=\"bogus\""), "{err}");
 }

@@ -14,6 +14,17 @@ pub enum GpuError {
     /// The adapter refused a device.
     #[error("the GPU adapter refused a device: {0}")]
     Device(String),
+    /// `WGPU_BACKEND` names an API wgpu does not know (wgpu itself would
+    /// ignore it and try every API).
+    #[error(
+        "WGPU_BACKEND={value:?} names no graphics API wgpu knows ({unknown}); use a comma-separated list of vulkan, metal, dx12, gl"
+    )]
+    UnknownBackend {
+        /// The variable's value.
+        value: String,
+        /// The names in it that are not APIs.
+        unknown: String,
+    },
     /// More data than the device can hold in one buffer.
     #[error(
         "{what} needs {bytes} bytes in one buffer; this device allows at most {max}, i.e. about {items} items"
@@ -91,6 +102,7 @@ impl GpuContext {
     /// [`GpuError::NoAdapter`] (listing the adapters there are) or
     /// [`GpuError::Device`].
     pub fn with_adapter(name: Option<&str>) -> Result<Self, GpuError> {
+        check_backend_variable()?;
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = match name {
@@ -439,6 +451,30 @@ pub fn context_or_skip(what: &str) -> Result<Option<GpuContext>, GpuError> {
             );
             Ok(None)
         }
+    }
+}
+
+/// Refuses a `WGPU_BACKEND` with names wgpu does not know (it would warn
+/// in its log, unseen, and try every API).
+fn check_backend_variable() -> Result<(), GpuError> {
+    const KNOWN: [&str; 11] = [
+        "vulkan", "vk", "dx12", "d3d12", "metal", "mtl", "opengl", "gles", "gl", "webgpu", "noop",
+    ];
+    let Ok(value) = std::env::var("WGPU_BACKEND") else {
+        return Ok(());
+    };
+    let unknown: Vec<&str> = value
+        .split(',')
+        .map(str::trim)
+        .filter(|b| !KNOWN.contains(&b.to_lowercase().as_str()))
+        .collect();
+    if unknown.is_empty() {
+        Ok(())
+    } else {
+        Err(GpuError::UnknownBackend {
+            unknown: unknown.join(", "),
+            value,
+        })
     }
 }
 
