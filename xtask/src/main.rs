@@ -16,12 +16,18 @@
 //!   error against run time on the hydrostatic tank, the dam break, the
 //!   Taylor–Green vortex and Poiseuille flow, swept over resolution, time
 //!   step, model preset, neighbour structure and backend.
+//! - `cargo xtask stability [--quick] [--json] [--out DIR]`: stiff and
+//!   extreme cases on every backend with both model presets, each ending
+//!   survived or diagnosed, and the stability map (the largest stable CFL
+//!   factor per integrator × preset × boundary model).
 
 mod accuracy;
+mod backends;
 mod bench;
 mod conformance;
 mod machine;
 mod neighbours;
+mod stability;
 mod timing;
 mod validate;
 
@@ -48,6 +54,8 @@ enum Command {
     Validate(validate::Args),
     /// Error against run time on problems with known answers.
     Accuracy(accuracy::Args),
+    /// Stiff and extreme cases on every backend, and the stability map.
+    Stability(stability::Args),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +66,7 @@ fn main() -> ExitCode {
         Command::Conformance(args) => conformance::run_all(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Accuracy(args) => accuracy::run(&args),
+        Command::Stability(args) => stability::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

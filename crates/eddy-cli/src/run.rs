@@ -343,6 +343,8 @@ fn simulate(
     let start = Instant::now();
     let first_step = sim.steps();
     let mut last: Option<StepReport> = None;
+    let sound = scene.setup.max_speed_of_sound();
+    let mut mach_warned = false;
     while written < spec.frames {
         let target = f64::from(written + 1) * f64::from(spec.frame_time);
         while sim.time() < target {
@@ -367,6 +369,20 @@ fn simulate(
                 return Ok(ExitCode::from(INTERRUPTED));
             }
             let report = sim.step().map_err(|e| e.to_string())?;
+            // The weakly compressible model holds density errors to about
+            // a percent only well below the speed of sound.
+            if !mach_warned && report.max_speed > sound / 3.0 {
+                mach_warned = true;
+                bar.suspend(|| {
+                    eprintln!(
+                        "warning: at t = {:.4} s the fastest particle moves at {:.2} m/s, Mach {:.2} against the speed of sound {sound} m/s: density errors will exceed a few percent; raise `speed_of_sound` to at least {:.0} m/s (10 × the flow)",
+                        report.time,
+                        report.max_speed,
+                        report.max_speed / sound,
+                        10.0 * report.max_speed
+                    );
+                });
+            }
             last = Some(report);
             let elapsed = start.elapsed().as_secs_f64().max(1e-9);
             let rate = (sim.steps() - first_step) as f64 / elapsed;
@@ -498,23 +514,10 @@ impl<'a> EnergyBudget<'a> {
         eddy_solvers::Energy::emitted(&s.emitters, s.spacing, masses, s.potential_gravity(), t)
     }
 
-    /// The scale a change is measured against: the start's total (or the
-    /// sum of its parts' sizes where the total is near zero), plus what
-    /// emitters have brought in (a pour that starts nearly empty is
-    /// measured against the energy it was given).
-    fn scale(&self) -> f64 {
-        let e = &self.start;
-        let start = e
-            .total()
-            .abs()
-            .max(e.kinetic + e.potential.abs() + e.internal);
-        (start + self.income.abs()).max(1e-30)
-    }
-
     /// The change of total energy beyond what emitters brought in, as a
-    /// fraction of [`scale`](Self::scale).
+    /// fraction of what the run started with and was given.
     fn relative_change(&self) -> f64 {
-        (self.last.total() - self.start.total() - self.income) / self.scale()
+        self.last.relative_change(&self.start, self.income)
     }
 
     fn check(&mut self, e: &Energy, frame: u32, time: f64, masses: &[f32]) {

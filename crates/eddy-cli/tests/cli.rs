@@ -574,8 +574,13 @@ fn a_resume_refuses_a_changed_scene() {
     let s = scene.to_str().unwrap();
     assert_eq!(run_args(&["run", s, "--out", o]).0, Some(0));
     // More frames continue it; a different density or frame time does not.
-    let (code, _, err) = run_args(&["run", s, "--out", o, "--frames", "3", "--resume"]);
+    let (code, out_text, err) = run_args(&["run", s, "--out", o, "--frames", "3", "--resume"]);
     assert_eq!(code, Some(0), "{err}");
+    // The summary counts this run's frames, and says it resumed.
+    assert!(
+        out_text.contains("1 frames (frames 3 to 3 of the run, resumed)"),
+        "{out_text}"
+    );
     let changed = small_scene(
         &dir,
         "same.toml",
@@ -658,4 +663,38 @@ fn an_unknown_wgpu_backend_variable_is_named() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("WGPU_BACKEND=\"bogus\""), "{err}");
+}
+
+/// A flow that outruns a third of its speed of sound is warned about once,
+/// with the speed to set.
+#[test]
+fn a_flow_near_its_speed_of_sound_is_warned_about() {
+    let dir = temp("mach");
+    let scene = small_scene(
+        &dir,
+        "slow-sound.toml",
+        "[output]\nframes = 4\nframe_time = 0.05\nformats = [\"csv\"]\n",
+    );
+    let text = std::fs::read_to_string(&scene).unwrap().replace(
+        "spacing = 0.02\n",
+        "spacing = 0.02\neos = { kind = \"tait\", speed_of_sound = 2.0, gamma = 7.0 }\n",
+    );
+    std::fs::write(&scene, text).unwrap();
+    let (_, stderr) = run_scene(&scene, &dir.join("out"));
+    assert_eq!(stderr.matches("warning: at t =").count(), 1, "{stderr}");
+    assert!(stderr.contains("raise `speed_of_sound`"), "{stderr}");
+}
+
+/// A `--frames` that would need more steps than a run may take is refused
+/// at once, and a scene path that is not a regular file is not read.
+#[test]
+fn absurd_runs_and_non_files_are_refused_at_once() {
+    let (code, _, err) = run_args(&["run", "dam-break", "--frames", "4000000000"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("would take at least"), "{err}");
+    if Path::new("/dev/zero").exists() {
+        let (code, _, err) = run_args(&["check", "/dev/zero"]);
+        assert_eq!(code, Some(2), "{err}");
+        assert!(err.contains("not a regular file"), "{err}");
+    }
 }

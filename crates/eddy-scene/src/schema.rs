@@ -134,6 +134,7 @@ pub struct RawSimulation {
     pub sort_every: Option<u32>,
     pub neighbour_skin: Option<Spanned<f32>>,
     pub max_density_ratio: Option<Spanned<f32>>,
+    pub max_energy_gain: Option<Spanned<f32>>,
     pub max_cfl: Option<Spanned<f32>>,
     pub model: Option<Spanned<String>>,
     pub pressure_force: Option<Spanned<String>>,

@@ -9,7 +9,10 @@ use std::time::Instant;
 use glam::Vec3;
 
 use crate::backend::{Backend, PassTimings, StepReport};
+use crate::emitter::Emitter;
+use crate::energy::Energy;
 use crate::error::{Divergence, DivergenceReason, SolverError};
+use crate::params::FluidParams;
 use crate::pipeline::Pass;
 use crate::setup::Setup;
 use crate::state::Particles;
@@ -30,6 +33,96 @@ pub struct Clock {
     pub emitted: Vec<u64>,
     /// Time per pass so far.
     pub timings: PassTimings,
+    /// The total-energy watch of [`Limits::max_energy_gain`](crate::Limits), if set.
+    pub energy_guard: Option<EnergyGuard>,
+}
+
+/// Steps between two checks of an [`EnergyGuard`] (each reads the state
+/// back, which on a GPU is a copy of every particle).
+pub const ENERGY_CHECK_EVERY: u64 = 10;
+
+/// Stops a run whose total energy rises past a bound with nothing adding
+/// it: every [`ENERGY_CHECK_EVERY`] steps the state's total energy
+/// against the start's, emitters' income counted
+/// ([`Energy::relative_change`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnergyGuard {
+    bound: f32,
+    integrator: crate::Integrator,
+    masses: Vec<f32>,
+    fluids: Vec<FluidParams>,
+    gravity: Vec3,
+    emitters: Vec<Emitter>,
+    spacing: f32,
+    /// The energy at the start, and when that was.
+    start: Option<(Energy, f64)>,
+}
+
+impl EnergyGuard {
+    fn new(setup: &Setup) -> Option<Self> {
+        let bound = setup.limits.max_energy_gain?;
+        Some(EnergyGuard {
+            bound,
+            integrator: setup.integrator,
+            masses: setup.particle_masses(),
+            fluids: setup.fluids(),
+            gravity: setup.potential_gravity(),
+            emitters: setup.emitters.clone(),
+            spacing: setup.spacing,
+            start: None,
+        })
+    }
+
+    fn energy(&self, p: &Particles) -> Energy {
+        Energy::of(p, &self.masses, &self.fluids, self.gravity)
+    }
+
+    /// Takes `p` at `time` as the start.
+    fn begin(&mut self, p: &Particles, time: f64) {
+        self.start = Some((self.energy(p), time));
+    }
+
+    /// The reason to stop at `p`, `time` (before a step of `dt`), if its
+    /// energy is past the bound.
+    ///
+    /// Symplectic Euler (kick, then drift) conserves not `E` but `E + (dt/2)
+    /// Σ m v·a` to second order: `E` itself oscillates about it by `O(ω
+    /// dt)` of the energy in the fastest motion, percents at a violent
+    /// rebound, without drifting. The watch measures that conserved
+    /// quantity, so it stops energy being created, not the oscillation.
+    fn check(&self, p: &Particles, time: f64, dt: f32) -> Option<(u32, DivergenceReason)> {
+        let (start, t0) = self.start?;
+        let emitted =
+            |t| Energy::emitted(&self.emitters, self.spacing, &self.masses, self.gravity, t);
+        let mut now = self.energy(p);
+        if self.integrator == crate::Integrator::SymplecticEuler {
+            let power: f64 = (0..p.len())
+                .map(|k| {
+                    let m = f64::from(self.masses[usize::from(p.phases[k])]);
+                    m * f64::from(p.velocities[k].dot(p.accelerations[k]))
+                })
+                .sum();
+            now.kinetic += 0.5 * f64::from(dt) * power;
+        }
+        let gain = now.relative_change(&start, emitted(time) - emitted(t0));
+        if gain <= f64::from(self.bound) {
+            return None;
+        }
+        let fastest = (0..p.len())
+            .max_by(|&a, &b| {
+                p.velocities[a]
+                    .length_squared()
+                    .total_cmp(&p.velocities[b].length_squared())
+            })
+            .map_or(0, |k| p.ids[k]);
+        Some((
+            fastest,
+            DivergenceReason::EnergyGain {
+                gain,
+                bound: self.bound,
+            },
+        ))
+    }
 }
 
 impl Clock {
@@ -54,6 +147,7 @@ impl Clock {
             started: steps > 0,
             emitted: crate::emitter::layers_emitted(&setup.emitters, setup.spacing, time),
             timings: PassTimings::default(),
+            energy_guard: EnergyGuard::new(setup),
         }
     }
 
@@ -76,19 +170,42 @@ impl Clock {
             &particles.velocities,
             &particles.phases,
         )?;
-        Ok(Clock::resumed(setup, steps, time))
+        let mut clock = Clock::resumed(setup, steps, time);
+        if let Some(guard) = &mut clock.energy_guard {
+            guard.begin(particles, time);
+        }
+        Ok(clock)
     }
 
-    /// Hands `push` every particle the emitters owe by the current time
-    /// (position, velocity, fluid), and counts them as emitted.
-    pub fn emit_due(&mut self, setup: &Setup, push: impl FnMut(Vec3, Vec3, u8)) {
+    /// Whether an emitter owes a layer at the current time.
+    pub fn emission_due(&self, setup: &Setup) -> bool {
+        crate::emitter::any_due(&setup.emitters, setup.spacing, self.time, &self.emitted)
+    }
+
+    /// Every particle the emitters owe by the current time (position,
+    /// velocity, fluid), counted as emitted; `existing` (positions) and
+    /// `ids` are the particles there already.
+    ///
+    /// # Errors
+    /// A divergence ([`DivergenceReason::EmitterBlocked`], naming the
+    /// particle in the way) where a new particle would land on one.
+    pub fn emit_due(
+        &mut self,
+        setup: &Setup,
+        existing: &[Vec3],
+        ids: &[u32],
+    ) -> Result<Vec<crate::emitter::NewParticle>, SolverError> {
         crate::emitter::emit_due(
             &setup.emitters,
             setup.spacing,
             self.time,
             &mut self.emitted,
-            push,
-        );
+            existing,
+        )
+        .map_err(|(emitter, k)| {
+            let id = ids.get(k).copied().unwrap_or(k as u32);
+            self.diverged(id, DivergenceReason::EmitterBlocked { emitter })
+        })
     }
 
     /// The divergence of the step under way at `particle` (an id).
@@ -102,17 +219,74 @@ impl Clock {
     }
 }
 
+/// Gives a new run's state the densities and pressures its positions
+/// have, before the first step: the planned neighbour, density, wall
+/// density and pressure passes, run once (the first step runs them again
+/// on the same positions and gets the same values). Without this the
+/// start state holds zeros there, and an energy budget taken at the start
+/// would miss the internal energy that compression and walls hold from
+/// the outset (an apparent gain that grows with the stiffness).
+pub fn prime<B: Backend + ?Sized>(backend: &mut B) -> Result<(), SolverError> {
+    if !backend.is_empty() {
+        let mut report = None;
+        for k in 0..backend.clock().passes.len() {
+            let pass = backend.clock().passes[k];
+            if matches!(
+                pass,
+                Pass::Neighbours | Pass::Density | Pass::WallDensity | Pass::Pressure
+            ) {
+                backend.run_pass(pass, &mut report)?;
+            }
+        }
+    }
+    if backend.clock().energy_guard.is_some() {
+        let time = backend.time();
+        let state = backend.read_state()?.clone();
+        if let Some(guard) = &mut backend.clock_mut().energy_guard {
+            guard.begin(&state, time);
+        }
+    }
+    Ok(())
+}
+
+/// The energy watch: right after the time-step pass, where positions,
+/// velocities, the densities and the accelerations just computed from
+/// those positions all belong to the step's start (after the step the
+/// densities would lag a step behind, and a violent flow's total would
+/// wobble by percents); `dt` is the step about to be taken.
+fn watch_energy<B: Backend + ?Sized>(backend: &mut B, dt: f32) -> Result<(), SolverError> {
+    let time = backend.time();
+    // Out of the clock for the read-back (which needs the backend).
+    let guard = backend.clock_mut().energy_guard.take();
+    let found = match &guard {
+        Some(g) => backend.read_state().map(|state| g.check(state, time, dt)),
+        None => Ok(None),
+    };
+    backend.clock_mut().energy_guard = guard;
+    match found? {
+        Some((particle, reason)) => Err(backend.clock().diverged(particle, reason)),
+        None => Ok(()),
+    }
+}
+
 /// One step of `backend`: every planned pass in order, each timed; with no
 /// particles only the time step and emission run (there is nothing else to
 /// compute, and emitters may bring the first particles). Then the step
 /// count and time advance to the time step's report.
 pub(crate) fn step<B: Backend + ?Sized>(backend: &mut B) -> Result<StepReport, SolverError> {
     let mut report = None;
+    let watch = backend.clock().energy_guard.is_some()
+        && (backend.clock().step + 1).is_multiple_of(ENERGY_CHECK_EVERY)
+        && !backend.is_empty();
     for k in 0..backend.clock().passes.len() {
         let pass = backend.clock().passes[k];
         let start = Instant::now();
         if !backend.is_empty() || matches!(pass, Pass::TimeStep | Pass::Emit) {
             backend.run_pass(pass, &mut report)?;
+        }
+        if watch && pass == Pass::TimeStep {
+            let dt = report.as_ref().map_or(0.0, |r| r.dt);
+            watch_energy(backend, dt)?;
         }
         backend.clock_mut().timings.record(pass, start.elapsed());
     }

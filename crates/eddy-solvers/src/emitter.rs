@@ -113,31 +113,87 @@ impl Emitter {
     }
 }
 
-/// Emits every layer of `emitters` due by time `t` that `emitted` (layers
-/// emitted so far, one count per emitter) does not count yet, calling
-/// `push(position, velocity, fluid)` per particle in emission order, and
-/// updates `emitted`. Every backend emits through this, so the particles
-/// and their ids agree.
+/// A particle to emit: position, velocity, fluid.
+pub type NewParticle = (Vec3, Vec3, u8);
+
+/// Whether any of `emitters` owes a layer at time `t` beyond `emitted`.
+pub fn any_due(emitters: &[Emitter], spacing: f32, t: f64, emitted: &[u64]) -> bool {
+    emitters
+        .iter()
+        .zip(emitted)
+        .any(|(e, &done)| e.layers_due(spacing, t) > done)
+}
+
+/// Every particle of `emitters`' layers due by time `t` that `emitted`
+/// (layers emitted so far, one count per emitter) does not count yet, as
+/// `(position, velocity, fluid)` in emission order, and `emitted`
+/// updated. Every backend emits through this, so the particles and their
+/// ids agree.
+///
+/// # Errors
+/// `(emitter, k)` where half or more of an emitter's new particles would
+/// land within half a spacing of existing fluid (`existing[k]` is some of
+/// it): the fluid has reached the nozzle, and nothing is emitted.
 pub fn emit_due(
     emitters: &[Emitter],
     spacing: f32,
     t: f64,
     emitted: &mut [u64],
-    mut push: impl FnMut(Vec3, Vec3, u8),
-) {
-    for (emitter, done) in emitters.iter().zip(emitted.iter_mut()) {
+    existing: &[Vec3],
+) -> Result<Vec<NewParticle>, (usize, usize)> {
+    let mut fresh = Vec::new();
+    let mut counts = emitted.to_vec();
+    for (index, (emitter, done)) in emitters.iter().zip(counts.iter_mut()).enumerate() {
         let due = emitter.layers_due(spacing, t);
         if due <= *done {
             continue;
         }
         let layer = emitter.layer(spacing);
         let velocity = emitter.direction * emitter.speed;
+        let first = fresh.len();
         for k in *done..due {
             for x in emitter.layer_positions(spacing, k, t, &layer) {
-                push(x, velocity, emitter.phase);
+                fresh.push((x, velocity, emitter.phase));
             }
         }
+        if let Some(k) = blocked(&fresh[first..], existing, 0.5 * spacing) {
+            return Err((index, k));
+        }
         *done = due;
+    }
+    emitted.copy_from_slice(&counts);
+    Ok(fresh)
+}
+
+/// An index into `existing` of fluid in the way where at least half of
+/// `fresh` would land within `reach` of it: the fluid has reached the
+/// nozzle. A droplet passing the nozzle covers a few sites and does not
+/// count. A scan of the points in the new particles' box (emission is
+/// rare, a layer small).
+fn blocked(fresh: &[NewParticle], existing: &[Vec3], reach: f32) -> Option<usize> {
+    let (&(first, _, _), _) = fresh.split_first()?;
+    let (lo, hi) = fresh.iter().fold((first, first), |(lo, hi), &(x, _, _)| {
+        (lo.min(x), hi.max(x))
+    });
+    let (lo, hi) = (lo - Vec3::splat(reach), hi + Vec3::splat(reach));
+    let near: Vec<usize> = (0..existing.len())
+        .filter(|&k| existing[k].cmpge(lo).all() && existing[k].cmple(hi).all())
+        .collect();
+    let mut in_the_way = None;
+    let mut covered = 0;
+    for &(x, _, _) in fresh {
+        if let Some(&k) = near
+            .iter()
+            .find(|&&k| x.distance_squared(existing[k]) < reach * reach)
+        {
+            covered += 1;
+            in_the_way.get_or_insert(k);
+        }
+    }
+    if 2 * covered >= fresh.len() {
+        in_the_way
+    } else {
+        None
     }
 }
 

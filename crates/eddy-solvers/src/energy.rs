@@ -80,6 +80,20 @@ impl Energy {
     pub fn total(&self) -> f64 {
         self.kinetic + self.potential + self.internal
     }
+
+    /// The change of total energy from `start` to `self` beyond `income`
+    /// (what emitters brought in meanwhile), as a fraction of what the run
+    /// started with and was given: the start's total (or, where that is
+    /// near zero, the sum of its parts' sizes) plus `|income|`. Physically
+    /// it can only be zero or negative where nothing else does work.
+    pub fn relative_change(&self, start: &Energy, income: f64) -> f64 {
+        let size = start
+            .total()
+            .abs()
+            .max(start.kinetic + start.potential.abs() + start.internal);
+        let scale = (size + income.abs()).max(1e-30);
+        (self.total() - start.total() - income) / scale
+    }
 }
 
 impl EquationOfState {

@@ -77,6 +77,21 @@ pub enum DivergenceReason {
         /// The time step used.
         dt: f32,
     },
+    /// Total energy rose past [`Limits::max_energy_gain`](crate::Limits)
+    /// with nothing adding it (the particle named is the fastest).
+    EnergyGain {
+        /// The rise, as a fraction of what the run started with and was given.
+        gain: f64,
+        /// The bound.
+        bound: f32,
+    },
+    /// Half or more of an emitter's next layer would land on fluid already
+    /// there (the particle named is in the way): the tank has filled up
+    /// to it.
+    EmitterBlocked {
+        /// Which emitter (its index in the setup).
+        emitter: usize,
+    },
 }
 
 impl std::fmt::Display for Divergence {
@@ -86,9 +101,31 @@ impl std::fmt::Display for Divergence {
                 format!("its {quantity} is not a finite number"),
                 "use a smaller dt or adaptive dt, or lower the stiffness",
             ),
+            // At the first step nothing has moved yet: the start itself is
+            // too dense.
+            DivergenceReason::DensityRatio { ratio, bound } if self.step <= 1 => (
+                format!(
+                    "its density is {ratio:.3} × the rest density at the start (bound {bound})"
+                ),
+                "particles start too close together (regions filled on top of each other, or closer than the spacing), or a light fluid touches a much denser one (plain SPH sums its neighbours' mass into its density: ratios past about 1 : 10 need a multiphase formulation); check the initial positions and fluids",
+            ),
             DivergenceReason::DensityRatio { ratio, bound } => (
                 format!("its density reached {ratio:.3} × the rest density (bound {bound})"),
                 "use a smaller dt or adaptive dt, or raise the stiffness (speed of sound) so the fluid compresses less",
+            ),
+            DivergenceReason::EnergyGain { gain, bound } => (
+                format!(
+                    "total energy has risen {:+.2} % since the start with nothing adding it (bound {:.2} %)",
+                    100.0 * gain,
+                    100.0 * bound
+                ),
+                "the model, the walls or the time step create energy: use model = \"consistent\" and \"wall-pressure\" walls, lower `cfl` or `max_dt`, or raise the speed of sound where the flow nears it",
+            ),
+            DivergenceReason::EmitterBlocked { emitter } => (
+                format!(
+                    "it lies where emitter {emitter} would put its next layer, with fluid under half of it or more"
+                ),
+                "the fluid has reached the emitter's nozzle (the tank is full up to it): give the emitter a `duration`, or move it",
             ),
             DivergenceReason::Cfl { cfl, bound, dt } => (
                 format!("the CFL number dt·(c + |v|)/h is {cfl:.3} (bound {bound}, dt = {dt:e} s)"),

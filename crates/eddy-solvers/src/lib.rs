@@ -65,7 +65,7 @@ mod timestep;
 
 pub use backend::{Backend, PassTimings, StepReport};
 pub use boundary::{BoundaryModel, Plane, WallWeightTable, Walls};
-pub use clock::Clock;
+pub use clock::{Clock, ENERGY_CHECK_EVERY, EnergyGuard};
 pub use emitter::Emitter;
 pub use energy::Energy;
 pub use error::{Divergence, DivergenceReason, SolverError};
@@ -91,6 +91,7 @@ pub type Structure = eddy_spatial::Periodic<eddy_spatial::AnyStructure>;
 #[doc(hidden)]
 pub mod hooks {
     pub use crate::boundary::{beyond_of, collide, push_back, push_back_of};
+    pub use crate::clock::prime;
     pub use crate::exec::{max_each_lanes_in, max_pair, max_pairs};
     pub use crate::fields::field_acceleration;
     pub use crate::timestep::{StepMaxima, assess};

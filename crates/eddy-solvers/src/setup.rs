@@ -381,7 +381,37 @@ impl Setup {
         ] {
             crate::params::positive(name, v)?;
         }
+        if let Some(gain) = self.limits.max_energy_gain {
+            crate::params::positive("max_energy_gain", gain)?;
+            if !self.fields.is_empty() || self.potential_gravity() != self.gravity {
+                return Err(SolverError::InvalidParameter {
+                    name: "max_energy_gain",
+                    value: gain.to_string(),
+                    expected: "no force fields or gravity along a periodic axis: they do work no energy budget counts",
+                });
+            }
+        }
+        self.check_position_rounding(positions)?;
         self.fit_structure(positions)
+    }
+
+    /// How far from the origin a position may lie: f32 rounds a coordinate
+    /// `x` by `|x| ε`, and past 1/100 of the spacing the distances between
+    /// neighbours (and so the densities) lose percents.
+    pub fn farthest_position(spacing: f32) -> f32 {
+        0.01 * spacing / f32::EPSILON
+    }
+
+    fn check_position_rounding(&self, positions: &[Vec3]) -> Result<(), SolverError> {
+        let limit = Setup::farthest_position(self.spacing);
+        if let Some(p) = positions.iter().find(|p| p.abs().max_element() > limit) {
+            return Err(SolverError::InvalidParameter {
+                name: "positions",
+                value: format!("a particle at {p}, farther than {limit} m from the origin"),
+                expected: "positions f32 resolves to 1/100 of the spacing: move the scene near the origin",
+            });
+        }
+        Ok(())
     }
 
     /// Whether the neighbour structure fits the particles' box: a dense

@@ -139,6 +139,12 @@ pub struct Limits {
     pub max_density_ratio: f32,
     /// Largest CFL number allowed.
     pub max_cfl: f32,
+    /// Largest rise of total energy allowed, as a fraction of what the run
+    /// started with and was given (emitters' income counted), checked every
+    /// [`ENERGY_CHECK_EVERY`](crate::ENERGY_CHECK_EVERY) steps; `None` (the
+    /// default) does not watch. Not for setups with force fields or
+    /// gravity along a periodic axis, which do work no budget counts.
+    pub max_energy_gain: Option<f32>,
 }
 
 impl Default for Limits {
@@ -146,6 +152,7 @@ impl Default for Limits {
         Limits {
             max_density_ratio: 2.0,
             max_cfl: 1.0,
+            max_energy_gain: None,
         }
     }
 }

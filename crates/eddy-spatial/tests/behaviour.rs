@@ -340,3 +340,24 @@ fn sliced_grid_memory_follows_the_fluid() {
     assert!(sliced.cells() <= 3 * one, "{} vs {one}", sliced.cells());
     assert!(dense.cells() > 1000 * sliced.cells());
 }
+
+proptest::proptest! {
+    /// The closest pair within a distance is the brute-force double loop's.
+    #[test]
+    fn the_closest_pair_is_the_double_loops(
+        points in proptest::collection::vec((0.0f32..1.0, 0.0f32..1.0, 0.0f32..1.0), 0..60),
+        within in 0.01f32..0.5,
+    ) {
+        let x: Vec<glam::Vec3> = points.iter().map(|&(a, b, c)| glam::Vec3::new(a, b, c)).collect();
+        let mut brute: Option<(usize, usize, f32)> = None;
+        for i in 0..x.len() {
+            for j in i + 1..x.len() {
+                let d = x[i].distance(x[j]);
+                if d < within && brute.is_none_or(|(bi, bj, bd)| (d, i, j) < (bd, bi, bj)) {
+                    brute = Some((i, j, d));
+                }
+            }
+        }
+        proptest::prop_assert_eq!(eddy_spatial::closest_pair(&x, within), brute);
+    }
+}

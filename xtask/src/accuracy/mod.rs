@@ -19,11 +19,12 @@ mod report;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use eddy_rayon::{Rayon, RayonBackend};
 use eddy_solvers::eddy_kernels::KernelKind;
-use eddy_solvers::{Backend, ModelPreset, Serial, SerialBackend, Setup, TimeStep};
+use eddy_solvers::{Backend, ModelPreset, Setup, TimeStep};
 use eddy_spatial::StructureKind;
-use eddy_wgpu::{GpuBackend, GpuContext};
+use eddy_wgpu::GpuContext;
+
+use crate::backends::BackendKind;
 
 use problems::{Measured, Observed, Problem};
 use report::{Report, write_reports};
@@ -52,24 +53,6 @@ pub struct Args {
     /// this directory (the plots as `accuracy-PROBLEM.svg`).
     #[arg(long)]
     pub(super) out: Option<PathBuf>,
-}
-
-/// Which backend ran a row.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum BackendKind {
-    Serial,
-    Rayon,
-    Wgpu,
-}
-
-impl BackendKind {
-    fn name(self) -> &'static str {
-        match self {
-            BackendKind::Serial => "serial",
-            BackendKind::Rayon => "rayon",
-            BackendKind::Wgpu => "wgpu",
-        }
-    }
 }
 
 /// One configuration of a problem.
@@ -211,7 +194,7 @@ fn setup_of(problem: &Problem, c: &Config) -> Setup {
 }
 
 /// Steps `sim` to each of `times` and keeps the state there.
-fn observe(mut sim: impl Backend, times: &[f64]) -> Result<(Observed, u64), String> {
+fn observe(sim: &mut dyn Backend, times: &[f64]) -> Result<(Observed, u64), String> {
     let mut states = Vec::new();
     for &t in times {
         while sim.time() < t - 1e-9 {
@@ -230,23 +213,11 @@ fn run_one(problem: &Problem, c: &Config, gpu: Option<&GpuContext>) -> Result<Ro
     let times = (problem.times)(&setup);
     let particles = setup.positions.len();
     let start = Instant::now();
-    let (observed, steps) = match c.backend {
-        BackendKind::Serial => observe(
-            SerialBackend::new(setup.clone(), Serial).map_err(|e| e.to_string())?,
-            &times,
-        )?,
-        BackendKind::Rayon => observe(
-            RayonBackend::new(setup.clone(), Rayon::global()).map_err(|e| e.to_string())?,
-            &times,
-        )?,
-        BackendKind::Wgpu => {
-            let gpu = gpu.ok_or("no GPU adapter")?;
-            observe(
-                GpuBackend::new(setup.clone(), gpu.clone()).map_err(|e| e.to_string())?,
-                &times,
-            )?
-        }
-    };
+    let mut sim = c
+        .backend
+        .make(setup.clone(), gpu)
+        .map_err(|e| e.to_string())?;
+    let (observed, steps) = observe(sim.as_mut(), &times)?;
     let seconds = start.elapsed().as_secs_f64();
     let Measured { error, secondary } = (problem.measure)(&setup, &observed);
     Ok(Row {

@@ -185,16 +185,15 @@ fn admit(
             ),
         ));
     }
-    // f32 positions: one unit in the last place at this distance from the
-    // origin, against the spacing. Past 1/100 of a spacing, distances
-    // between neighbours (and so densities) lose percents.
+    // The solver's rule (Setup::farthest_position), here at the region.
     let reach = shape.reach();
-    let ulp = reach * f32::EPSILON;
-    if ulp > 1e-2 * spacing {
+    let limit = Setup::farthest_position(spacing);
+    if reach > limit {
         return Err(ctx.error(
             span,
             format!(
-                "the {what} reaches {reach} m from the origin, where f32 positions are only good to {ulp:.2e} m, more than 1/100 of the spacing {spacing}: move the scene near the origin"
+                "the {what} reaches {reach} m from the origin, where f32 positions are only good to {:.2e} m, more than 1/100 of the spacing {spacing} (at most {limit:.0} m): move the scene near the origin",
+                reach * f32::EPSILON
             ),
         ));
     }

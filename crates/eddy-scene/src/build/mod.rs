@@ -438,6 +438,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     }
     setup.neighbour_skin = value(&sim.neighbour_skin, setup.neighbour_skin);
     setup.limits.max_density_ratio = value(&sim.max_density_ratio, setup.limits.max_density_ratio);
+    setup.limits.max_energy_gain = sim.max_energy_gain.as_ref().map(|v| *v.get_ref());
     setup.limits.max_cfl = value(&sim.max_cfl, setup.limits.max_cfl);
     // The solver's own checks, each error at the key it is about.
     let span = |key: &Option<Spanned<f32>>| key.as_ref().map(Spanned::span);
@@ -454,6 +455,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
                 ("max_dt", span(&sim.max_dt)),
                 ("neighbour_skin", span(&sim.neighbour_skin)),
                 ("max_density_ratio", span(&sim.max_density_ratio)),
+                ("max_energy_gain", span(&sim.max_energy_gain)),
                 ("max_cfl", span(&sim.max_cfl)),
                 ("neighbours", sim.neighbours.as_ref().map(Spanned::span)),
                 ("restitution", restitution),

@@ -80,8 +80,8 @@ impl<E: Executor> Simulation<E> {
 
     /// [`Pass::Emit`](crate::Pass::Emit): runs once the step's new `time` is
     /// known, and emits what is due by then.
-    pub(super) fn emit_at(&mut self, time: f64) {
+    pub(super) fn emit_at(&mut self, time: f64) -> Result<(), SolverError> {
         self.clock.time = time;
-        self.emit();
+        self.emit()
     }
 }

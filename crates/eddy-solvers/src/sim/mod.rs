@@ -66,7 +66,8 @@ impl<E: Executor> Simulation<E> {
         let particles = setup.take_particles();
         let clock = Clock::new(&setup);
         let mut sim = Self::with_particles(setup, exec, particles, clock)?;
-        sim.emit();
+        sim.emit()?;
+        crate::clock::prime(&mut sim)?;
         Ok(sim)
     }
 
@@ -121,10 +122,15 @@ impl<E: Executor> Simulation<E> {
 
     /// Emits every layer due by the current time (a function of time
     /// alone, so a resumed run continues the same schedule).
-    fn emit(&mut self) {
+    fn emit(&mut self) -> Result<(), SolverError> {
         let (p, setup) = (&mut self.particles, &self.setup);
-        self.clock
-            .emit_due(setup, |x, v, phase| p.push(setup.into_box(x), v, phase));
+        // New particles are checked against the old ones where they land
+        // (in the periodic box, as pushed).
+        let fresh = self.clock.emit_due(setup, &p.positions, &p.ids)?;
+        for (x, v, phase) in fresh {
+            p.push(setup.into_box(x), v, phase);
+        }
+        Ok(())
     }
 
     /// Continues a run from a saved state (a checkpoint): `particles` after
@@ -243,7 +249,7 @@ impl<E: Executor> Simulation<E> {
             }
             Pass::Emit => {
                 if let Some(r) = report {
-                    self.emit_at(r.time);
+                    self.emit_at(r.time)?;
                 }
             }
             Pass::WallCollision => self.wall_collision(),

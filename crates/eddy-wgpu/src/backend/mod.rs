@@ -94,6 +94,7 @@ impl GpuBackend {
         let mut sim = Self::with_particles(setup, gpu, &particles, clock)?;
         sim.emit()?;
         sim.build_if_any()?;
+        eddy_solvers::hooks::prime(&mut sim)?;
         Ok(sim)
     }
 
@@ -214,10 +215,23 @@ impl GpuBackend {
     /// Emits every layer due by the current time, through the same
     /// schedule as the CPU (`eddy_solvers::Clock::emit_due`).
     fn emit(&mut self) -> Result<(), GpuError> {
+        if !self.clock.emission_due(&self.setup) {
+            return Ok(());
+        }
+        // The particles there already, for the blocked-nozzle check.
+        let (existing, ids) = if self.n == 0 {
+            (Vec::new(), Vec::new())
+        } else {
+            (
+                self.read_vectors(&self.state.pos)?,
+                self.gpu.read(&self.state.ids, self.n)?,
+            )
+        };
         let mut fresh = Particles::default();
         let first_id = self.n as u32;
-        self.clock
-            .emit_due(&self.setup, |x, v, phase| fresh.push(x, v, phase));
+        for (x, v, phase) in self.clock.emit_due(&self.setup, &existing, &ids)? {
+            fresh.push(x, v, phase);
+        }
         for id in &mut fresh.ids {
             *id += first_id;
         }
@@ -420,23 +434,26 @@ impl GpuBackend {
         Ok(())
     }
 
+    /// The first `n` `vec4`s of `b`, as vectors.
+    fn read_vectors(&self, b: &wgpu::Buffer) -> Result<Vec<Vec3>, GpuError> {
+        let words = self.gpu.read(b, 4 * self.n)?;
+        Ok(words
+            .chunks_exact(4)
+            .map(|c| {
+                Vec3::new(
+                    f32::from_bits(c[0]),
+                    f32::from_bits(c[1]),
+                    f32::from_bits(c[2]),
+                )
+            })
+            .collect())
+    }
+
     /// Reads the state back from the GPU.
     fn read_back(&self) -> Result<Particles, GpuError> {
         let n = self.n;
         let s = &self.state;
-        let vectors = |b: &wgpu::Buffer| -> Result<Vec<Vec3>, GpuError> {
-            let words = self.gpu.read(b, 4 * n)?;
-            Ok(words
-                .chunks_exact(4)
-                .map(|c| {
-                    Vec3::new(
-                        f32::from_bits(c[0]),
-                        f32::from_bits(c[1]),
-                        f32::from_bits(c[2]),
-                    )
-                })
-                .collect())
-        };
+        let vectors = |b: &wgpu::Buffer| self.read_vectors(b);
         let floats = |b: &wgpu::Buffer| -> Result<Vec<f32>, GpuError> {
             Ok(self
                 .gpu
