@@ -5,30 +5,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn eddy(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_eddy"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("eddy-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn frames(dir: &Path) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "vtp"))
-        .collect();
-    v.sort();
-    v
-}
+mod common;
+use common::{eddy, eddy_in, frames, interrupt, run_scene, spawn, temp};
 
 #[test]
 fn run_writes_frames_a_series_and_statistics() {
@@ -126,8 +105,8 @@ fn the_wgpu_backend_writes_the_same_kind_of_frames_or_says_why_not() {
     };
     // As on a headless machine: Mesa's device-select layer would print
     // "XDG_RUNTIME_DIR is invalid" here; the run must not show it.
-    let o = Command::new(env!("CARGO_BIN_EXE_eddy"))
-        .args([
+    let o = eddy_in(
+        &[
             "run",
             "dam-break",
             "--backend",
@@ -135,12 +114,11 @@ fn the_wgpu_backend_writes_the_same_kind_of_frames_or_says_why_not() {
             "--frames",
             "2",
             "--out",
-        ])
-        .arg(&gpu_out)
-        .env_remove("XDG_RUNTIME_DIR")
-        .env_remove("NODEVICE_SELECT")
-        .output()
-        .unwrap();
+            gpu_out.to_str().unwrap(),
+        ],
+        &[],
+        &["XDG_RUNTIME_DIR", "NODEVICE_SELECT"],
+    );
     let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
     if eddy_wgpu::context_or_skip("the CLI wgpu run")
@@ -251,19 +229,14 @@ fn resume_reproduces_the_uninterrupted_run() {
 /// Starts a long dam-break run into `out` and returns once it has written
 /// `frames_written` frames (or after 10 s).
 fn long_run(out: &Path, frames_written: usize) -> std::process::Child {
-    let child = Command::new(env!("CARGO_BIN_EXE_eddy"))
-        .args([
-            "run",
-            "dam-break",
-            "--frames",
-            "1000",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn(&[
+        "run",
+        "dam-break",
+        "--frames",
+        "1000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     for _ in 0..200 {
         if out.exists() && frames(out).len() >= frames_written {
             break;
@@ -296,12 +269,7 @@ fn a_killed_run_leaves_only_whole_frames() {
 fn ctrl_c_stops_after_a_whole_frame_and_the_run_resumes() {
     let out = temp("ctrlc");
     let child = long_run(&out, 2);
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let o = child.wait_with_output().unwrap();
+    let o = interrupt(child);
     assert_eq!(
         o.status.code(),
         Some(130),
@@ -334,22 +302,6 @@ fn ctrl_c_stops_after_a_whole_frame_and_the_run_resumes() {
 }
 
 /// Two blocks colliding in free space, with the given `[simulation]` lines.
-/// `eddy run SCENE --out OUT`, which must succeed: its stdout and stderr.
-fn run_scene(scene: &Path, out: &Path) -> (String, String) {
-    let o = eddy(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    );
-    assert!(o.status.success(), "{stderr}");
-    (stdout, stderr)
-}
-
 fn collision_scene(dir: &Path, simulation: &str) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     let path = dir.join("collision.toml");
@@ -496,205 +448,4 @@ formats = ["vtk", "csv"]
     }
     // Driven along x from rest: the last frame flows along +x.
     assert!(mean_u > 0.01, "mean speed along x {mean_u}");
-}
-
-/// A small scene file in `dir` named `file`, with `extra` appended.
-fn small_scene(dir: &Path, file: &str, extra: &str) -> PathBuf {
-    std::fs::create_dir_all(dir).unwrap();
-    let path = dir.join(file);
-    std::fs::write(
-        &path,
-        format!(
-            "[fluid]\nspacing = 0.02\nblocks = [{{ min = [0, 0, 0], max = [0.1, 0.1, 0.1] }}]\n\
-             [tank]\nmin = [0, 0, 0]\nmax = [0.2, 0.2, 0.2]\n{extra}"
-        ),
-    )
-    .unwrap();
-    path
-}
-
-fn run_args(args: &[&str]) -> (Option<i32>, String, String) {
-    let o = eddy(args);
-    (
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
-/// Output goes into `--out` under the scene file's stem wherever the file
-/// lies; a second run into a folder a live run holds stops at once; a
-/// fresh run clears a longer earlier run's frames.
-#[test]
-fn the_output_folder_is_the_runs_own() {
-    let dir = temp("folder");
-    let scene = small_scene(
-        &dir.join("scenes"),
-        "my.toml",
-        "[output]\nframes = 3\nframe_time = 0.002\n",
-    );
-    let out = dir.join("results");
-    let s = scene.to_str().unwrap();
-    let o = out.to_str().unwrap();
-    let (code, _, err) = run_args(&["run", s, "--out", o]);
-    assert_eq!(code, Some(0), "{err}");
-    assert!(out.join("my.pvd").exists());
-    assert_eq!(frames(&out).len(), 3);
-    assert!(!out.join(".eddy.lock").exists(), "the lock is released");
-
-    // A shorter fresh run leaves no stale frames beside its series.
-    let (code, _, err) = run_args(&["run", s, "--out", o, "--frames", "1"]);
-    assert_eq!(code, Some(0), "{err}");
-    assert_eq!(frames(&out).len(), 1, "{err}");
-    assert!(err.contains("removed"), "{err}");
-
-    // A live run's lock (this test's own process) keeps a second run out.
-    std::fs::write(out.join(".eddy.lock"), std::process::id().to_string()).unwrap();
-    let (code, _, err) = run_args(&["run", s, "--out", o]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(err.contains("another eddy run"), "{err}");
-    assert_eq!(frames(&out).len(), 1, "nothing was written");
-    // A dead run's lock is taken over (where /proc shows processes).
-    if Path::new("/proc/self").exists() {
-        std::fs::write(out.join(".eddy.lock"), u32::MAX.to_string()).unwrap();
-        let (code, _, err) = run_args(&["run", s, "--out", o]);
-        assert_eq!(code, Some(0), "{err}");
-    }
-}
-
-/// A checkpoint resumes only the run that wrote it: another scene or
-/// setting is refused with what changed.
-#[test]
-fn a_resume_refuses_a_changed_scene() {
-    let dir = temp("identity");
-    let out = dir.join("out");
-    let o = out.to_str().unwrap();
-    let output = "[output]\nframes = 2\nframe_time = 0.002\n";
-    let scene = small_scene(&dir, "same.toml", output);
-    let s = scene.to_str().unwrap();
-    assert_eq!(run_args(&["run", s, "--out", o]).0, Some(0));
-    // More frames continue it; a different density or frame time does not.
-    let (code, out_text, err) = run_args(&["run", s, "--out", o, "--frames", "3", "--resume"]);
-    assert_eq!(code, Some(0), "{err}");
-    // The summary counts this run's frames, and says it resumed.
-    assert!(
-        out_text.contains("1 frames (frames 3 to 3 of the run, resumed)"),
-        "{out_text}"
-    );
-    let changed = small_scene(
-        &dir,
-        "same.toml",
-        "[output]\nframes = 4\nframe_time = 0.004\n",
-    );
-    let (code, _, err) = run_args(&["run", changed.to_str().unwrap(), "--out", o, "--resume"]);
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("[output] frame_time: 0.002 → 0.004"), "{err}");
-    let (code, _, err) = run_args(&["run", s, "--out", o, "--resume", "--neighbours", "hashed"]);
-    assert_eq!(code, Some(2), "{err}");
-    assert!(
-        err.contains("neighbours: \"uniform\" → \"hashed\""),
-        "{err}"
-    );
-    assert_eq!(frames(&out).len(), 3, "no frame was overwritten");
-}
-
-/// Ctrl-C is honoured within a step, not only between frames: a run whose
-/// first frame takes far longer than the test stops before writing it,
-/// keeps the state it reached, and the hint it prints resumes it.
-#[test]
-fn ctrl_c_is_honoured_within_a_frame() {
-    let dir = temp("ctrlc-frame");
-    let scene = small_scene(
-        &dir,
-        "slow.toml",
-        "[output]\nframes = 1\nframe_time = 300.0\n",
-    );
-    let out = dir.join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_eddy"))
-        .args([
-            "run",
-            scene.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let o = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(130), "{err}");
-    assert!(frames(&out).is_empty(), "no frame was due yet");
-    assert!(out.join("checkpoint.bin").exists());
-    let hint = err
-        .split('`')
-        .nth(1)
-        .unwrap_or_else(|| panic!("no hint in {err}"));
-    assert!(
-        hint.contains("slow.toml") && hint.contains("--out") && hint.ends_with("--resume"),
-        "{hint}"
-    );
-}
-
-/// A `WGPU_BACKEND` wgpu does not know is named, not silently ignored.
-#[test]
-fn an_unknown_wgpu_backend_variable_is_named() {
-    let out = temp("bogus-backend");
-    let o = Command::new(env!("CARGO_BIN_EXE_eddy"))
-        .args([
-            "run",
-            "dam-break",
-            "--backend",
-            "wgpu",
-            "--frames",
-            "1",
-            "--out",
-        ])
-        .arg(&out)
-        .env("WGPU_BACKEND", "bogus")
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("WGPU_BACKEND=\"bogus\""), "{err}");
-}
-
-/// A flow that outruns a third of its speed of sound is warned about once,
-/// with the speed to set.
-#[test]
-fn a_flow_near_its_speed_of_sound_is_warned_about() {
-    let dir = temp("mach");
-    let scene = small_scene(
-        &dir,
-        "slow-sound.toml",
-        "[output]\nframes = 4\nframe_time = 0.05\nformats = [\"csv\"]\n",
-    );
-    let text = std::fs::read_to_string(&scene).unwrap().replace(
-        "spacing = 0.02\n",
-        "spacing = 0.02\neos = { kind = \"tait\", speed_of_sound = 2.0, gamma = 7.0 }\n",
-    );
-    std::fs::write(&scene, text).unwrap();
-    let (_, stderr) = run_scene(&scene, &dir.join("out"));
-    assert_eq!(stderr.matches("warning: at t =").count(), 1, "{stderr}");
-    assert!(stderr.contains("raise `speed_of_sound`"), "{stderr}");
-}
-
-/// A `--frames` that would need more steps than a run may take is refused
-/// at once, and a scene path that is not a regular file is not read.
-#[test]
-fn absurd_runs_and_non_files_are_refused_at_once() {
-    let (code, _, err) = run_args(&["run", "dam-break", "--frames", "4000000000"]);
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("would take at least"), "{err}");
-    if Path::new("/dev/zero").exists() {
-        let (code, _, err) = run_args(&["check", "/dev/zero"]);
-        assert_eq!(code, Some(2), "{err}");
-        assert!(err.contains("not a regular file"), "{err}");
-    }
 }

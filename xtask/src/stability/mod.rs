@@ -174,7 +174,7 @@ pub fn run_case(setup: Setup, run: &Run<'_>) -> Row {
         max_density_error: 0.0,
         max_mach: 0.0,
         leaks: 0,
-        closest_pair: f64::INFINITY,
+        closest_pair: f64::NAN,
     };
     let mut setup = setup;
     if watch_energy && setup.fields.is_empty() && setup.potential_gravity() == setup.gravity {
@@ -225,7 +225,17 @@ fn simulate(
     let e0 = Energy::of(sim.read_state()?, &masses, &fluids, gravity);
     let c = f64::from(setup.max_speed_of_sound());
     while sim.time() < duration && row.steps < max_steps {
-        let report = sim.step()?;
+        let report = match sim.step() {
+            Ok(r) => r,
+            Err(e) => {
+                // Where the solver stopped it: how close particles came
+                // (clumping), for the report.
+                if let Ok(state) = sim.read_state() {
+                    row.closest_pair = closest_pair(state, setup.spacing);
+                }
+                return Err(e);
+            }
+        };
         row.steps += 1;
         row.time = sim.time();
         row.max_mach = row.max_mach.max(f64::from(report.max_speed) / c);
@@ -273,10 +283,15 @@ fn simulate(
                 .any(|p| (x - p.point).dot(p.normal) < -0.5 * setup.spacing)
         })
         .count();
-    // In spacings; pairs a spacing or more apart are not clumping.
-    row.closest_pair = eddy_spatial::closest_pair(&state.positions, setup.spacing)
-        .map_or(1.0, |(_, _, d)| f64::from(d / setup.spacing));
+    row.closest_pair = closest_pair(state, setup.spacing);
     Ok(())
+}
+
+/// The closest pair of `state`, in spacings; pairs a spacing or more
+/// apart are not clumping and read 1.
+fn closest_pair(state: &eddy_solvers::Particles, spacing: f32) -> f64 {
+    eddy_spatial::closest_pair(&state.positions, spacing)
+        .map_or(1.0, |(_, _, d)| f64::from(d / spacing))
 }
 
 /// The verdict on a run that ended without an error.

@@ -93,8 +93,8 @@ fn markdown(
          names the step, the particle, the cause and what to change). Anything else fails the suite. \
          Columns: simulated time reached, steps, wall seconds, energy change (of its scale), the final \
          largest density error, the largest Mach number `|v|max / c` seen, particles behind a wall, and \
-         the closest pair in spacings (clumping shows as ≪ 1); the end-state columns are blank (—) for a \
-         run the solver stopped. The solver watches total energy for the suite \
+         the closest pair in spacings, up to 1 (clumping shows as ≪ 1; also where the solver stopped a \
+         run); the other end-state columns are blank (—) for a run the solver stopped. The solver watches total energy for the suite \
          (`Limits::max_energy_gain` = 1 %, checked every 10 steps), so energy created is diagnosed at its \
          step rather than found at the end.\n\n",
     );
@@ -111,16 +111,21 @@ fn markdown(
                 Verdict::Survived => String::new(),
                 Verdict::Diagnosed(m) | Verdict::Failed(m) => short(m),
             };
-            // The end-state measures exist only for runs that ended.
-            let (energy, density, leaks, closest) = if r.verdict == Verdict::Survived {
+            // The end-state measures exist only for runs that ended; the
+            // closest pair also where the solver stopped one.
+            let (energy, density, leaks) = if r.verdict == Verdict::Survived {
                 (
                     format!("{:+.2} %", 100.0 * r.energy_change),
                     format!("{:.2} %", 100.0 * r.max_density_error),
                     r.leaks.to_string(),
-                    format!("{:.2}", r.closest_pair),
                 )
             } else {
-                ("—".into(), "—".into(), "—".into(), "—".into())
+                ("—".into(), "—".into(), "—".into())
+            };
+            let closest = if r.closest_pair.is_finite() {
+                format!("{:.2}", r.closest_pair)
+            } else {
+                "—".into()
             };
             let _ = writeln!(
                 s,
