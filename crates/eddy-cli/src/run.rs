@@ -113,13 +113,27 @@ fn quiet_gpu_child(args: &RunArgs) -> Option<ExitCode> {
         return None;
     }
     let exe = std::env::current_exe().ok()?;
-    // The child handles Ctrl-C (it reaches the whole process group).
-    let _ = ctrlc::set_handler(|| {});
-    let status = std::process::Command::new(exe)
+    // Ctrl-C at a terminal reaches the child too; a signal sent to this
+    // process alone (`kill -INT`) is passed on to it.
+    let child_pid = Arc::new(std::sync::atomic::AtomicU32::new(0));
+    {
+        let pid = child_pid.clone();
+        let _ = ctrlc::set_handler(move || {
+            let id = pid.load(Ordering::SeqCst);
+            if id != 0 {
+                let _ = std::process::Command::new("kill")
+                    .args(["-INT", &id.to_string()])
+                    .status();
+            }
+        });
+    }
+    let mut child = std::process::Command::new(exe)
         .args(std::env::args_os().skip(1))
         .env("NODEVICE_SELECT", "1")
-        .status()
+        .spawn()
         .ok()?;
+    child_pid.store(child.id(), Ordering::SeqCst);
+    let status = child.wait().ok()?;
     Some(ExitCode::from(
         status
             .code()

@@ -175,3 +175,46 @@ fn absurd_runs_and_non_files_are_refused_at_once() {
         assert!(err.contains("not a regular file"), "{err}");
     }
 }
+
+/// On a headless machine a GPU run continues in a child process (to
+/// silence Mesa's device-select layer); Ctrl-C sent to the process the
+/// user started still stops the run, with its checkpoint and hint.
+#[test]
+fn ctrl_c_reaches_a_gpu_run_on_a_headless_machine() {
+    if eddy_wgpu::context_or_skip("the headless GPU run's Ctrl-C")
+        .unwrap()
+        .is_none()
+    {
+        return;
+    }
+    let out = temp("ctrlc-gpu");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_eddy"))
+        .args([
+            "run",
+            "dam-break",
+            "--backend",
+            "wgpu",
+            "--frames",
+            "1000",
+            "--out",
+        ])
+        .arg(&out)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Until the first frame is written, or 60 s.
+    for _ in 0..600 {
+        if out.exists() && !frames(&out).is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let o = interrupt(child);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("--resume"), "{err}");
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+}
