@@ -239,12 +239,12 @@ pub fn prime<B: Backend + ?Sized>(backend: &mut B) -> Result<(), SolverError> {
             }
         }
     }
-    if backend.clock().energy_guard.is_some() {
+    // Out of the clock for the read-back (which needs the backend).
+    if let Some(mut guard) = backend.clock_mut().energy_guard.take() {
         let time = backend.time();
-        let state = backend.read_state()?.clone();
-        if let Some(guard) = &mut backend.clock_mut().energy_guard {
-            guard.begin(&state, time);
-        }
+        let read = backend.read_state().map(|state| guard.begin(state, time));
+        backend.clock_mut().energy_guard = Some(guard);
+        read?;
     }
     Ok(())
 }
@@ -284,11 +284,11 @@ pub(crate) fn step<B: Backend + ?Sized>(backend: &mut B) -> Result<StepReport, S
         if !backend.is_empty() || matches!(pass, Pass::TimeStep | Pass::Emit) {
             backend.run_pass(pass, &mut report)?;
         }
+        backend.clock_mut().timings.record(pass, start.elapsed());
         if watch && pass == Pass::TimeStep {
             let dt = report.as_ref().map_or(0.0, |r| r.dt);
             watch_energy(backend, dt)?;
         }
-        backend.clock_mut().timings.record(pass, start.elapsed());
     }
     let report = report.ok_or(SolverError::NoParticles)?;
     let clock = backend.clock_mut();
