@@ -312,6 +312,11 @@ fn simulate(
 ) -> Result<ExitCode, String> {
     let first_frame = written;
     let identity = scene.identity();
+    let checkpoint = out.join("checkpoint.bin");
+    let save = |state: &eddy_solvers::Particles, steps: u64, time: f64, frames: u32| {
+        write_checkpoint(&checkpoint, state, steps, time, frames, &identity)
+            .map_err(|e| e.to_string())
+    };
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -366,15 +371,7 @@ fn simulate(
                 // Ctrl-C mid-frame: keep the state reached, not the frame.
                 let (steps, time) = (sim.steps(), sim.time());
                 let state = sim.read_state().map_err(|e| e.to_string())?;
-                write_checkpoint(
-                    &out.join("checkpoint.bin"),
-                    state,
-                    steps,
-                    time,
-                    written,
-                    &identity,
-                )
-                .map_err(|e| e.to_string())?;
+                save(state, steps, time, written)?;
                 bar.abandon();
                 eprintln!(
                     "stopped by Ctrl-C at t = {time:.4} s, after {written} of {} frames; continue with `{resume_hint}`",
@@ -436,15 +433,7 @@ fn simulate(
         written += 1;
         let interrupted = stop.load(Ordering::SeqCst);
         if written.is_multiple_of(spec.checkpoint_every) || written == spec.frames || interrupted {
-            write_checkpoint(
-                &out.join("checkpoint.bin"),
-                state,
-                steps,
-                time,
-                written,
-                &identity,
-            )
-            .map_err(|e| e.to_string())?;
+            save(state, steps, time, written)?;
         }
         bar.set_position(u64::from(written));
         if interrupted {

@@ -343,8 +343,11 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
                 ),
             ));
         }
-        if k + 2 > 256 {
-            return Err(ctx.error(extra.span(), "at most 256 fluids"));
+        if k + 2 > eddy_solvers::MAX_FLUIDS {
+            return Err(ctx.error(
+                extra.span(),
+                format!("at most {} fluids", eddy_solvers::MAX_FLUIDS),
+            ));
         }
         fill(
             &ctx,
