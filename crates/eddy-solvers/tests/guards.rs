@@ -38,7 +38,7 @@ fn the_energy_watch_stops_a_run_that_creates_energy() {
     assert!(gain > 0.01 && bound == 0.01, "{err}");
     let message = err.to_string();
     assert!(message.contains("model = \"consistent\""), "{message}");
-    // The watch measures what Energy::relative_change measures.
+    // The stopped run leaves its state readable, with the energy it holds.
     let state = sim.read_state().unwrap().clone();
     let masses = sim.particle_masses().to_vec();
     assert!(Energy::of(&state, &masses, &[FluidParams::water()], Vec3::ZERO).total() > 0.0);

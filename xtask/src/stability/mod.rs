@@ -182,7 +182,7 @@ pub fn run_case(setup: Setup, run: &Run<'_>) -> Row {
     }
     let start = Instant::now();
     let verdict = match simulate(&setup, duration, backend, gpu, max_steps, limit, &mut row) {
-        Ok(()) => judge(&setup, &mut row),
+        Ok(()) => judge(&row),
         Err(e) => diagnosed(e),
     };
     row.verdict = verdict;
@@ -295,7 +295,7 @@ fn closest_pair(state: &eddy_solvers::Particles, spacing: f32) -> f64 {
 }
 
 /// The verdict on a run that ended without an error.
-fn judge(setup: &Setup, row: &mut Row) -> Verdict {
+fn judge(row: &Row) -> Verdict {
     if row.energy_change.is_nan() {
         return Verdict::Failed("a non-finite state without an error".into());
     }
@@ -305,7 +305,6 @@ fn judge(setup: &Setup, row: &mut Row) -> Verdict {
     // Energy needs no check here: the solver's watch stopped any undriven
     // run that passed the bound (at consistent states, where the end
     // state's densities lag a step behind its positions).
-    let _ = setup;
     Verdict::Survived
 }
 
