@@ -1,6 +1,7 @@
 // Walls: Harada's wall density Z_wall(d) (a table made on the host by
 // eddy_solvers::WallWeightTable, interpolated the same way) and push-back,
-// and Müller's clamp-and-reflect: the GPU twin of eddy_solvers::boundary.
+// Müller's clamp-and-reflect, and mirror walls: the GPU twin of
+// eddy_solvers::boundary and eddy_solvers::mirror.
 
 // Signed distance from wall k, positive on the fluid side.
 fn wall_distance(k: u32, x: vec3<f32>) -> f32 {
@@ -136,4 +137,157 @@ fn collide(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
     }
     pos[i] = vec4<f32>(x, 0.0);
     vel[i] = vec4<f32>(v, 0.0);
+}
+
+// Mirror walls (eddy_solvers::mirror): the images of the fluid in every
+// wall within h of the particle, and in every set of two or three
+// mutually orthogonal such walls (a box's edges and corners). The CPU
+// lists the same images (all its images whose walls are all within reach;
+// an image with a wall farther than h adds nothing).
+
+// At most this many walls within h of one particle take part.
+const MIRROR_NEAR: u32 = 8u;
+
+struct Images {
+    near: array<u32, 8>,
+    count: u32,
+}
+
+fn mirror_walls(x: vec3<f32>) -> Images {
+    var m: Images;
+    m.count = 0u;
+    for (var k = 0u; k < params.plane_count && m.count < MIRROR_NEAR; k = k + 1u) {
+        if (wall_distance(k, x) < params.h) {
+            m.near[m.count] = k;
+            m.count = m.count + 1u;
+        }
+    }
+    return m;
+}
+
+fn orthogonal(a: u32, b: u32) -> bool {
+    return abs(dot(planes[a].normal.xyz, planes[b].normal.xyz)) < 1e-4;
+}
+
+// Image `walls` of the particle's near walls: bit t for near[t] (one wall,
+// or two or three mutually orthogonal ones); false for any other set.
+fn is_image(m: Images, walls: u32) -> bool {
+    let count = countOneBits(walls);
+    if (count == 0u || count > 3u) {
+        return false;
+    }
+    for (var a = 0u; a < m.count; a = a + 1u) {
+        for (var b = a + 1u; b < m.count; b = b + 1u) {
+            if ((walls >> a & 1u) != 0u && (walls >> b & 1u) != 0u && !orthogonal(m.near[a], m.near[b])) {
+                return false;
+            }
+        }
+    }
+    return true;
+}
+
+// The image of a point through the set `walls`: one reflection after another.
+fn reflect_point(m: Images, walls: u32, x: vec3<f32>) -> vec3<f32> {
+    var y = x;
+    for (var t = 0u; t < m.count; t = t + 1u) {
+        if ((walls >> t & 1u) != 0u) {
+            let n = planes[m.near[t]].normal.xyz;
+            y = y - 2.0 * wall_distance(m.near[t], y) * n;
+        }
+    }
+    return y;
+}
+
+// The image of a vector (an offset, a velocity).
+fn reflect_vector(m: Images, walls: u32, v: vec3<f32>) -> vec3<f32> {
+    var y = v;
+    for (var t = 0u; t < m.count; t = t + 1u) {
+        if ((walls >> t & 1u) != 0u) {
+            let n = planes[m.near[t]].normal.xyz;
+            y = y - 2.0 * dot(y, n) * n;
+        }
+    }
+    return y;
+}
+
+// ρ_i += Σ_g Σ_j m_j W(x_i − g x_j): the GPU twin of the CPU's mirror
+// branch of the wall-density pass. |x_i − g x_j| = |g x_i − x_j|, so one
+// walk at g x_i finds the images (the particle's own one included).
+@compute @workgroup_size(256)
+fn mirror_density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    let x = pos[i].xyz;
+    let m = mirror_walls(x);
+    if (m.count == 0u) {
+        return;
+    }
+    var sum = 0.0;
+    for (var walls = 1u; walls < (1u << m.count); walls = walls + 1u) {
+        if (!is_image(m, walls)) {
+            continue;
+        }
+        var w = walk_begin(NONE, reflect_point(m, walls, x));
+        while (walk_next(&w)) {
+            sum = sum + fluids[phase[w.j]].mass * density_kernel_r2(w.r2);
+        }
+    }
+    rho[i] = rho[i] + sum;
+}
+
+// The images' pressure and viscosity forces, the fluid's pair forces with
+// x_j → g x_j and v_j → g v_j: the GPU twin of the CPU's mirror branch of
+// the wall-pressure pass.
+@compute @workgroup_size(256)
+fn mirror_forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = thread_index(gid, nwg);
+    if (i >= params.n) {
+        return;
+    }
+    let x = pos[i].xyz;
+    let m = mirror_walls(x);
+    if (m.count == 0u) {
+        return;
+    }
+    let rho_i = rho[i];
+    let p_i = prs[i];
+    let v_i = vel[i].xyz;
+    let mu_i = fluids[phase[i]].viscosity;
+    let own = p_i / (rho_i * rho_i);
+    let renormalised = PRESSURE_FORM == PRESSURE_RENORMALISED;
+    var inv_kappa_i = 1.0;
+    if (renormalised) {
+        inv_kappa_i = inv_kappa[i];
+    }
+    var pressure = vec3<f32>(0.0);
+    var viscous = vec3<f32>(0.0);
+    for (var walls = 1u; walls < (1u << m.count); walls = walls + 1u) {
+        if (!is_image(m, walls)) {
+            continue;
+        }
+        var w = walk_begin(NONE, reflect_point(m, walls, x));
+        while (walk_next(&w)) {
+            let j = w.j;
+            // The walk's offset g x_i − x_j, seen from x_i: x_i − g x_j.
+            let r = reflect_vector(m, walls, w.r);
+            let rho_j = rho[j];
+            var inv_kappa_j = 1.0;
+            if (renormalised) {
+                inv_kappa_j = inv_kappa[j];
+            }
+            let coef = pressure_coefficient(rho_i, p_i, own, inv_kappa_i, rho_j, prs[j], inv_kappa_j);
+            let m_j = fluids[phase[j]].mass;
+            if (w.r2 > 0.0) {
+                pressure = pressure - r * (m_j * coef * gradient_factor(w.r2));
+            }
+            if (params.any_viscosity != 0u) {
+                let mu = 0.5 * (mu_i + fluids[phase[j]].viscosity);
+                let lap = viscosity_laplacian(sqrt(w.r2));
+                viscous = viscous + (reflect_vector(m, walls, vel[j].xyz) - v_i) * (m_j * mu * lap / rho_j);
+            }
+        }
+    }
+    acc[i] = acc[i] + vec4<f32>((pressure + viscous) / rho_i, 0.0);
 }

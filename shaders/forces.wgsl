@@ -27,14 +27,11 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
     while (walk_next(&w)) {
         let j = w.j;
         let rho_j = rho[j];
-        var coef: f32;
+        var inv_kappa_j = 1.0;
         if (renormalised) {
-            coef = rho_i * (own + prs[j] / (rho_j * rho_j)) * (0.5 * (inv_kappa_i + inv_kappa[j]));
-        } else if (PRESSURE_FORM == PRESSURE_MONAGHAN) {
-            coef = rho_i * (own + prs[j] / (rho_j * rho_j));
-        } else {
-            coef = (p_i + prs[j]) / (2.0 * rho_j);
+            inv_kappa_j = inv_kappa[j];
         }
+        let coef = pressure_coefficient(rho_i, p_i, own, inv_kappa_i, rho_j, prs[j], inv_kappa_j);
         var m_j = fluids[0].mass;
         if (!single) {
             m_j = fluids[phase[j]].mass;

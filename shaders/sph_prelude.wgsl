@@ -133,6 +133,20 @@ const STAT_MIN: u32 = 10u;
 const STAT_MAX: u32 = 13u;
 const STAT_BAD_POSITION: u32 = 16u;
 
+// The pair's pressure coefficient, times −m_j r ∇W's factor, for the
+// model's pressure form: ρ_i (p_i/ρ_i² + p_j/ρ_j²) (Monaghan; times the
+// mean 1/κ where renormalised) or (p_i + p_j)/(2ρ_j) (Müller). `own` is
+// p_i/ρ_i². Shared by the fluid's force loop (forces.wgsl) and the mirror
+// walls' (boundaries.wgsl).
+fn pressure_coefficient(rho_i: f32, p_i: f32, own: f32, inv_kappa_i: f32, rho_j: f32, p_j: f32, inv_kappa_j: f32) -> f32 {
+    if (PRESSURE_FORM == PRESSURE_RENORMALISED) {
+        return rho_i * (own + p_j / (rho_j * rho_j)) * (0.5 * (inv_kappa_i + inv_kappa_j));
+    } else if (PRESSURE_FORM == PRESSURE_MONAGHAN) {
+        return rho_i * (own + p_j / (rho_j * rho_j));
+    }
+    return (p_i + p_j) / (2.0 * rho_j);
+}
+
 // The particle a thread handles: dispatches are 2-D past 65,535 workgroups.
 fn thread_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {
     return gid.x + gid.y * nwg.x * WORKGROUP;

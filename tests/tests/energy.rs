@@ -135,6 +135,7 @@ fn settle(model: BoundaryModel) -> (Vec<f64>, bool) {
 fn walls_that_do_no_work_take_a_dropped_block_without_gaining_energy() {
     for model in [
         BoundaryModel::WallPressure { restitution: 0.0 },
+        BoundaryModel::Mirror { restitution: 0.0 },
         BoundaryModel::Muller { restitution: 0.0 },
     ] {
         let (e, behind) = settle(model);
@@ -145,7 +146,7 @@ fn walls_that_do_no_work_take_a_dropped_block_without_gaining_energy() {
             100.0 * (e[e.len() - 1] / e[0] - 1.0)
         );
         assert!(gain < 0.01, "{model:?}: total energy rose {gain}");
-        // (Both put a particle that crossed a wall back on it: the energy
+        // (All put a particle that crossed a wall back on it: the energy
         // above is what shows whether the walls held the fluid honestly.)
         assert!(!behind, "{model:?}: a particle got behind a wall");
     }

@@ -74,18 +74,35 @@ struct Variant {
     apply: fn(&mut Setup),
 }
 
-const VARIANTS: [Variant; 3] = [
+const VARIANTS: [Variant; 4] = [
+    // The built-in scenes' walls: wall-pressure (the dam breaks), mirror
+    // (tank-at-rest); each row names its walls.
     Variant {
-        name: "default (consistent, wall-pressure walls)",
-        apply: |_| {},
+        name: "consistent, wall-pressure walls",
+        apply: |s| {
+            if !s.walls.planes.is_empty() {
+                s.walls.model = BoundaryModel::WallPressure { restitution: 0.0 };
+            }
+        },
     },
     Variant {
-        name: "default, no-slip floor and end walls",
+        name: "consistent, wall-pressure walls, no-slip floor and end walls",
         apply: |s| {
+            if !s.walls.planes.is_empty() {
+                s.walls.model = BoundaryModel::WallPressure { restitution: 0.0 };
+            }
             // The walls across z bound a slab standing for a 2-D flow:
             // they stay free-slip.
             for p in &mut s.walls.planes {
                 p.no_slip = p.normal.z == 0.0;
+            }
+        },
+    },
+    Variant {
+        name: "consistent, mirror walls",
+        apply: |s| {
+            if !s.walls.planes.is_empty() {
+                s.walls.model = BoundaryModel::Mirror { restitution: 0.0 };
             }
         },
     },

@@ -157,6 +157,9 @@ fn model_presets_and_kernel_keys() {
         s.walls.model,
         BoundaryModel::WallPressure { restitution: 0.5 }
     );
+    // Mirror walls keep the restitution of their backstop.
+    let s = tank_scene("", "", "boundary = \"mirror\"\nrestitution = 0.25");
+    assert_eq!(s.walls.model, BoundaryModel::Mirror { restitution: 0.25 });
     // Walls are free-slip unless the tank says otherwise.
     assert!(!s.walls.any_no_slip());
     let s = tank_scene("", "viscosity = 0.1", "no_slip = true");
@@ -185,7 +188,7 @@ fn scene_keys_take_the_solvers_own_names() {
         let s = tank_scene(&format!("neighbours = \"{}\"", k.name()), "", "");
         assert_eq!(s.neighbours, k);
     }
-    for name in ["wall-pressure", "harada", "muller"] {
+    for name in ["wall-pressure", "harada", "muller", "mirror"] {
         let s = tank_scene("", "", &format!("boundary = \"{name}\""));
         assert_eq!(s.walls.model.name(), name);
     }

@@ -109,6 +109,24 @@ pub enum BoundaryModel {
         /// into the wall is removed).
         restitution: f32,
     },
+    /// Mirror walls: every wall reflects the fluid, and the density and
+    /// the pair forces (pressure and viscosity) of a particle near a wall
+    /// count its neighbours' mirror images, which move with the fluid and
+    /// carry its pressures (reflections in mutually orthogonal walls
+    /// compose, so a box's edges and corners see the fluid in every
+    /// quadrant). With a consistent model this is the exact `−∂E/∂x_i`
+    /// of the internal energy of fluid and images, so the walls do no net
+    /// work, as with [`WallPressure`](Self::WallPressure); unlike a wall
+    /// density that stays put, images hold a resting layer half a spacing
+    /// from the wall at hydrostatic pressure (`src/mirror.rs` derives it).
+    /// Free slip: an image's tangential velocity is its particle's. A
+    /// particle that still crosses a wall is put back as in
+    /// [`WallPressure`](Self::WallPressure). The walls are taken as
+    /// infinite planes.
+    Mirror {
+        /// Restitution of the backstop in `[0, 1]`.
+        restitution: f32,
+    },
 }
 
 impl BoundaryModel {
@@ -118,6 +136,7 @@ impl BoundaryModel {
             BoundaryModel::Muller { .. } => "muller",
             BoundaryModel::Harada { .. } => "harada",
             BoundaryModel::WallPressure { .. } => "wall-pressure",
+            BoundaryModel::Mirror { .. } => "mirror",
         }
     }
 
@@ -134,13 +153,16 @@ impl BoundaryModel {
     /// has one (Müller's, and the wall-pressure model's backstop).
     pub fn collision_restitution(self) -> Option<f32> {
         match self {
-            BoundaryModel::Muller { restitution } | BoundaryModel::WallPressure { restitution } => {
-                Some(restitution)
-            }
+            BoundaryModel::Muller { restitution }
+            | BoundaryModel::WallPressure { restitution }
+            | BoundaryModel::Mirror { restitution } => Some(restitution),
             BoundaryModel::Harada { .. } => None,
         }
     }
 }
+
+/// The most walls [`BoundaryModel::Mirror`] reflects in (one bit each).
+pub const MAX_MIRRORS: usize = 64;
 
 /// The walls of a setup and their model.
 #[derive(Debug, Clone, PartialEq)]
@@ -181,8 +203,17 @@ impl Walls {
                 });
             }
         }
+        if matches!(self.model, BoundaryModel::Mirror { .. }) && self.planes.len() > MAX_MIRRORS {
+            return Err(SolverError::InvalidParameter {
+                name: "walls",
+                value: self.planes.len().to_string(),
+                expected: "at most 64 mirror walls",
+            });
+        }
         match self.model {
-            BoundaryModel::Muller { restitution } | BoundaryModel::WallPressure { restitution } => {
+            BoundaryModel::Muller { restitution }
+            | BoundaryModel::WallPressure { restitution }
+            | BoundaryModel::Mirror { restitution } => {
                 non_negative("restitution", restitution)?;
                 if restitution > 1.0 {
                     return Err(SolverError::InvalidParameter {

@@ -50,6 +50,7 @@ mod error;
 mod exec;
 mod fields;
 mod integrate;
+mod mirror;
 mod model;
 mod params;
 /// The per-particle physics, written once for one particle and for a

@@ -161,6 +161,19 @@ pub trait Group {
     /// the offsets from `j` (`[x, y, z]`), `inside` set in the lanes `j` is
     /// a neighbour of.
     fn for_each<F: FnMut(usize, [Self::R; 3], Self::R, Mask<Self::R>)>(&self, f: F);
+
+    /// Whether the neighbours are fluid particles, so the density counts
+    /// the particle itself (false for the mirror images of
+    /// mirror walls, which are summed on top: see
+    /// [`BoundaryModel::Mirror`](crate::BoundaryModel::Mirror)).
+    const FLUID: bool = true;
+
+    /// A neighbour's velocity as the group sees it (an image's is
+    /// reflected).
+    #[inline(always)]
+    fn velocity(&self, v: Vec3) -> Vec3 {
+        v
+    }
 }
 
 /// The comparison result of a [`Real`].
@@ -369,7 +382,7 @@ fn density_with<G: Group, P: Profile>(
     kernel: &SmoothingKernel<P>,
     phases: Phases<'_>,
 ) -> G::R {
-    let w0 = G::R::splat(kernel.value_r2(0.0));
+    let w0 = G::R::splat(if G::FLUID { kernel.value_r2(0.0) } else { 0.0 });
     if phases.mass.len() == 1 {
         let mut sum = w0;
         g.for_each(|_, _, r2, inside| sum += keep(inside, kernel.value_r2_inside(r2)));
@@ -542,7 +555,7 @@ fn forces_with<G: Group, P: Profile, const FORM: u8, const VISCOUS: bool, const 
             };
             let lap = kernels.viscosity.laplacian_inside(r2.sqrt());
             let coefficient = keep(inside, splat(m_j) * mu * lap / splat(rho_j));
-            let v_j = f.velocities[j];
+            let v_j = g.velocity(f.velocities[j]);
             for k in 0..3 {
                 viscous[k] += (splat(v_j[k]) - v_i[k]) * coefficient;
             }

@@ -12,13 +12,15 @@ pub enum Pass {
     Neighbours,
     /// Density by poly6 summation over the fluid.
     Density,
-    /// Harada walls: add `Z_wall(d)` to densities.
+    /// Harada and wall-pressure walls: add `Z_wall(d)` to densities;
+    /// mirror walls: add the images' density.
     WallDensity,
     /// Pressure from the equation of state.
     Pressure,
     /// Pressure and viscosity forces, plus gravity.
     Forces,
-    /// Wall-pressure walls: the force the walls' density implies.
+    /// Wall-pressure walls: the force the walls' density implies; mirror
+    /// walls: the images' pressure and viscosity forces.
     WallPressure,
     /// No-slip walls: the viscosity force of walls at rest.
     WallViscosity,
@@ -68,9 +70,19 @@ impl Pass {
         Pass::ALL
             .into_iter()
             .filter(|pass| match pass {
-                Pass::WallDensity => walls && model.adds_wall_density(),
+                Pass::WallDensity => {
+                    walls
+                        && (model.adds_wall_density()
+                            || matches!(model, BoundaryModel::Mirror { .. }))
+                }
                 Pass::WallPushBack => walls && matches!(model, BoundaryModel::Harada { .. }),
-                Pass::WallPressure => walls && matches!(model, BoundaryModel::WallPressure { .. }),
+                Pass::WallPressure => {
+                    walls
+                        && matches!(
+                            model,
+                            BoundaryModel::WallPressure { .. } | BoundaryModel::Mirror { .. }
+                        )
+                }
                 Pass::WallViscosity => setup.walls.any_no_slip(),
                 Pass::WallCollision => walls && model.collision_restitution().is_some(),
                 Pass::SurfaceTension => setup.fluid.surface_tension > 0.0,

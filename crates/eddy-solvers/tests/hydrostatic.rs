@@ -44,6 +44,9 @@ struct Settled {
     /// Largest `|p − ρ0 g (H − y)| / ρ0 g (H − y)` over the layers, with
     /// `H` the free surface (the top particles' mean height + dx/2).
     worst_layer: f64,
+    /// The same for the particle layer on the floor (`y < dx`), which
+    /// the layers above leave out.
+    floor: f64,
 }
 
 /// Harada's walls as published and `preset`'s kernels with pressure `form`.
@@ -119,7 +122,7 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
                 continue;
             }
             let layer = (p.y / dx) as usize;
-            if (2..LAYERS).contains(&layer) {
+            if layer == 0 || (2..LAYERS).contains(&layer) {
                 let s = &mut sums[layer];
                 s.0 += f64::from(p.y);
                 s.1 += f64::from(state.pressures[k]);
@@ -128,8 +131,11 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
             }
         }
     }
+    // The floor layer apart: the fit and the worst layer are over the
+    // layers from two spacings up.
+    let (floor_y, floor_p) = (sums[0].0 / sums[0].3 as f64, sums[0].1 / sums[0].3 as f64);
     let (mut ys, mut ps, mut fluctuation) = (Vec::new(), Vec::new(), 0.0);
-    for (y, p, f, n) in sums.iter().filter(|s| s.3 > 0) {
+    for (y, p, f, n) in sums[2..].iter().filter(|s| s.3 > 0) {
         let n = *n as f64;
         ys.push(y / n);
         ps.push(p / n);
@@ -150,10 +156,17 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
             (p - expected).abs() / expected
         })
         .fold(0.0, f64::max);
+    let floor = (floor_p - rho_g * (surface - floor_y)).abs() / (rho_g * (surface - floor_y));
+    eprintln!(
+        "floor layer at y = {:.2} dx: p = {floor_p:.0} Pa, {:.1} % off ρ0 g (H − y)",
+        floor_y / f64::from(dx),
+        100.0 * floor
+    );
     Settled {
         slope: cov / var,
         fluctuation: fluctuation / n,
         worst_layer,
+        floor,
     }
 }
 
@@ -182,6 +195,7 @@ fn tank_at_rest_settles_towards_hydrostatic_pressure() {
         slope: renormalised,
         fluctuation,
         worst_layer,
+        ..
     } = settled_pressure_slope(paper_walls(
         ModelPreset::Muller2003,
         PressureForce::MonaghanRenormalised,
@@ -217,13 +231,15 @@ fn tank_at_rest_settles_towards_hydrostatic_pressure() {
 }
 
 /// The default model (the consistent preset: cubic spline density and
-/// gradient, Monaghan's force; wall-pressure walls). Measured: slope 2.7 %
-/// steeper than `ρ0 g`, worst layer 4.2 % off `ρ0 g (H − y)` (two spacings
-/// off the floor, where the wall's density term does not carry a pressure
-/// of its own, so the fluid there packs a little denser), mean `|ρ/ρ0 −
-/// 1|` 0.0027. Tried and worse: the renormalised form with the cubic
-/// spline, Wendland C2. The goal of 2 % in every layer is not met; these
-/// are regression bounds.
+/// gradient, Monaghan's force) with wall-pressure walls. Measured: slope
+/// 2.7 % steeper than `ρ0 g`, worst layer from two spacings up 4.2 % off
+/// `ρ0 g (H − y)`, mean `|ρ/ρ0 − 1|` 0.0027. The floor layer is the
+/// defect: the wall density stays put while the fluid moves, so its
+/// gradient carries only the particle's own pressure (half what the
+/// missing fluid's would), and the layer sinks to 0.22 spacings off the
+/// floor, where it reads 79 % above `ρ0 g (H − y)` (the layer above it 12
+/// % below). Mirror walls (below) fix it. Regression bounds, and the
+/// defect recorded.
 #[test]
 fn default_model_settles_towards_hydrostatic_pressure() {
     let hydrostatic = -1000.0 * 9.81;
@@ -240,6 +256,44 @@ fn default_model_settles_towards_hydrostatic_pressure() {
     );
     assert!(off.abs() < 0.05, "slope {:.1} % off", 100.0 * off);
     assert!(s.worst_layer < 0.06, "worst layer {}", s.worst_layer);
+    assert!(
+        s.fluctuation < 0.01,
+        "density fluctuation {}",
+        s.fluctuation
+    );
+    // Recorded: if this fails, the floor layer got better; say so above.
+    assert!(s.floor > 0.3, "floor layer {}", s.floor);
+}
+
+/// The default model with mirror walls (`tank-at-rest`'s): images move
+/// with the fluid and carry its pressures, so the floor layer rests half
+/// a spacing up at hydrostatic pressure. Measured: floor layer 1.2 % off
+/// `ρ0 g (H − y)`, slope 0.8 % shallower than `ρ0 g`, mean `|ρ/ρ0 − 1|`
+/// 0.0027. From the start's perfect lattice (which the mirrors keep) the
+/// layers' pressures alternate by about ±50 Pa about the line, a tiny
+/// density pattern (±0.01 %) that Monaghan's force, which sees the pair's
+/// pressure sum, cannot feel: worst layer 10.8 %, of one of the
+/// shallowest layers' small pressures (from a start jittered by ±0.05
+/// spacings, 4.3 %). So the
+/// goal of 2 % in every layer is met at the floor, not near the surface.
+#[test]
+fn mirror_walls_hold_the_floor_layer_at_hydrostatic_pressure() {
+    let hydrostatic = -1000.0 * 9.81;
+    let s = settled_pressure_slope(|s| {
+        s.walls.model = BoundaryModel::Mirror { restitution: 0.0 };
+    });
+    let off = s.slope / hydrostatic - 1.0;
+    eprintln!(
+        "mirror: dp/dy = {:.0} Pa/m ({:.1} % off ρ0 g), mean |ρ/ρ0 − 1| = {:.4}, worst layer {:.1} %, floor {:.1} %",
+        s.slope,
+        100.0 * off,
+        s.fluctuation,
+        100.0 * s.worst_layer,
+        100.0 * s.floor
+    );
+    assert!(s.floor < 0.02, "floor layer {:.1} % off", 100.0 * s.floor);
+    assert!(off.abs() < 0.02, "slope {:.1} % off", 100.0 * off);
+    assert!(s.worst_layer < 0.15, "worst layer {}", s.worst_layer);
     assert!(
         s.fluctuation < 0.01,
         "density fluctuation {}",

@@ -165,7 +165,8 @@ use Buffer::*;
 /// `forces` reads position, velocity, density, pressure, phase, `1/κ` and
 /// the fields and writes the acceleration (8), and then walks the
 /// structure's arrays (1 more for the grids and buckets, 3 for the sliced
-/// grid). The fluids' parameters are a uniform, outside that count.
+/// grid); `boundaries`, whose mirror walls walk the structure too, binds
+/// 9 and the structure's. The fluids' parameters are a uniform, outside that count.
 /// Adapters are opened with their own limits (lavapipe and desktop GPUs
 /// allow far more than 8); `GpuBackend` refuses one that allows fewer
 /// than the structure's passes bind.
@@ -196,8 +197,8 @@ pub const SPH_PASSES: [PassSpec; 7] = [
     },
     PassSpec {
         name: "boundaries",
-        neighbours: false,
-        reads: &[Prs, Phase, Fluids, Planes, WallTable],
+        neighbours: true,
+        reads: &[Prs, Phase, Fluids, Planes, WallTable, InvKappa],
         writes: &[Pos, Vel, Acc, Rho],
     },
     PassSpec {

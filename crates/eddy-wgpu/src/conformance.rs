@@ -253,6 +253,17 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     s.walls = tank(BoundaryModel::WallPressure { restitution: 0.0 });
     out.push(("spiky density, poly6 gradient", s));
 
+    // Mirror walls from the first step: a block in the tank's corner, so
+    // that every image (faces, edges, the corner) is summed.
+    let mut s = Setup::new(
+        FluidParams::water(),
+        dx,
+        eddy_spatial::samples::lattice_block([8, 10, 6], dx, Vec3::ZERO),
+    );
+    s.fluid.viscosity = 0.1;
+    s.walls = tank(BoundaryModel::Mirror { restitution: 0.0 });
+    out.push(("mirror walls, a block in the corner", s));
+
     // A channel: periodic along x and z, a no-slip floor, driven along x.
     let mut s = Setup::new(
         FluidParams::water(),

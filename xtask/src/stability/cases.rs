@@ -66,17 +66,29 @@ pub fn stiffness(quick: bool) -> Vec<Case> {
         setup: base.clone(),
         duration,
     }];
-    for (factor, label) in [(10.0, "c ×10"), (100.0, "c ×100")] {
-        cases.push(Case {
-            name: format!("dam break, {label}"),
-            group: "stiffness",
-            setup: with_sound(base.clone(), c * factor),
-            duration: if quick {
-                0.004
-            } else {
-                duration / factor as f64 * 10.0
-            },
-        });
+    // With mirror walls too: their lattice start is exactly at rest
+    // density next to walls, edges and corners, where the wall table's
+    // lateral average leaves it 1–2 % over (energy a stiff c magnifies).
+    for mirror in [false, true] {
+        for (factor, label) in [(10.0, "c ×10"), (100.0, "c ×100")] {
+            let mut setup = with_sound(base.clone(), c * factor);
+            if mirror {
+                setup.walls.model = BoundaryModel::Mirror { restitution: 0.0 };
+            }
+            cases.push(Case {
+                name: format!(
+                    "dam break, {label}{}",
+                    if mirror { ", mirror walls" } else { "" }
+                ),
+                group: "stiffness",
+                setup,
+                duration: if quick {
+                    0.004
+                } else {
+                    duration / factor as f64 * 10.0
+                },
+            });
+        }
     }
     cases.push(Case {
         name: "dam break, c = 4 m/s (below 3 × the fastest flow)".into(),

@@ -34,9 +34,10 @@ pub struct Limit {
 const LOW: f64 = 0.05;
 const HIGH: f64 = 3.0;
 
-fn boundaries(spacing: f32) -> [BoundaryModel; 3] {
+fn boundaries(spacing: f32) -> [BoundaryModel; 4] {
     [
         BoundaryModel::WallPressure { restitution: 0.0 },
+        BoundaryModel::Mirror { restitution: 0.0 },
         BoundaryModel::Harada {
             push_distance: 0.5 * spacing,
         },

@@ -238,7 +238,7 @@ fn conflicts(
     {
         return Err(ctx.error(
             r.span(),
-            "Harada walls push particles back and have no `restitution` (it is for \"wall-pressure\" and \"muller\" walls)",
+            "Harada walls push particles back and have no `restitution` (it is for \"wall-pressure\", \"mirror\" and \"muller\" walls)",
         ));
     }
     if setup.neighbours == StructureKind::Buckets {

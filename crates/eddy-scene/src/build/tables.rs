@@ -175,6 +175,7 @@ pub(super) fn walls_of(
                     push_distance: 0.5 * spacing,
                 },
                 BoundaryModel::Muller { restitution },
+                BoundaryModel::Mirror { restitution },
             ];
             wall_model = ctx.choice("boundary model", b, &models.map(|m| (m.name(), m)))?;
         }

@@ -6,7 +6,7 @@ use glam::Vec3;
 use super::Simulation;
 use crate::boundary::{self, Plane};
 use crate::exec::Executor;
-use crate::physics;
+use crate::physics::{self, Fields, Phases};
 
 impl<E: Executor> Simulation<E> {
     /// [`Pass::WallDensity`](crate::Pass::WallDensity): Harada's wall density `Z_wall(d)`.
@@ -14,6 +14,16 @@ impl<E: Executor> Simulation<E> {
         let exec = &self.exec;
         let p = &mut self.particles;
         let masses = &self.masses;
+        if let Some(m) = &self.mirror {
+            let (k, x) = (&self.kernels, &p.positions);
+            let phases = Phases::new(&p.phases, masses, &self.fluids);
+            exec.for_each(&mut p.densities, |i, rho| {
+                for image in m.lists.of(i, &m.images, x) {
+                    *rho += physics::density_of(&image, k, phases);
+                }
+            });
+            return;
+        }
         if let Some(table) = &self.wall_table {
             // The table is for fluid 0's mass; a wall of another
             // fluid's particles weighs in proportion.
@@ -35,6 +45,25 @@ impl<E: Executor> Simulation<E> {
 
     /// [`Pass::WallPressure`](crate::Pass::WallPressure): the force the walls' density implies.
     pub(super) fn wall_pressure(&mut self) {
+        if let Some(m) = &self.mirror {
+            let (k, p) = (&self.kernels, &mut self.particles);
+            let f = Fields {
+                densities: &p.densities,
+                pressures: &p.pressures,
+                velocities: &p.velocities,
+                inverse_kappa: &self.inverse_kappa,
+                muller_terms: &self.muller_terms,
+                pressure_terms: &self.pressure_terms,
+            };
+            let phases = Phases::new(&p.phases, &self.masses, &self.fluids);
+            let x = &p.positions;
+            self.exec.for_each(&mut p.accelerations, |i, a| {
+                for image in m.lists.of(i, &m.images, x) {
+                    *a += Vec3::from_array(physics::forces_of(&image, k, phases, Vec3::ZERO, f));
+                }
+            });
+            return;
+        }
         let Some(table) = &self.wall_table else {
             return;
         };

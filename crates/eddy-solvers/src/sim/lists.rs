@@ -31,9 +31,14 @@ impl<E: Executor> Simulation<E> {
         // (Pair by pair where a few particles moved further than the skin
         // tolerates for all: the lists then last until a fast particle
         // meets one it does not list.)
+        // (Mirror images are found by a query at each particle's image,
+        // which the pair-by-pair test does not cover: with mirror walls
+        // the lists hold only while every particle is within half the skin.)
         let hold = moved.is_some_and(|m| {
-            self.exec
-                .lists_hold(&self.lists, &self.structure, &self.particles.positions, m)
+            (self.mirror.is_none() || m <= self.lists.tolerated_displacement2())
+                && self
+                    .exec
+                    .lists_hold(&self.lists, &self.structure, &self.particles.positions, m)
         });
         if !sort_now && hold {
             return Ok(());
@@ -78,6 +83,16 @@ impl<E: Executor> Simulation<E> {
             h,
             skin,
         );
+        if let Some(m) = &mut self.mirror {
+            m.lists.build(
+                &self.exec,
+                &self.structure,
+                &self.particles.positions,
+                &self.setup.walls.planes,
+                &m.images,
+                h + skin,
+            );
+        }
         Ok(())
     }
 

@@ -9,6 +9,7 @@ use crate::boundary::WallWeightTable;
 use crate::clock::Clock;
 use crate::error::DivergenceReason;
 use crate::exec::Executor;
+use crate::mirror::{ImageLists, Reflection};
 use crate::physics::{self, Kernels};
 use crate::pipeline::Pass;
 use crate::setup::Setup;
@@ -20,6 +21,14 @@ mod density;
 mod forces;
 mod integration;
 mod lists;
+
+/// Mirror walls' state (see [`crate::mirror`]).
+#[derive(Debug, Clone)]
+struct Mirror {
+    images: Vec<Reflection>,
+    /// Built with the Verlet lists, from the same structure.
+    lists: ImageLists,
+}
 
 /// A running simulation.
 #[derive(Debug)]
@@ -40,6 +49,8 @@ pub struct Simulation<E: Executor> {
     wall_table: Option<WallWeightTable>,
     /// The no-slip walls' `V(d)` ([`Setup::no_slip_table`]).
     no_slip_table: Option<WallWeightTable>,
+    /// Mirror walls' images and each particle's image candidates.
+    mirror: Option<Mirror>,
     /// Step, time, emission, timings: the shared driver's.
     clock: Clock,
     /// Every fluid, fluid 0 first, and the particle mass of each.
@@ -88,6 +99,12 @@ impl<E: Executor> Simulation<E> {
         let masses = setup.particle_masses();
         let wall_table = setup.wall_table(masses[0])?;
         let no_slip_table = setup.no_slip_table(masses[0])?;
+        let mirror = matches!(setup.walls.model, crate::BoundaryModel::Mirror { .. })
+            .then(|| Mirror {
+                images: crate::mirror::reflections(&setup.walls.planes),
+                lists: ImageLists::new(setup.h, setup.periodic),
+            })
+            .filter(|m| !m.images.is_empty());
         let mut structure = Periodic::new(AnyStructure::new(setup.neighbours), setup.periodic);
         // Fails early on bad positions or a grid over budget.
         exec.build(
@@ -115,6 +132,7 @@ impl<E: Executor> Simulation<E> {
             structure,
             lists: VerletLists::default(),
             lists_step: 0,
+            mirror,
             wall_table,
             no_slip_table,
         })

@@ -299,6 +299,11 @@ impl GpuBackend {
 
     /// Runs `kernels` one after another over `items` threads each, and
     /// (with per-pass waits) waits for them.
+    /// Whether the walls are mirror walls (their passes walk the images).
+    fn mirror(&self) -> bool {
+        matches!(self.setup.walls.model, BoundaryModel::Mirror { .. })
+    }
+
     fn run(&self, kernels: &[&Kernel], items: usize) -> Result<(), GpuError> {
         let mut encoder = self.encoder();
         for k in kernels {
@@ -401,6 +406,7 @@ impl GpuBackend {
                     self.run(&[&p.density], n)?;
                 }
             }
+            Pass::WallDensity if self.mirror() => self.run(&[&p.mirror_density], n)?,
             Pass::WallDensity => self.run(&[&p.wall_density], n)?,
             Pass::Pressure => self.run(&[&p.pressure], n)?,
             Pass::Forces => self.run(&[&p.forces], n)?,
@@ -408,6 +414,7 @@ impl GpuBackend {
             Pass::ExternalFields => self.run(&[&p.external_fields], n)?,
             Pass::TimeStep => *report = Some(self.time_step()?),
             Pass::WallPushBack => self.run(&[&p.push_back], n)?,
+            Pass::WallPressure if self.mirror() => self.run(&[&p.mirror_forces], n)?,
             Pass::WallPressure => self.run(&[&p.wall_pressure], n)?,
             Pass::WallViscosity => self.run(&[&p.wall_viscosity], n)?,
             Pass::Integrate | Pass::WallCollision => {

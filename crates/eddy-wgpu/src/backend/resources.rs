@@ -40,6 +40,9 @@ pub(super) struct Pipelines {
     pub(super) surface_tension: Kernel,
     pub(super) external_fields: Kernel,
     pub(super) wall_density: Kernel,
+    /// Mirror walls: the images' density, and their forces.
+    pub(super) mirror_density: Kernel,
+    pub(super) mirror_forces: Kernel,
     pub(super) push_back: Kernel,
     pub(super) wall_pressure: Kernel,
     pub(super) wall_viscosity: Kernel,
@@ -127,6 +130,8 @@ impl Pipelines {
             surface_tension: k("forces", "surface_tension"),
             external_fields: k("forces", "external_fields"),
             wall_density: k("boundaries", "wall_density"),
+            mirror_density: k("boundaries", "mirror_density"),
+            mirror_forces: k("boundaries", "mirror_forces"),
             push_back: k("boundaries", "push_back"),
             wall_pressure: k("boundaries", "wall_pressure"),
             wall_viscosity: k("boundaries", "wall_viscosity"),
