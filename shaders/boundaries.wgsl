@@ -143,42 +143,43 @@ fn collide(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
 // wall within h of the particle, and in every set of two or three
 // mutually orthogonal such walls (a box's edges and corners). The CPU
 // lists the same images (all its images whose walls are all within reach;
-// an image with a wall farther than h adds nothing).
+// an image with a wall farther than h adds nothing). Sets of walls are
+// bit masks: no arrays indexed at run time.
 
-// At most this many walls within h of one particle take part.
-const MIRROR_NEAR: u32 = 8u;
-
-struct Images {
-    near: array<u32, 8>,
-    count: u32,
-}
-
-fn mirror_walls(x: vec3<f32>) -> Images {
-    var m: Images;
-    m.count = 0u;
-    for (var k = 0u; k < params.plane_count && m.count < MIRROR_NEAR; k = k + 1u) {
+// The walls within h of x, as bits of their index.
+fn mirror_walls(x: vec3<f32>) -> u32 {
+    var near = 0u;
+    for (var k = 0u; k < min(params.plane_count, MIRROR_PLANES); k = k + 1u) {
         if (wall_distance(k, x) < params.h) {
-            m.near[m.count] = k;
-            m.count = m.count + 1u;
+            near = near | (1u << k);
         }
     }
-    return m;
+    return near;
 }
 
-fn orthogonal(a: u32, b: u32) -> bool {
-    return abs(dot(planes[a].normal.xyz, planes[b].normal.xyz)) < 1e-4;
+// One past the largest set of walls (bits): every set is visited in the
+// same order by every invocation, whatever its near walls (the host
+// refuses mirror walls past MIRROR_PLANES planes).
+const MIRROR_PLANES: u32 = 10u;
+
+fn mirror_sets() -> u32 {
+    return 1u << min(params.plane_count, MIRROR_PLANES);
 }
 
-// Image `walls` of the particle's near walls: bit t for near[t] (one wall,
-// or two or three mutually orthogonal ones); false for any other set.
-fn is_image(m: Images, walls: u32) -> bool {
+// Whether the set of walls `walls` (bits) makes an image: one wall, or two
+// or three mutually orthogonal ones.
+fn is_image(walls: u32) -> bool {
     let count = countOneBits(walls);
     if (count == 0u || count > 3u) {
         return false;
     }
-    for (var a = 0u; a < m.count; a = a + 1u) {
-        for (var b = a + 1u; b < m.count; b = b + 1u) {
-            if ((walls >> a & 1u) != 0u && (walls >> b & 1u) != 0u && !orthogonal(m.near[a], m.near[b])) {
+    for (var a = 0u; a < 32u; a = a + 1u) {
+        if ((walls >> a & 1u) == 0u) {
+            continue;
+        }
+        for (var b = a + 1u; b < 32u; b = b + 1u) {
+            if ((walls >> b & 1u) != 0u
+                && abs(dot(planes[a].normal.xyz, planes[b].normal.xyz)) >= 1e-4) {
                 return false;
             }
         }
@@ -187,23 +188,22 @@ fn is_image(m: Images, walls: u32) -> bool {
 }
 
 // The image of a point through the set `walls`: one reflection after another.
-fn reflect_point(m: Images, walls: u32, x: vec3<f32>) -> vec3<f32> {
+fn reflect_point(walls: u32, x: vec3<f32>) -> vec3<f32> {
     var y = x;
-    for (var t = 0u; t < m.count; t = t + 1u) {
-        if ((walls >> t & 1u) != 0u) {
-            let n = planes[m.near[t]].normal.xyz;
-            y = y - 2.0 * wall_distance(m.near[t], y) * n;
+    for (var k = 0u; k < 32u; k = k + 1u) {
+        if ((walls >> k & 1u) != 0u) {
+            y = y - 2.0 * wall_distance(k, y) * planes[k].normal.xyz;
         }
     }
     return y;
 }
 
 // The image of a vector (an offset, a velocity).
-fn reflect_vector(m: Images, walls: u32, v: vec3<f32>) -> vec3<f32> {
+fn reflect_vector(walls: u32, v: vec3<f32>) -> vec3<f32> {
     var y = v;
-    for (var t = 0u; t < m.count; t = t + 1u) {
-        if ((walls >> t & 1u) != 0u) {
-            let n = planes[m.near[t]].normal.xyz;
+    for (var k = 0u; k < 32u; k = k + 1u) {
+        if ((walls >> k & 1u) != 0u) {
+            let n = planes[k].normal.xyz;
             y = y - 2.0 * dot(y, n) * n;
         }
     }
@@ -220,18 +220,17 @@ fn mirror_density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wo
         return;
     }
     let x = pos[i].xyz;
-    let m = mirror_walls(x);
-    if (m.count == 0u) {
+    let near = mirror_walls(x);
+    if (near == 0u) {
         return;
     }
     var sum = 0.0;
-    for (var walls = 1u; walls < (1u << m.count); walls = walls + 1u) {
-        if (!is_image(m, walls)) {
-            continue;
-        }
-        var w = walk_begin(NONE, reflect_point(m, walls, x));
-        while (walk_next(&w)) {
-            sum = sum + fluids[phase[w.j]].mass * density_kernel_r2(w.r2);
+    for (var walls = 1u; walls < mirror_sets(); walls = walls + 1u) {
+        if ((walls & ~near) == 0u && is_image(walls)) {
+            var w = walk_begin(NONE, reflect_point(walls, x));
+            while (walk_next(&w)) {
+                sum = sum + fluids[phase[w.j]].mass * density_kernel_r2(w.r2);
+            }
         }
     }
     rho[i] = rho[i] + sum;
@@ -247,8 +246,8 @@ fn mirror_forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
         return;
     }
     let x = pos[i].xyz;
-    let m = mirror_walls(x);
-    if (m.count == 0u) {
+    let near = mirror_walls(x);
+    if (near == 0u) {
         return;
     }
     let rho_i = rho[i];
@@ -263,15 +262,16 @@ fn mirror_forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     }
     var pressure = vec3<f32>(0.0);
     var viscous = vec3<f32>(0.0);
-    for (var walls = 1u; walls < (1u << m.count); walls = walls + 1u) {
-        if (!is_image(m, walls)) {
+    // Every non-empty subset of the near walls.
+    for (var walls = 1u; walls < mirror_sets(); walls = walls + 1u) {
+        if ((walls & ~near) != 0u || !is_image(walls)) {
             continue;
         }
-        var w = walk_begin(NONE, reflect_point(m, walls, x));
+        var w = walk_begin(NONE, reflect_point(walls, x));
         while (walk_next(&w)) {
             let j = w.j;
             // The walk's offset g x_i − x_j, seen from x_i: x_i − g x_j.
-            let r = reflect_vector(m, walls, w.r);
+            let r = reflect_vector(walls, w.r);
             let rho_j = rho[j];
             var inv_kappa_j = 1.0;
             if (renormalised) {
@@ -285,7 +285,7 @@ fn mirror_forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
             if (params.any_viscosity != 0u) {
                 let mu = 0.5 * (mu_i + fluids[phase[j]].viscosity);
                 let lap = viscosity_laplacian(sqrt(w.r2));
-                viscous = viscous + (reflect_vector(m, walls, vel[j].xyz) - v_i) * (m_j * mu * lap / rho_j);
+                viscous = viscous + (reflect_vector(walls, vel[j].xyz) - v_i) * (m_j * mu * lap / rho_j);
             }
         }
     }

@@ -106,7 +106,16 @@ fn gpu_rows(
     let subject = format!("serial vs wgpu, {}", setup.neighbours.name());
     let start = Instant::now();
     let mut cpu = SerialBackend::new(setup.clone(), Serial).map_err(|e| e.to_string())?;
-    let mut wgpu = GpuBackend::new(setup.clone(), gpu.clone()).map_err(|e| e.to_string())?;
+    let mut wgpu = match GpuBackend::new(setup.clone(), gpu.clone()) {
+        Ok(wgpu) => wgpu,
+        // Lavapipe's loop limit: brute force would be silently wrong
+        // there, so the backend refuses; said, not compared.
+        Err(e @ eddy_wgpu::GpuError::LoopLimit { .. }) => {
+            println!("  {name}, {subject}: skipped on this adapter: {e}");
+            return Ok(());
+        }
+        Err(e) => return Err(e.to_string()),
+    };
     let reference = run(&mut cpu, 1)?;
     let state = run(&mut wgpu, 1)?;
     let checks = conformance::one_step(setup, &reference, &state);

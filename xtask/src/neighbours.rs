@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use eddy_spatial::{AnyStructure, NeighbourSearch, StructureKind, samples};
+use eddy_spatial::{AnyStructure, NeighbourSearch, Schedule, StructureKind, samples};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -97,7 +97,7 @@ fn measure(
     let mut s = AnyStructure::new(kind);
     let mut failure = None;
     let build = timing::median(repeats, || {
-        if let Err(e) = s.par_build(points, H) {
+        if let Err(e) = s.build_with(points, H, Schedule::Parallel) {
             failure = Some(e.to_string());
         }
     });
@@ -109,7 +109,7 @@ fn measure(
         let mut out = vec![0.0; n];
         timing::ms(timing::median(repeats, || full_pass(&s, &mut out)))
     });
-    let stats = s.par_survey();
+    let stats = s.survey_with(Schedule::Parallel);
     let sets = neighbour_sets(&s);
     let (missed, wrong) = reference.map_or((0, 0), |r| compare(r, &sets));
     let per = |v: u64| v as f64 / n.max(1) as f64;

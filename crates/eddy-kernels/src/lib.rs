@@ -69,6 +69,6 @@ pub use profiles::{
     CubicSpline, CubicSplineProfile, Poly6, Poly6Profile, Spiky, SpikyProfile, Viscosity,
     ViscosityProfile, WendlandC2, WendlandC2Profile,
 };
-pub use real::Real;
+pub use real::{Lanes, Real};
 /// The SIMD vectors [`Real`] is implemented for (4, 8 and 16 lanes).
 pub use wide::{f32x4, f32x8, f32x16};

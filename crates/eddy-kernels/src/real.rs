@@ -186,3 +186,20 @@ macro_rules! real_vector {
 real_vector!(f32x4, 4);
 real_vector!(f32x8, 8);
 real_vector!(f32x16, 16);
+
+/// The SIMD vector the workspace computes in, one lane per particle of a
+/// cluster: eight lanes where the build targets AVX (one 256-bit register;
+/// `-C target-cpu=native`, as this workspace's `.cargo/config.toml` sets,
+/// on any AVX machine), four on baseline x86-64 and other targets. Eight
+/// lanes list ~97 neighbour candidates per cluster where four list ~68
+/// (12 per member instead of 17); on SSE2 an eight-lane vector would take
+/// two registers and gain nothing, and sixteen AVX-512 lanes (~142
+/// candidates) measured slower: the divisions and roots of the force loop
+/// cost per lane.
+#[cfg(target_feature = "avx")]
+pub type Lanes = wide::f32x8;
+
+/// The SIMD vector the workspace computes in (see the AVX build's
+/// documentation: eight lanes there, four here).
+#[cfg(not(target_feature = "avx"))]
+pub type Lanes = wide::f32x4;

@@ -23,11 +23,10 @@
 
 use std::sync::Arc;
 
-use eddy_solvers::Structure;
+use eddy_kernels::Lanes;
 use eddy_solvers::hooks::{max_each_lanes_in, max_pairs};
 use eddy_solvers::{Executor, Simulation};
-use eddy_spatial::{CLUSTER, Lanes, NeighbourSearch, SpatialError, VerletLists};
-use glam::Vec3;
+use eddy_spatial::{CLUSTER, Schedule};
 use rayon::prelude::*;
 
 /// Below this many particles a pass runs serially: rayon's fork-join costs
@@ -175,35 +174,16 @@ impl Executor for Rayon {
         })
     }
 
-    fn build(&self, s: &mut Structure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        self.install(|| s.par_build(positions, h))
+    fn schedule(&self, n: usize) -> Schedule {
+        if n < MIN_PARALLEL {
+            Schedule::Serial
+        } else {
+            Schedule::Parallel
+        }
     }
 
-    fn lists_hold(
-        &self,
-        lists: &VerletLists,
-        s: &Structure,
-        positions: &[Vec3],
-        moved2: f32,
-    ) -> bool {
-        if positions.len() < MIN_PARALLEL {
-            return lists.holds_for_pairs(s, positions, moved2);
-        }
-        self.install(|| lists.par_holds_for_pairs(s, positions, moved2))
-    }
-
-    fn build_lists(
-        &self,
-        lists: &mut VerletLists,
-        s: &Structure,
-        positions: &[Vec3],
-        h: f32,
-        skin: f32,
-    ) {
-        if positions.len() < MIN_PARALLEL {
-            return lists.build(s, positions, h, skin);
-        }
-        self.install(|| lists.par_build(s, positions, h, skin));
+    fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        Rayon::install(self, f)
     }
 }
 

@@ -2,8 +2,9 @@
 //! reflect the normal velocity) and Harada's (walls add density through a
 //! precomputed wall weight function and push particles back).
 
+use eddy_kernels::Lanes;
 use eddy_kernels::{KernelKind, Profile, Real, SmoothingKernel};
-use eddy_spatial::{CLUSTER, Lanes};
+use eddy_spatial::CLUSTER;
 use glam::Vec3;
 
 use crate::SolverError;
@@ -122,7 +123,13 @@ pub enum BoundaryModel {
     /// Free slip: an image's tangential velocity is its particle's. A
     /// particle that still crosses a wall is put back as in
     /// [`WallPressure`](Self::WallPressure). The walls are taken as
-    /// infinite planes.
+    /// infinite planes; walls that are not orthogonal reflect one at a
+    /// time (still exactly conservative; their corner misses the fluid
+    /// beyond both). The colour field of surface tension and the
+    /// renormalised form's `κ` do not count images. Cost: the image sums
+    /// run particle by particle, not in SIMD lanes (the built-in dam
+    /// break's step takes 1.7 times as long as with
+    /// [`WallPressure`](Self::WallPressure)).
     Mirror {
         /// Restitution of the backstop in `[0, 1]`.
         restitution: f32,

@@ -5,7 +5,8 @@
 //! schedule: maps write each output from its own index, and the only
 //! reduction is a maximum with ties broken by the lower index.
 
-use eddy_spatial::{CLUSTER, Lanes, NeighbourSearch, SpatialError, VerletLists};
+use eddy_kernels::Lanes;
+use eddy_spatial::{CLUSTER, NeighbourSearch, Schedule, SpatialError, VerletLists};
 
 use crate::Structure;
 use glam::Vec3;
@@ -97,11 +98,24 @@ pub trait Executor: Send + Sync {
         f: F,
     ) -> [(f32, usize); N];
 
+    /// How this executor schedules the neighbour structure's and the
+    /// lists' work for `n` particles: the schedule `eddy-spatial` takes.
+    fn schedule(&self, n: usize) -> Schedule;
+
+    /// Runs `f` on this executor's threads (rayon: inside its pool, so
+    /// that a [`Schedule::Parallel`] build uses them).
+    fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        f()
+    }
+
     /// Builds the neighbour structure.
     ///
     /// # Errors
     /// As [`NeighbourSearch::build`].
-    fn build(&self, s: &mut Structure, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
+    fn build(&self, s: &mut Structure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
+        let schedule = self.schedule(positions.len());
+        self.install(|| s.build_with(positions, h, schedule))
+    }
 
     /// Whether `lists` still hold for `positions`, given their largest
     /// squared displacement `moved2` (see [`VerletLists::holds_for_pairs`]).
@@ -111,7 +125,10 @@ pub trait Executor: Send + Sync {
         s: &Structure,
         positions: &[Vec3],
         moved2: f32,
-    ) -> bool;
+    ) -> bool {
+        let schedule = self.schedule(positions.len());
+        self.install(|| lists.holds_for_pairs_with(s, positions, moved2, schedule))
+    }
 
     /// Builds Verlet lists from a structure built with support `h + skin`
     /// (see [`VerletLists::build`]).
@@ -122,7 +139,10 @@ pub trait Executor: Send + Sync {
         positions: &[Vec3],
         h: f32,
         skin: f32,
-    );
+    ) {
+        let schedule = self.schedule(positions.len());
+        self.install(|| lists.build_with(s, positions, h, skin, schedule));
+    }
 }
 
 /// [`max_pair`] element by element, for [`Executor::max_each`].
@@ -248,28 +268,7 @@ impl Executor for Serial {
         max_each_lanes_in(0..n.div_ceil(CLUSTER), n, f)
     }
 
-    fn build(&self, s: &mut Structure, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        s.build(positions, h)
-    }
-
-    fn lists_hold(
-        &self,
-        lists: &VerletLists,
-        s: &Structure,
-        positions: &[Vec3],
-        moved2: f32,
-    ) -> bool {
-        lists.holds_for_pairs(s, positions, moved2)
-    }
-
-    fn build_lists(
-        &self,
-        lists: &mut VerletLists,
-        s: &Structure,
-        positions: &[Vec3],
-        h: f32,
-        skin: f32,
-    ) {
-        lists.build(s, positions, h, skin);
+    fn schedule(&self, _: usize) -> Schedule {
+        Schedule::Serial
     }
 }

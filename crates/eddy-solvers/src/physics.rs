@@ -4,10 +4,11 @@
 //! neighbours of one particle and writes nothing else, so any schedule
 //! gives the same bits.
 
+use eddy_kernels::Lanes;
 use eddy_kernels::{
     CubicSpline, KernelKind, Poly6, Profile, Real, SmoothingKernel, Spiky, Viscosity, WendlandC2,
 };
-use eddy_spatial::{CLUSTER, Lanes, ListQuery, Neighbours};
+use eddy_spatial::{CLUSTER, ListQuery, Neighbours};
 use glam::Vec3;
 
 use crate::SolverError;

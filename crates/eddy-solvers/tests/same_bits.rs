@@ -295,7 +295,7 @@ proptest::proptest! {
         gamma in proptest::sample::select(vec![7.0f32, 7.5, 1.0]),
         clamp in proptest::bool::ANY,
     ) {
-        use eddy_spatial::Lanes;
+        use eddy_kernels::Lanes;
         let dx = 0.02;
         let planes = eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(0.4, 0.3, 0.2));
         let x: Vec<Vec3> = coords.chunks(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();

@@ -8,7 +8,8 @@ use std::sync::OnceLock;
 
 use divan::Bencher;
 use eddy_spatial::{
-    BruteForce, Buckets, HashedGrid, NeighbourSearch, SlicedGrid, UniformGrid, VerletLists, samples,
+    BruteForce, Buckets, HashedGrid, NeighbourSearch, Schedule, SlicedGrid, UniformGrid,
+    VerletLists, samples,
 };
 use glam::Vec3;
 use rayon::prelude::*;
@@ -66,7 +67,7 @@ fn par_build<S: NeighbourSearch + Default>(bencher: Bencher<'_, '_>, nx: usize) 
     let points = positions(nx);
     bencher
         .counter(divan::counter::ItemsCount::new(points.len()))
-        .bench_local(|| s.par_build(points, H));
+        .bench_local(|| s.build_with(points, H, Schedule::Parallel));
 }
 
 fn neighbour_pass<S: NeighbourSearch + Default>(bencher: Bencher<'_, '_>, nx: usize) {
@@ -91,7 +92,7 @@ fn list_par_build<S: NeighbourSearch + Default>(bencher: Bencher<'_, '_>, nx: us
     let mut lists = VerletLists::default();
     bencher
         .counter(divan::counter::ItemsCount::new(points.len()))
-        .bench_local(|| lists.par_build(&s, &points, H, skin));
+        .bench_local(|| lists.build_with(&s, &points, H, skin, Schedule::Parallel));
 }
 
 /// One module per structure, so the report reads `uniform::build` etc.

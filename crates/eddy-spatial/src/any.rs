@@ -5,6 +5,7 @@ use std::borrow::Cow;
 
 use glam::Vec3;
 
+use crate::Schedule;
 use crate::{
     BruteForce, Buckets, HashedGrid, Neighbour, NeighbourSearch, QueryStats, SlicedGrid,
     SpatialError, StructureKind, UniformGrid,
@@ -72,13 +73,13 @@ impl NeighbourSearch for AnyStructure {
         dispatch!(self, s => s.kind())
     }
 
-    fn build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        dispatch!(self, s => s.build(positions, h))
-    }
-
-    #[cfg(feature = "rayon")]
-    fn par_build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        dispatch!(self, s => s.par_build(positions, h))
+    fn build_with(
+        &mut self,
+        positions: &[Vec3],
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<(), SpatialError> {
+        dispatch!(self, s => s.build_with(positions, h, schedule))
     }
 
     fn len(&self) -> usize {

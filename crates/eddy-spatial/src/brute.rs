@@ -4,6 +4,7 @@ use std::borrow::Cow;
 
 use glam::Vec3;
 
+use crate::Schedule;
 use crate::geometry::validate;
 use crate::{
     Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind, squared_distance,
@@ -64,10 +65,15 @@ impl BruteForce {
         stats
     }
 
-    fn build_impl(&mut self, positions: &[Vec3], h: f32, par: bool) -> Result<(), SpatialError> {
+    fn build_impl(
+        &mut self,
+        positions: &[Vec3],
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<(), SpatialError> {
         self.points.clear();
         self.identity.clear();
-        validate(positions, h, par)?;
+        validate(positions, h, schedule)?;
         self.h = h;
         self.h2 = h * h;
         self.points.extend_from_slice(positions);
@@ -81,13 +87,13 @@ impl NeighbourSearch for BruteForce {
         StructureKind::BruteForce
     }
 
-    fn build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        self.build_impl(positions, h, false)
-    }
-
-    #[cfg(feature = "rayon")]
-    fn par_build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        self.build_impl(positions, h, true)
+    fn build_with(
+        &mut self,
+        positions: &[Vec3],
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<(), SpatialError> {
+        self.build_impl(positions, h, schedule)
     }
 
     fn len(&self) -> usize {

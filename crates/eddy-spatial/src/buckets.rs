@@ -4,6 +4,7 @@ use std::borrow::Cow;
 
 use glam::{IVec3, Vec3};
 
+use crate::Schedule;
 use crate::cell_grid::{check_cells, map_into};
 use crate::counting_sort::counting_sort;
 use crate::geometry::{Aabb, CellGeometry, check_scale, clamp_box, validate};
@@ -189,12 +190,17 @@ impl Buckets {
         self.dropped.clear();
     }
 
-    fn build_impl(&mut self, positions: &[Vec3], h: f32, par: bool) -> Result<(), SpatialError> {
+    fn build_impl(
+        &mut self,
+        positions: &[Vec3],
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<(), SpatialError> {
         self.clear();
-        validate(positions, h, par)?;
+        validate(positions, h, schedule)?;
         self.h = h;
         self.h2 = h * h;
-        let Some(aabb) = Aabb::of(positions, par) else {
+        let Some(aabb) = Aabb::of(positions, schedule) else {
             return Ok(());
         };
         let (geometry, dims) = Self::fit_box(&self.config, &aabb, h)?;
@@ -209,7 +215,7 @@ impl Buckets {
             let c = geometry.coord(*p);
             (c.x + dims.x * (c.y + dims.y * c.z)) as u32
         };
-        map_into(positions, &mut self.keys, key, par);
+        map_into(positions, &mut self.keys, key, schedule);
         self.slots.resize(voxels * slots, EMPTY);
         // In index order, so each voxel keeps its lowest-index particles:
         // the same result as Harada's one-slot-per-pass fill, deterministic.
@@ -287,14 +293,13 @@ impl NeighbourSearch for Buckets {
         StructureKind::Buckets
     }
 
-    fn build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        let result = self.build_impl(positions, h, false);
-        self.finish(result)
-    }
-
-    #[cfg(feature = "rayon")]
-    fn par_build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        let result = self.build_impl(positions, h, true);
+    fn build_with(
+        &mut self,
+        positions: &[Vec3],
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<(), SpatialError> {
+        let result = self.build_impl(positions, h, schedule);
         self.finish(result)
     }
 
@@ -334,7 +339,14 @@ impl NeighbourSearch for Buckets {
     fn cell_order(&self) -> Cow<'_, [u32]> {
         let voxels = (self.dims.x * self.dims.y * self.dims.z).max(0) as usize;
         let (mut start, mut order, mut rank) = (Vec::new(), Vec::new(), Vec::new());
-        counting_sort(&self.keys, voxels, &mut start, &mut order, &mut rank, false);
+        counting_sort(
+            &self.keys,
+            voxels,
+            &mut start,
+            &mut order,
+            &mut rank,
+            Schedule::Serial,
+        );
         Cow::Owned(order)
     }
 }

@@ -8,11 +8,12 @@ use std::fmt;
 
 use glam::{IVec3, Vec3};
 
+use crate::Schedule;
 use crate::counting_sort::counting_sort;
 use crate::geometry::{Aabb, CellGeometry, floor_i32, mib, padding, validate};
 use crate::soa::Points;
-use crate::verlet::Lanes;
 use crate::{Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind};
+use eddy_kernels::Lanes;
 
 /// How a grid maps cell coordinates to a contiguous range of cell indices.
 ///
@@ -46,7 +47,7 @@ pub trait CellLayout: Clone + fmt::Debug + Send + Sync {
         positions: &[Vec3],
         aabb: &Aabb,
         h: f32,
-        par: bool,
+        schedule: Schedule,
     ) -> Result<usize, SpatialError>;
 
     /// The cell geometry (origin and cell side) after `fit`.
@@ -140,29 +141,34 @@ impl<L: CellLayout> CellGrid<L> {
         self.keys.clear();
     }
 
-    fn build_impl(&mut self, positions: &[Vec3], h: f32, par: bool) -> Result<(), SpatialError> {
+    fn build_impl(
+        &mut self,
+        positions: &[Vec3],
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<(), SpatialError> {
         self.clear();
-        validate(positions, h, par)?;
+        validate(positions, h, schedule)?;
         self.h = h;
         self.h2 = h * h;
-        let Some(aabb) = Aabb::of(positions, par) else {
+        let Some(aabb) = Aabb::of(positions, schedule) else {
             return Ok(());
         };
-        let cells = self.layout.fit(positions, &aabb, h, par)?;
+        let cells = self.layout.fit(positions, &aabb, h, schedule)?;
         self.cells = cells;
 
         let layout = &self.layout;
         let key = |p: &Vec3| layout.index(layout.geometry().coord(*p));
-        map_into(positions, &mut self.keys, key, par);
+        map_into(positions, &mut self.keys, key, schedule);
         counting_sort(
             &self.keys,
             cells,
             &mut self.cell_start,
             &mut self.order,
             &mut self.rank,
-            par,
+            schedule,
         );
-        self.sorted.fill(positions, Some(&self.order), par);
+        self.sorted.fill(positions, Some(&self.order), schedule);
         Ok(())
     }
 
@@ -334,16 +340,16 @@ pub(crate) fn map_into<T: Sync, U: Send + Copy + Default>(
     input: &[T],
     out: &mut Vec<U>,
     f: impl Fn(&T) -> U + Sync + Send,
-    par: bool,
+    schedule: Schedule,
 ) {
     out.clear();
     #[cfg(feature = "rayon")]
-    if par {
+    if schedule.is_parallel() {
         use rayon::prelude::*;
         input.par_iter().map(f).collect_into_vec(out);
         return;
     }
-    let _ = par;
+    let _ = schedule;
     out.extend(input.iter().map(f));
 }
 
@@ -352,17 +358,13 @@ impl<L: CellLayout> NeighbourSearch for CellGrid<L> {
         L::KIND
     }
 
-    fn build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        let result = self.build_impl(positions, h, false);
-        if result.is_err() {
-            self.clear();
-        }
-        result
-    }
-
-    #[cfg(feature = "rayon")]
-    fn par_build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        let result = self.build_impl(positions, h, true);
+    fn build_with(
+        &mut self,
+        positions: &[Vec3],
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<(), SpatialError> {
+        let result = self.build_impl(positions, h, schedule);
         if result.is_err() {
             self.clear();
         }

@@ -5,6 +5,8 @@
 //! parallel variants produce identical arrays whatever the thread count:
 //! what the rayon backend's bitwise reproducibility rests on.
 
+use crate::Schedule;
+
 /// Sorts particle indices by `keys` (one cell key per particle, each
 /// `< cells`).
 ///
@@ -17,7 +19,7 @@ pub(crate) fn counting_sort(
     cell_start: &mut Vec<u32>,
     order: &mut Vec<u32>,
     rank: &mut Vec<u32>,
-    par: bool,
+    schedule: Schedule,
 ) {
     let n = keys.len();
     cell_start.clear();
@@ -28,11 +30,11 @@ pub(crate) fn counting_sort(
     rank.resize(n, 0);
 
     #[cfg(feature = "rayon")]
-    if par && n >= PARALLEL_THRESHOLD {
+    if schedule.is_parallel() && n >= PARALLEL_THRESHOLD {
         parallel::sort(keys, cell_start, order, rank);
         return;
     }
-    let _ = par;
+    let _ = schedule;
 
     for &k in keys {
         cell_start[k as usize] += 1;

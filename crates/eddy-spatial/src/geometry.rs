@@ -3,13 +3,14 @@
 
 use glam::{IVec3, Vec3};
 
+use crate::Schedule;
 use crate::SpatialError;
 
 /// The most particles a structure indexes: `u32::MAX` marks an empty slot.
 pub(crate) const MAX_PARTICLES: usize = u32::MAX as usize - 1;
 
 /// Checks the support radius and every position.
-pub(crate) fn validate(positions: &[Vec3], h: f32, par: bool) -> Result<(), SpatialError> {
+pub(crate) fn validate(positions: &[Vec3], h: f32, schedule: Schedule) -> Result<(), SpatialError> {
     if !(h.is_finite() && h > 0.0) {
         return Err(SpatialError::InvalidSupport { h });
     }
@@ -20,7 +21,7 @@ pub(crate) fn validate(positions: &[Vec3], h: f32, par: bool) -> Result<(), Spat
         });
     }
     let bad = |p: &Vec3| !p.is_finite();
-    let first_bad = if par {
+    let first_bad = if schedule.is_parallel() {
         par_position_first(positions, bad)
     } else {
         positions.iter().position(bad)
@@ -84,12 +85,12 @@ impl Aabb {
     }
 
     /// The box of `positions`, or `None` if there are none.
-    pub(crate) fn of(positions: &[Vec3], par: bool) -> Option<Aabb> {
+    pub(crate) fn of(positions: &[Vec3], schedule: Schedule) -> Option<Aabb> {
         if positions.is_empty() {
             return None;
         }
         #[cfg(feature = "rayon")]
-        if par {
+        if schedule.is_parallel() {
             use rayon::prelude::*;
             return Some(
                 positions
@@ -98,7 +99,7 @@ impl Aabb {
                     .reduce(|| Aabb::EMPTY, Aabb::union),
             );
         }
-        let _ = par;
+        let _ = schedule;
         Some(positions.iter().fold(Aabb::EMPTY, |b, &p| b.grow(p)))
     }
 }

@@ -2,6 +2,7 @@
 
 use glam::{IVec3, Vec3};
 
+use crate::Schedule;
 use crate::cell_grid::{CellGrid, CellLayout};
 use crate::geometry::{Aabb, CellGeometry, check_scale, padded_cell};
 use crate::{SpatialError, StructureKind};
@@ -86,7 +87,7 @@ impl CellLayout for HashLayout {
         }
     }
 
-    fn fit(&mut self, _: &[Vec3], aabb: &Aabb, h: f32, _: bool) -> Result<usize, SpatialError> {
+    fn fit(&mut self, _: &[Vec3], aabb: &Aabb, h: f32, _: Schedule) -> Result<usize, SpatialError> {
         // Anchored at the world origin: the abstract grid does not move with
         // the particles.
         let config = HashedGridConfig {

@@ -88,9 +88,9 @@ pub use geometry::{Aabb, CellGeometry};
 pub use hashed::{HashLayout, HashedGrid, HashedGridConfig};
 pub use periodic::{Periodic, PeriodicBox};
 pub use search::{
-    Neighbour, NeighbourSearch, Neighbours, QueryStats, StructureKind, UnknownStructure, gather,
-    squared_distance,
+    Neighbour, NeighbourSearch, Neighbours, QueryStats, Schedule, StructureKind, UnknownStructure,
+    gather, squared_distance,
 };
 pub use sliced::{Axis, Slice, SliceLayout, SlicedGrid, SlicedGridConfig};
 pub use uniform::{DEFAULT_MEMORY_BUDGET, DenseLayout, UniformGrid, UniformGridConfig};
-pub use verlet::{CLUSTER, FAST_PAIRS, FAST_SHARE, Lanes, ListQuery, VerletLists};
+pub use verlet::{CLUSTER, FAST_PAIRS, FAST_SHARE, ListQuery, VerletLists};

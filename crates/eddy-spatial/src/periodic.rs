@@ -19,11 +19,12 @@ use std::borrow::Cow;
 
 use glam::Vec3;
 
+use crate::Schedule;
 use crate::geometry::{padding, validate};
-use crate::verlet::Lanes;
 use crate::{
     Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind, squared_distance,
 };
+use eddy_kernels::Lanes;
 
 /// A box `[min, max)` whose faces are identified along the `axes` that are
 /// set: a particle leaving through one face comes back through the other.
@@ -268,32 +269,6 @@ impl<S: NeighbourSearch> Periodic<S> {
         self.domain.as_ref()
     }
 
-    fn build_with(
-        &mut self,
-        positions: &[Vec3],
-        h: f32,
-        build: impl FnOnce(&mut S, &[Vec3], f32) -> Result<(), SpatialError>,
-    ) -> Result<(), SpatialError> {
-        self.positions.clear();
-        let Some(domain) = self.domain else {
-            return build(&mut self.inner, positions, h);
-        };
-        // The structures' own checks, on the positions as given (wrapping
-        // would turn an infinite coordinate into a NaN).
-        validate(positions, h, false)?;
-        let magnitude = domain.min.abs().max(domain.max.abs()).max_element();
-        let reach = h + 2.0 * padding(h, magnitude);
-        domain.check_reach(reach)?;
-        self.positions
-            .extend(positions.iter().map(|&p| domain.wrap(p)));
-        (self.h, self.h2, self.reach) = (h, h * h, reach);
-        let result = build(&mut self.inner, &self.positions, reach);
-        if result.is_err() {
-            self.positions.clear();
-        }
-        result
-    }
-
     /// The neighbours of the point `q` (wrapped) other than `skip`: the
     /// inner structure's, then each image's, filtered by the minimum image.
     #[inline]
@@ -332,13 +307,30 @@ impl<S: NeighbourSearch> NeighbourSearch for Periodic<S> {
         self.inner.kind()
     }
 
-    fn build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        self.build_with(positions, h, |s, x, h| s.build(x, h))
-    }
-
-    #[cfg(feature = "rayon")]
-    fn par_build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
-        self.build_with(positions, h, |s, x, h| s.par_build(x, h))
+    fn build_with(
+        &mut self,
+        positions: &[Vec3],
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<(), SpatialError> {
+        self.positions.clear();
+        let Some(domain) = self.domain else {
+            return self.inner.build_with(positions, h, schedule);
+        };
+        // The structures' own checks, on the positions as given (wrapping
+        // would turn an infinite coordinate into a NaN).
+        validate(positions, h, schedule)?;
+        let magnitude = domain.min.abs().max(domain.max.abs()).max_element();
+        let reach = h + 2.0 * padding(h, magnitude);
+        domain.check_reach(reach)?;
+        self.positions
+            .extend(positions.iter().map(|&p| domain.wrap(p)));
+        (self.h, self.h2, self.reach) = (h, h * h, reach);
+        let result = self.inner.build_with(&self.positions, reach, schedule);
+        if result.is_err() {
+            self.positions.clear();
+        }
+        result
     }
 
     fn len(&self) -> usize {

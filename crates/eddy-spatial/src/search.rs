@@ -58,6 +58,29 @@ impl std::iter::Sum for QueryStats {
     }
 }
 
+/// How a build, a scan or a list build is scheduled: the one choice the
+/// structures, the Verlet lists and the solver's executors share (an
+/// executor says which it is; see `eddy_solvers::Executor::schedule`).
+/// Every schedule gives the same result, bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Schedule {
+    /// On the calling thread.
+    #[default]
+    Serial,
+    /// Spread over rayon's current thread pool, with the crate's `rayon`
+    /// feature; without it, on the calling thread.
+    Parallel,
+}
+
+impl Schedule {
+    /// Whether work is spread over threads (false without the `rayon`
+    /// feature, whatever was asked).
+    #[inline]
+    pub fn is_parallel(self) -> bool {
+        cfg!(feature = "rayon") && self == Schedule::Parallel
+    }
+}
+
 /// The five neighbour structures, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum StructureKind {
@@ -158,15 +181,22 @@ pub trait NeighbourSearch: Send + Sync {
     /// position, more than `u32::MAX − 1` particles, or (dense structures) a
     /// cell array over the memory budget. After an error the structure is
     /// empty.
-    fn build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
+    fn build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError> {
+        self.build_with(positions, h, Schedule::Serial)
+    }
 
-    /// [`build`](Self::build) with the work spread over rayon's thread
-    /// pool. The result is identical to the serial build.
+    /// [`build`](Self::build), scheduled by `schedule`: on rayon's thread
+    /// pool where it is [`Schedule::Parallel`] (and the crate's `rayon`
+    /// feature is on). The result is identical whatever the schedule.
     ///
     /// # Errors
     /// As [`build`](Self::build).
-    #[cfg(feature = "rayon")]
-    fn par_build(&mut self, positions: &[Vec3], h: f32) -> Result<(), SpatialError>;
+    fn build_with(
+        &mut self,
+        positions: &[Vec3],
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<(), SpatialError>;
 
     /// Number of particles in the last build.
     fn len(&self) -> usize;
@@ -253,17 +283,22 @@ pub trait NeighbourSearch: Send + Sync {
         (0..self.len()).map(|i| self.neighbour_stats(i)).sum()
     }
 
-    /// [`survey`](Self::survey) spread over rayon's thread pool.
-    #[cfg(feature = "rayon")]
-    fn par_survey(&self) -> QueryStats {
-        use rayon::prelude::*;
-        (0..self.len())
-            .into_par_iter()
-            .map(|i| self.neighbour_stats(i))
-            .reduce(QueryStats::default, |mut a, b| {
-                a += b;
-                a
-            })
+    /// [`survey`](Self::survey), scheduled by `schedule` (the same sums:
+    /// they are integer counts).
+    fn survey_with(&self, schedule: Schedule) -> QueryStats {
+        #[cfg(feature = "rayon")]
+        if schedule.is_parallel() {
+            use rayon::prelude::*;
+            return (0..self.len())
+                .into_par_iter()
+                .map(|i| self.neighbour_stats(i))
+                .reduce(QueryStats::default, |mut a, b| {
+                    a += b;
+                    a
+                });
+        }
+        let _ = schedule;
+        self.survey()
     }
 }
 

@@ -2,6 +2,7 @@
 
 use glam::{IVec3, Vec3};
 
+use crate::Schedule;
 use crate::cell_grid::{CellGrid, CellLayout, check_cells};
 use crate::geometry::{Aabb, CellGeometry, check_scale, padded_cell};
 use crate::uniform::DEFAULT_MEMORY_BUDGET;
@@ -183,7 +184,7 @@ impl CellLayout for SliceLayout {
         positions: &[Vec3],
         aabb: &Aabb,
         h: f32,
-        par: bool,
+        schedule: Schedule,
     ) -> Result<usize, SpatialError> {
         let (geometry, count) = Self::fit_box(&self.config, aabb, h)?;
         self.geometry = geometry;
@@ -197,7 +198,7 @@ impl CellLayout for SliceLayout {
         };
         self.slices.clear();
         #[cfg(feature = "rayon")]
-        let reduced = if par {
+        let reduced = if schedule.is_parallel() {
             use rayon::prelude::*;
             Some(
                 positions
@@ -216,7 +217,7 @@ impl CellLayout for SliceLayout {
         };
         #[cfg(not(feature = "rayon"))]
         let reduced: Option<Vec<Slice>> = {
-            let _ = par;
+            let _ = schedule;
             None
         };
         self.slices = match reduced {

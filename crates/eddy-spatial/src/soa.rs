@@ -8,6 +8,8 @@
 //! well under 1 ns per candidate.
 
 use glam::Vec3;
+
+use crate::Schedule;
 use wide::f32x8;
 
 /// Candidates tested per step.
@@ -35,7 +37,7 @@ impl Points {
 
     /// Fills with `positions[order[k]]` for each `k` (or `positions` as is
     /// when `order` is `None`), in one pass.
-    pub fn fill(&mut self, positions: &[Vec3], order: Option<&[u32]>, par: bool) {
+    pub fn fill(&mut self, positions: &[Vec3], order: Option<&[u32]>, schedule: Schedule) {
         let n = order.map_or(positions.len(), <[u32]>::len);
         let at = |k: usize| match order {
             Some(order) => positions[order[k] as usize],
@@ -47,7 +49,7 @@ impl Points {
         }
         let (x, y, z) = (&mut self.x[..n], &mut self.y[..n], &mut self.z[..n]);
         #[cfg(feature = "rayon")]
-        if par {
+        if schedule.is_parallel() {
             use rayon::prelude::*;
             x.par_iter_mut()
                 .zip(y.par_iter_mut())
@@ -59,7 +61,7 @@ impl Points {
                 });
             return;
         }
-        let _ = par;
+        let _ = schedule;
         for (k, ((x, y), z)) in x.iter_mut().zip(y.iter_mut()).zip(z.iter_mut()).enumerate() {
             let p = at(k);
             (*x, *y, *z) = (p.x, p.y, p.z);

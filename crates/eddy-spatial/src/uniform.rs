@@ -2,6 +2,7 @@
 
 use glam::{IVec3, Vec3};
 
+use crate::Schedule;
 use crate::cell_grid::{CellGrid, CellLayout, check_cells};
 use crate::geometry::{Aabb, CellGeometry, check_scale, clamp_box, padded_cell};
 use crate::{SpatialError, StructureKind};
@@ -78,7 +79,7 @@ impl CellLayout for DenseLayout {
         }
     }
 
-    fn fit(&mut self, _: &[Vec3], aabb: &Aabb, h: f32, _: bool) -> Result<usize, SpatialError> {
+    fn fit(&mut self, _: &[Vec3], aabb: &Aabb, h: f32, _: Schedule) -> Result<usize, SpatialError> {
         let (geometry, dims) = Self::fit_box(&self.config, aabb, h)?;
         self.geometry = geometry;
         self.dims = dims;

@@ -22,26 +22,13 @@
 use glam::Vec3;
 
 use crate::geometry::padding;
-use crate::{Neighbour, NeighbourSearch, Neighbours, PeriodicBox, squared_distance};
+use eddy_kernels::Lanes;
 
-/// The SIMD vector of one cluster, a lane per member: eight lanes where
-/// the build targets AVX (one 256-bit register; `-C target-cpu=native`,
-/// as this workspace's `.cargo/config.toml` sets, on any AVX machine),
-/// four on baseline x86-64 and other targets. Eight lanes list ~97
-/// candidates per cluster where four list ~68 (12 per member instead of
-/// 17); on SSE2 an eight-lane vector would take two registers and gain
-/// nothing, and sixteen AVX-512 lanes (~142 candidates) measured slower:
-/// the divisions and roots of the force loop cost per lane.
-#[cfg(target_feature = "avx")]
-pub type Lanes = wide::f32x8;
-
-/// The SIMD vector of one cluster, a lane per member (see the AVX build's
-/// documentation: eight lanes there, four here).
-#[cfg(not(target_feature = "avx"))]
-pub type Lanes = wide::f32x4;
+use crate::{Neighbour, NeighbourSearch, Neighbours, PeriodicBox, Schedule, squared_distance};
 
 /// Consecutive particles that share one list: the lanes of
-/// [`ListQuery::for_each_candidate_lanes`].
+/// [`ListQuery::for_each_candidate_lanes`], one per lane of
+/// [`Lanes`](eddy_kernels::Lanes).
 pub const CLUSTER: usize = size_of::<Lanes>() / size_of::<f32>();
 
 /// [`VerletLists::holds_for_pairs`] tests pairs for at most one particle
@@ -164,22 +151,33 @@ impl VerletLists {
     /// on these positions with support `h + skin`; queries answer for
     /// support `h`. Reuses the allocations of the last build.
     pub fn build(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], h: f32, skin: f32) {
+        self.build_with(s, positions, h, skin, Schedule::Serial);
+    }
+
+    /// [`build`](Self::build), the blocks filled as `schedule` says; the
+    /// result is identical.
+    pub fn build_with(
+        &mut self,
+        s: &impl NeighbourSearch,
+        positions: &[Vec3],
+        h: f32,
+        skin: f32,
+        schedule: Schedule,
+    ) {
         self.prepare(s, positions, h, skin);
+        #[cfg(feature = "rayon")]
+        if schedule.is_parallel() {
+            use rayon::prelude::*;
+            self.blocks
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(b, block)| block.fill(s, positions, b * BLOCK));
+            return;
+        }
+        let _ = schedule;
         for (b, block) in self.blocks.iter_mut().enumerate() {
             block.fill(s, positions, b * BLOCK);
         }
-    }
-
-    /// [`build`](Self::build) with the blocks filled on rayon's thread
-    /// pool; the result is identical.
-    #[cfg(feature = "rayon")]
-    pub fn par_build(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], h: f32, skin: f32) {
-        use rayon::prelude::*;
-        self.prepare(s, positions, h, skin);
-        self.blocks
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(b, block)| block.fill(s, positions, b * BLOCK));
     }
 
     fn prepare(&mut self, s: &impl NeighbourSearch, positions: &[Vec3], h: f32, skin: f32) {
@@ -284,51 +282,52 @@ impl VerletLists {
         positions: &[Vec3],
         moved2: f32,
     ) -> bool {
+        self.holds_for_pairs_with(s, positions, moved2, Schedule::Serial)
+    }
+
+    /// [`holds_for_pairs`](Self::holds_for_pairs), the fast particles found
+    /// and queried as `schedule` says; the same answer.
+    pub fn holds_for_pairs_with(
+        &self,
+        s: &impl NeighbourSearch,
+        positions: &[Vec3],
+        moved2: f32,
+        schedule: Schedule,
+    ) -> bool {
         let limits = match self.pair_test(s, positions, moved2) {
             Ok(limits) => limits,
             Err(answer) => return answer,
         };
+        #[cfg(feature = "rayon")]
+        if schedule.is_parallel() {
+            use rayon::prelude::*;
+            let clusters = self.clusters();
+            let parts: Option<Vec<Fast>> = (0..clusters.div_ceil(BLOCK_CLUSTERS))
+                .into_par_iter()
+                .map(|b| {
+                    let range = b * BLOCK_CLUSTERS..((b + 1) * BLOCK_CLUSTERS).min(clusters);
+                    self.fast_in(positions, range, limits)
+                })
+                .collect();
+            let Some(parts) = parts else { return false };
+            let mut fast = Fast::default();
+            for part in parts {
+                fast.fast.extend(part.fast);
+                fast.escaped.extend(part.escaped);
+            }
+            return fast.fits(limits)
+                && fast
+                    .fast
+                    .par_iter()
+                    .all(|&i| self.query_holds(s, positions, i))
+                && self.escaped_hold(positions, &fast.escaped);
+        }
+        let _ = schedule;
         let Some(fast) = self.fast_in(positions, 0..self.clusters(), limits) else {
             return false;
         };
         fast.fits(limits)
             && fast.fast.iter().all(|&i| self.query_holds(s, positions, i))
-            && self.escaped_hold(positions, &fast.escaped)
-    }
-
-    /// [`holds_for_pairs`](Self::holds_for_pairs) with the fast particles
-    /// found and queried on rayon's thread pool; the same answer.
-    #[cfg(feature = "rayon")]
-    pub fn par_holds_for_pairs(
-        &self,
-        s: &impl NeighbourSearch,
-        positions: &[Vec3],
-        moved2: f32,
-    ) -> bool {
-        use rayon::prelude::*;
-        let limits = match self.pair_test(s, positions, moved2) {
-            Ok(limits) => limits,
-            Err(answer) => return answer,
-        };
-        let clusters = self.clusters();
-        let parts: Option<Vec<Fast>> = (0..clusters.div_ceil(BLOCK_CLUSTERS))
-            .into_par_iter()
-            .map(|b| {
-                let range = b * BLOCK_CLUSTERS..((b + 1) * BLOCK_CLUSTERS).min(clusters);
-                self.fast_in(positions, range, limits)
-            })
-            .collect();
-        let Some(parts) = parts else { return false };
-        let mut fast = Fast::default();
-        for part in parts {
-            fast.fast.extend(part.fast);
-            fast.escaped.extend(part.escaped);
-        }
-        fast.fits(limits)
-            && fast
-                .fast
-                .par_iter()
-                .all(|&i| self.query_holds(s, positions, i))
             && self.escaped_hold(positions, &fast.escaped)
     }
 

@@ -10,8 +10,8 @@ use std::collections::BTreeMap;
 
 use common::{build_all, check_structure, naive_sets};
 use eddy_spatial::{
-    AnyStructure, Buckets, BucketsConfig, NeighbourSearch, SpatialError, StructureKind, VoxelSide,
-    samples,
+    AnyStructure, Buckets, BucketsConfig, NeighbourSearch, Schedule, SpatialError, StructureKind,
+    VoxelSide, samples,
 };
 use glam::{IVec3, Vec3};
 use proptest::prelude::*;
@@ -44,7 +44,7 @@ fn check_all(points: &[Vec3], h: f32, refusal_allowed: bool) {
 /// The parallel build visits the same neighbours in the same order.
 fn check_parallel_build_is_identical(serial: &AnyStructure, points: &[Vec3], h: f32) {
     let mut par = AnyStructure::new(serial.kind());
-    par.par_build(points, h).unwrap();
+    par.build_with(points, h, Schedule::Parallel).unwrap();
     assert_eq!(par.cell_order(), serial.cell_order());
     assert_eq!(par.dropped(), serial.dropped());
     for i in 0..points.len() {

@@ -6,7 +6,7 @@ mod common;
 
 use common::{naive_sets, sorted_neighbours};
 use eddy_spatial::{
-    AnyStructure, Buckets, BucketsConfig, HashedGrid, HashedGridConfig, NeighbourSearch,
+    AnyStructure, Buckets, BucketsConfig, HashedGrid, HashedGridConfig, NeighbourSearch, Schedule,
     SlicedGrid, SlicedGridConfig, SpatialError, StructureKind, UniformGrid, UniformGridConfig,
     gather, samples,
 };
@@ -24,7 +24,7 @@ fn non_finite_positions_are_errors_naming_the_particle() {
         for mut s in all() {
             for parallel in [false, true] {
                 let err = if parallel {
-                    s.par_build(&points, 1.0)
+                    s.build_with(&points, 1.0, Schedule::Parallel)
                 } else {
                     s.build(&points, 1.0)
                 };

@@ -8,8 +8,8 @@ mod common;
 
 use common::naive_sets;
 use eddy_spatial::{
-    AnyStructure, CLUSTER, FAST_PAIRS, FAST_SHARE, NeighbourSearch, Neighbours, StructureKind,
-    VerletLists,
+    AnyStructure, CLUSTER, FAST_PAIRS, FAST_SHARE, NeighbourSearch, Neighbours, Schedule,
+    StructureKind, VerletLists,
 };
 use glam::Vec3;
 use proptest::prelude::*;
@@ -34,7 +34,7 @@ fn structures_and_lists(
             let mut lists = VerletLists::default();
             lists.build(&s, points, h, skin);
             let mut par = VerletLists::default();
-            par.par_build(&s, points, h, skin);
+            par.build_with(&s, points, h, skin, Schedule::Parallel);
             for c in 0..lists.clusters() {
                 assert_eq!(lists.cluster(c), par.cluster(c), "{kind}: parallel build");
             }
@@ -106,7 +106,10 @@ proptest! {
 /// `lists.holds_for_pairs`, which the parallel test must answer alike.
 fn holds(lists: &VerletLists, s: &AnyStructure, moved: &[Vec3], moved2: f32) -> bool {
     let serial = lists.holds_for_pairs(s, moved, moved2);
-    assert_eq!(lists.par_holds_for_pairs(s, moved, moved2), serial);
+    assert_eq!(
+        lists.holds_for_pairs_with(s, moved, moved2, Schedule::Parallel),
+        serial
+    );
     serial
 }
 

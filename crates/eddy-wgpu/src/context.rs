@@ -2,6 +2,11 @@
 
 use wgpu::util::DeviceExt;
 
+/// The most brute-force candidate visits per particle and pass that
+/// lavapipe runs correctly (measured: a lattice of 5,832 particles gives
+/// the CPU's densities, one of 6,859 does not; with a margin).
+pub const LAVAPIPE_BRUTE_VISITS: u64 = 5_500;
+
 /// Why GPU work could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
@@ -52,6 +57,27 @@ pub enum GpuError {
         max: u64,
         /// The device's largest storage binding, bytes.
         binding: u64,
+        /// The adapter's name.
+        adapter: String,
+    },
+    /// Lavapipe (Mesa's software Vulkan) ends a shader's loops after
+    /// about 65,535 iterations in all, and brute force visits every
+    /// particle per query: past about [`LAVAPIPE_BRUTE_VISITS`]
+    /// candidates per particle some neighbours would go unvisited and the
+    /// results be wrong, so the backend refuses. Hardware GPUs have no
+    /// such limit.
+    #[error(
+        "brute force on {adapter} would visit {visits} candidates per particle ({particles} particles,          {walks} queries each), past the about {max} that lavapipe runs before it ends a shader's loops          (results would be silently wrong); use a grid structure (neighbours = \"uniform\", \"hashed\",          \"sliced\" or \"buckets\"), a hardware GPU, or --backend rayon"
+    )]
+    LoopLimit {
+        /// Particles.
+        particles: u64,
+        /// Queries per particle in one pass (mirror walls: one per image).
+        walks: u64,
+        /// `particles × walks`.
+        visits: u64,
+        /// The most that runs correctly.
+        max: u64,
         /// The adapter's name.
         adapter: String,
     },
@@ -146,6 +172,11 @@ impl GpuContext {
             queue,
             info: adapter.get_info(),
         })
+    }
+
+    /// Whether the adapter is Mesa's lavapipe (software Vulkan, `llvmpipe`).
+    pub fn is_lavapipe(&self) -> bool {
+        self.adapter_name().contains("llvmpipe")
     }
 
     /// The adapter's name, e.g. `llvmpipe (LLVM 15.0.6, 256 bits)`.

@@ -35,6 +35,19 @@ fn setups() -> Vec<(String, Setup)> {
     out
 }
 
+/// The GPU backend for `setup`, or `None`, said loudly, where lavapipe's
+/// loop limit makes it refuse brute force (GpuError::LoopLimit: results
+/// would be silently wrong there; hardware GPUs run every combination).
+fn gpu_backend(what: &str, setup: &Setup) -> Option<GpuBackend> {
+    match GpuBackend::new(setup.clone(), GpuContext::new().unwrap()) {
+        Err(e @ GpuError::LoopLimit { .. }) => {
+            eprintln!("SKIPPED {what} on this adapter: {e}");
+            None
+        }
+        other => Some(other.unwrap()),
+    }
+}
+
 fn assert_checks(what: &str, checks: &[conformance::Check]) {
     for c in checks {
         assert!(
@@ -52,7 +65,9 @@ fn one_step_matches_the_serial_backend_particle_by_particle() {
     let Some(_) = gpu() else { return };
     for (what, setup) in setups() {
         let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
-        let mut wgpu = GpuBackend::new(setup.clone(), GpuContext::new().unwrap()).unwrap();
+        let Some(mut wgpu) = gpu_backend(&what, &setup) else {
+            continue;
+        };
         cpu.step().unwrap();
         wgpu.step().unwrap();
         let (a, b) = (
@@ -70,7 +85,9 @@ fn aggregates_after_100_steps_match_the_serial_backend() {
     let Some(_) = gpu() else { return };
     for (what, setup) in setups() {
         let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
-        let mut wgpu = GpuBackend::new(setup.clone(), GpuContext::new().unwrap()).unwrap();
+        let Some(mut wgpu) = gpu_backend(&what, &setup) else {
+            continue;
+        };
         for _ in 0..conformance::AGGREGATE_STEPS {
             cpu.step().unwrap();
             wgpu.step().unwrap();
@@ -260,5 +277,23 @@ fn every_integrator_equation_of_state_and_fluid_mix_matches_the_cpu() {
             let (c, g) = (cpu.read_state().unwrap(), wgpu.read_state().unwrap());
             assert_checks(&what, &[conformance::energy(&setup, &masses, c, g)]);
         }
+    }
+}
+
+#[test]
+fn brute_force_past_lavapipes_loop_limit_is_refused_there() {
+    let Some(gpu) = gpu() else { return };
+    let mut setup = Scene::load("tank-at-rest").unwrap().setup;
+    setup.neighbours = StructureKind::BruteForce;
+    let result = GpuBackend::new(setup, gpu.clone());
+    if gpu.is_lavapipe() {
+        let Err(e) = result else {
+            panic!("brute force past the loop limit ran on lavapipe")
+        };
+        let message = e.to_string();
+        assert!(message.contains("lavapipe"), "{message}");
+        assert!(message.contains("uniform"), "{message}");
+    } else {
+        assert!(result.is_ok(), "a hardware GPU runs it");
     }
 }

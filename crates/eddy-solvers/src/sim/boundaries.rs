@@ -1,6 +1,7 @@
 //! The wall passes: the CPU twin of `shaders/boundaries.wgsl`.
 
-use eddy_spatial::{CLUSTER, Lanes};
+use eddy_kernels::Lanes;
+use eddy_spatial::CLUSTER;
 use glam::Vec3;
 
 use super::Simulation;

@@ -1,6 +1,7 @@
 //! The density and pressure passes: the CPU twin of `shaders/density.wgsl`.
 
-use eddy_spatial::{CLUSTER, Lanes};
+use eddy_kernels::Lanes;
+use eddy_spatial::CLUSTER;
 
 use super::Simulation;
 use crate::exec::Executor;

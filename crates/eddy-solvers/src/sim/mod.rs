@@ -1,7 +1,8 @@
 //! The step loop, generic over the [`Executor`]: the serial reference
 //! backend is `Simulation<Serial>`, the rayon backend `Simulation<Rayon>`.
 
-use eddy_spatial::{AnyStructure, Lanes, NeighbourSearch, Periodic, VerletLists};
+use eddy_kernels::Lanes;
+use eddy_spatial::{AnyStructure, NeighbourSearch, Periodic, VerletLists};
 
 use crate::SolverError;
 use crate::backend::{Backend, StepReport};

@@ -160,6 +160,34 @@ impl GpuBackend {
         Ok(())
     }
 
+    /// Whether brute force over `n` particles stays within lavapipe's loop
+    /// limit (always, on other adapters and structures). Mirror walls walk
+    /// up to seven images per particle besides the fluid.
+    ///
+    /// # Errors
+    /// [`GpuError::LoopLimit`].
+    fn check_loop_limit(gpu: &GpuContext, setup: &Setup, n: usize) -> Result<(), GpuError> {
+        if setup.neighbours != StructureKind::BruteForce || !gpu.is_lavapipe() {
+            return Ok(());
+        }
+        let walks = if matches!(setup.walls.model, BoundaryModel::Mirror { .. }) {
+            7
+        } else {
+            1
+        };
+        let visits = n as u64 * walks;
+        if visits > crate::LAVAPIPE_BRUTE_VISITS {
+            return Err(GpuError::LoopLimit {
+                particles: n as u64,
+                walks,
+                visits,
+                max: crate::LAVAPIPE_BRUTE_VISITS,
+                adapter: gpu.adapter_name().to_owned(),
+            });
+        }
+        Ok(())
+    }
+
     /// Appends particles (ids, phases and all) after the current ones.
     fn append(&mut self, p: &Particles) -> Result<(), GpuError> {
         let add = p.len();
@@ -168,6 +196,7 @@ impl GpuBackend {
         }
         let n = self.n + add;
         Self::check_particles(&self.gpu, n)?;
+        Self::check_loop_limit(&self.gpu, &self.setup, n)?;
         if n > self.state.capacity {
             let grown = State::new(&self.gpu, n.max(2 * self.state.capacity));
             let mut encoder = self.encoder();

@@ -26,6 +26,7 @@ impl GpuBackend {
             )));
         }
         Self::check_particles(&gpu, particles.len())?;
+        Self::check_loop_limit(&gpu, &setup, particles.len())?;
         // As the CPU structures refuse them, before anything is uploaded.
         if let Some(index) = particles.positions.iter().position(|p| !p.is_finite()) {
             let p = particles.positions[index];
