@@ -159,8 +159,7 @@ fn mirror_walls(x: vec3<f32>) -> u32 {
 
 // One past the largest set of walls (bits): every set is visited in the
 // same order by every invocation, whatever its near walls (the host
-// refuses mirror walls past MIRROR_PLANES planes).
-const MIRROR_PLANES: u32 = 10u;
+// refuses mirror walls past the prelude's MIRROR_PLANES planes).
 
 fn mirror_sets() -> u32 {
     return 1u << min(params.plane_count, MIRROR_PLANES);

@@ -114,6 +114,8 @@ struct Field {
 // host's bind group layout. `fluids` is a uniform of MAX_FLUIDS entries
 // (eddy_solvers::MAX_FLUIDS; the layout test checks they agree).
 const MAX_FLUIDS: u32 = 256u;
+// The most walls mirror walls reflect in (eddy_wgpu::MIRROR_PLANES).
+const MIRROR_PLANES: u32 = 10u;
 
 const NONE: u32 = 0xffffffffu;
 const WORKGROUP: u32 = 256u;

@@ -291,24 +291,13 @@ impl<P: Profile> SmoothingKernel<P> {
     }
 
     /// [`gradient_factor_inside`](Self::gradient_factor_inside) as a
-    /// fraction `(numerator, denominator)`: `(c·f'(q), q)` with `q = r/h`.
-    /// A caller that divides anyway (the pressure force divides by a
-    /// density) folds the two divisions into one: the divider, not the
-    /// arithmetic, bounds a SIMD force loop. The denominator is zero at
-    /// `r = 0`, where the caller masks the result as it masks the factor.
-    #[inline(always)]
-    pub fn gradient_factor_fraction_inside<R: Real>(&self, r2: R) -> (R, R) {
-        let q = (r2 * R::splat(self.inv_h2)).sqrt();
-        (R::splat(self.curvature_scale) * P::df(q), q)
-    }
-
-    /// [`gradient_factor_fraction_inside`](Self::gradient_factor_fraction_inside)
-    /// with the numerator's constant apart: `(s, q)` with the numerator
-    /// [`gradient_constant`](Self::gradient_constant)` · s`, `s = f'(q) /`
-    /// [`DF_FACTOR`](Profile::DF_FACTOR). A caller that multiplies by
-    /// per-particle factors anyway folds the constant into them (the
-    /// Müller pressure force: the spiky gradient's `−3 σ/h⁵` is then no
-    /// multiplication per pair).
+    /// fraction with its constant apart: `(s, q)` with `q = r/h` and the
+    /// factor [`gradient_constant`](Self::gradient_constant)` · s / q`, `s
+    /// = f'(q) /` [`DF_FACTOR`](Profile::DF_FACTOR). A caller that divides
+    /// and multiplies by per-particle factors anyway folds the division
+    /// and the constant into them (the Müller pressure force: one division
+    /// a pair, and the spiky gradient's `−3 σ/h⁵` no multiplication); the
+    /// denominator is zero at `r = 0`, where the caller masks the result.
     #[inline(always)]
     pub fn gradient_shape_fraction_inside<R: Real>(&self, r2: R) -> (R, R) {
         let q = (r2 * R::splat(self.inv_h2)).sqrt();

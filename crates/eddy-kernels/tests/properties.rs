@@ -426,20 +426,18 @@ fn all_widths_match_scalar(h: f32, fractions: [f32; 16]) {
     each::<f32x16, 16>(h, fractions);
 }
 
-/// The gradient factor as a fraction is the factor, to round-off.
+/// The gradient factor as a shape fraction times its constant is the
+/// factor, to round-off; the denominator is `q = r/h`.
 fn fraction_is_the_factor<P: Profile>(h: f32, fraction: f32) {
     let k = SmoothingKernel::<P>::new(h).unwrap();
     let r2 = fraction * h * h;
-    let (numerator, denominator) = k.gradient_factor_fraction_inside(r2);
     let factor = k.gradient_factor(r2);
-    assert_relative_eq!(numerator / denominator, factor, max_relative = 2e-6);
-    // With the constant apart: the same fraction.
     let (shape, q) = k.gradient_shape_fraction_inside(r2);
-    assert_eq!(q.to_bits(), denominator.to_bits());
+    assert_relative_eq!(q, (r2 / (h * h)).sqrt(), max_relative = 2e-6);
     assert_relative_eq!(
-        k.gradient_constant() * shape,
-        numerator,
-        max_relative = 2e-6
+        k.gradient_constant() * shape / q,
+        factor,
+        max_relative = 4e-6
     );
 }
 

@@ -7,6 +7,10 @@ use wgpu::util::DeviceExt;
 /// the CPU's densities, one of 6,859 does not; with a margin).
 pub const LAVAPIPE_BRUTE_VISITS: u64 = 5_500;
 
+/// The most walls mirror walls reflect in on the GPU
+/// (`shaders/boundaries.wgsl`'s `MIRROR_PLANES`).
+pub const MIRROR_PLANES: usize = 10;
+
 /// Why GPU work could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
@@ -67,7 +71,10 @@ pub enum GpuError {
     /// results be wrong, so the backend refuses. Hardware GPUs have no
     /// such limit.
     #[error(
-        "brute force on {adapter} would visit {visits} candidates per particle ({particles} particles,          {walks} queries each), past the about {max} that lavapipe runs before it ends a shader's loops          (results would be silently wrong); use a grid structure (neighbours = \"uniform\", \"hashed\",          \"sliced\" or \"buckets\"), a hardware GPU, or --backend rayon"
+        "brute force on {adapter} would visit {visits} candidates per particle ({particles} particles, \
+         {walks} queries each), past the about {max} that lavapipe runs before it ends a shader's loops \
+         (results would be silently wrong); use a grid structure (neighbours = \"uniform\", \"hashed\", \
+         \"sliced\" or \"buckets\"), a hardware GPU, or --backend rayon"
     )]
     LoopLimit {
         /// Particles.
@@ -80,6 +87,17 @@ pub enum GpuError {
         max: u64,
         /// The adapter's name.
         adapter: String,
+    },
+    /// Mirror walls on the GPU reflect in at most [`MIRROR_PLANES`] walls
+    /// (every set of them is visited by every invocation).
+    #[error(
+        "mirror walls on the GPU take at most {max} walls; this scene has {planes} (the CPU backends take up to 64)"
+    )]
+    TooManyMirrors {
+        /// Walls in the scene.
+        planes: usize,
+        /// The most the GPU takes.
+        max: usize,
     },
     /// The setup was refused, or the simulation diverged.
     #[error(transparent)]

@@ -59,7 +59,7 @@ mod scan;
 mod sort;
 
 pub use backend::GpuBackend;
-pub use context::{GpuContext, GpuError, LAVAPIPE_BRUTE_VISITS, context_or_skip};
+pub use context::{GpuContext, GpuError, LAVAPIPE_BRUTE_VISITS, MIRROR_PLANES, context_or_skip};
 pub use scan::exclusive_scan;
 pub use sort::counting_sort;
 

@@ -130,6 +130,7 @@ fn codes_match_their_wgsl_constants() {
         ("FIELD_UNIFORM", code::FIELD_UNIFORM),
         ("FIELD_VORTEX", code::FIELD_VORTEX),
         ("MAX_FLUIDS", eddy_solvers::MAX_FLUIDS as u32),
+        ("MIRROR_PLANES", eddy_wgpu::MIRROR_PLANES as u32),
     ] {
         assert_eq!(value(name), host, "{name}");
     }

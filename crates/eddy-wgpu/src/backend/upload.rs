@@ -27,6 +27,15 @@ impl GpuBackend {
         }
         Self::check_particles(&gpu, particles.len())?;
         Self::check_loop_limit(&gpu, &setup, particles.len())?;
+        let planes = setup.walls.planes.len();
+        if matches!(setup.walls.model, BoundaryModel::Mirror { .. })
+            && planes > crate::context::MIRROR_PLANES
+        {
+            return Err(GpuError::TooManyMirrors {
+                planes,
+                max: crate::context::MIRROR_PLANES,
+            });
+        }
         // As the CPU structures refuse them, before anything is uploaded.
         if let Some(index) = particles.positions.iter().position(|p| !p.is_finite()) {
             let p = particles.positions[index];
