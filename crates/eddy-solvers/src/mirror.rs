@@ -296,3 +296,60 @@ impl crate::physics::Group for Imaged<'_> {
         self.image.vector(v)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).length() < 1e-5
+    }
+
+    #[test]
+    fn a_box_has_six_faces_twelve_edges_and_eight_corners_of_images() {
+        let planes = Plane::tank(Vec3::ZERO, Vec3::new(1.0, 2.0, 3.0));
+        let images = reflections(&planes);
+        let by_count = |k: u32| images.iter().filter(|g| g.walls.count_ones() == k).count();
+        assert_eq!((by_count(1), by_count(2), by_count(3)), (6, 12, 8));
+        // No image reflects in two opposite (parallel) walls.
+        for g in &images {
+            for pair in [0b11u64, 0b1100, 0b11_0000] {
+                assert_ne!(g.walls & pair, pair, "{g:?}");
+            }
+        }
+        let x = Vec3::new(0.3, 0.7, 1.1);
+        for g in &images {
+            // Each is its own inverse and an isometry.
+            assert!(close(g.point(g.point(x)), x), "{g:?}");
+            assert!(close(g.vector(g.vector(x)), x), "{g:?}");
+            let y = Vec3::new(0.9, 0.1, 2.5);
+            let (d, e) = (x.distance(y), g.point(x).distance(g.point(y)));
+            assert!((d - e).abs() < 1e-5, "{g:?}");
+        }
+    }
+
+    #[test]
+    fn a_reflection_fixes_its_wall_and_flips_the_side() {
+        let wall = Plane::new(Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.0, 1.0, 1.0));
+        let [g] = reflections(std::slice::from_ref(&wall))[..] else {
+            panic!("one wall, one image")
+        };
+        let on = Vec3::new(2.0, 0.5, 0.0) + Vec3::new(0.0, 1.0, -1.0);
+        assert!(close(g.point(on), on));
+        let x = Vec3::new(0.1, 0.9, 0.3);
+        assert!((wall.distance(g.point(x)) + wall.distance(x)).abs() < 1e-5);
+    }
+
+    #[test]
+    fn walls_that_are_not_orthogonal_reflect_one_at_a_time() {
+        let planes = [
+            Plane::new(Vec3::ZERO, Vec3::Y),
+            Plane::new(Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0)),
+        ];
+        let images = reflections(&planes);
+        assert_eq!(images.len(), 2);
+        assert!(images.iter().all(|g| g.walls.count_ones() == 1));
+    }
+}
