@@ -3,7 +3,7 @@
 //! bit; every structure must find brute force's neighbours (buckets: minus
 //! what they drop) and give the same physics as the uniform grid within
 //! stated f32 tolerances; the wgpu backend must match the serial one
-//! within the tolerances of `eddy_wgpu::conformance` (per particle by id
+//! within the tolerances of `eddy_bench::conformance` (per particle by id
 //! after one step, whole-fluid quantities after 100 steps). Without a GPU
 //! adapter the wgpu rows are skipped, loudly; with `EDDY_REQUIRE_GPU=1` a
 //! missing adapter fails the run.
@@ -11,11 +11,12 @@
 use std::fmt::Write as _;
 use std::time::Instant;
 
+use eddy_bench::conformance;
 use eddy_rayon::{Rayon, RayonBackend};
 use eddy_scene::{BUILTINS, Scene};
 use eddy_solvers::{Backend, Particles, Serial, SerialBackend, Setup};
 use eddy_spatial::{AnyStructure, NeighbourSearch, Periodic, StructureKind};
-use eddy_wgpu::{GpuBackend, GpuContext, conformance};
+use eddy_wgpu::{GpuBackend, GpuContext};
 
 /// Options of `cargo xtask conformance`.
 #[derive(Debug, clap::Args)]

@@ -3,8 +3,10 @@
 //! over steps 5–24 from rest (see
 //! [`dam_break_benchmark`](eddy_solvers::dam_break_benchmark)), and the
 //! Markdown tables `cargo bench -p eddy-rayon`, `cargo bench -p eddy-wgpu`
-//! and `cargo xtask bench` print. Harness code, kept out of the physics
-//! crates; it knows backends only through [`eddy_solvers::Backend`].
+//! and `cargo xtask bench` print; and [`conformance`], the comparisons and
+//! tolerances by which two backends compute the same physics. Harness
+//! code, kept out of the physics crates; it knows backends only through
+//! [`eddy_solvers::Backend`] and their states.
 //! It is not a timing framework (divan and `cargo xtask bench` drive it)
 //! and holds no physics.
 //!
@@ -17,6 +19,8 @@
 //! assert!(rows[0].median_step_ms > 0.0);
 //! println!("{}", eddy_bench::table(&rows));
 //! ```
+
+pub mod conformance;
 
 use std::time::Instant;
 

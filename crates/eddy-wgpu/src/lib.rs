@@ -3,9 +3,9 @@
 //! SPH step in WGSL: the neighbour structure built on the GPU (all five
 //! structures: the particles are sorted and reordered by cell every step),
 //! density, pressure, forces, surface tension, fields, Müller and Harada
-//! walls, the three integrators and the maxima that choose `dt` and catch
+//! walls, mirror walls, the three integrators and the maxima that choose `dt` and catch
 //! divergence. It computes the CPU backends' physics within the
-//! tolerances stated in [`conformance`]. The WGSL lives in the workspace's
+//! tolerances stated in `eddy_bench::conformance`. The WGSL lives in the workspace's
 //! `shaders/`, one file per pass, loaded by name ([`shader`]) and composed
 //! with the neighbour module of the setup's structure ([`compose`]);
 //! `build.rs` validates every composition with naga, so a shader error
@@ -52,7 +52,6 @@ macro_rules! shader_file {
 
 mod backend;
 pub mod compose;
-pub mod conformance;
 mod context;
 pub mod layout;
 mod scan;

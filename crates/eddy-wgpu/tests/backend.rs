@@ -1,7 +1,7 @@
 //! The wgpu backend against the serial reference, for every built-in scene
 //! and every neighbour structure: per particle (by id) after one step,
 //! whole-fluid quantities after 100 steps, within the tolerances stated in
-//! `eddy_wgpu::conformance`. Also: divergence is an error, resume gives the
+//! `eddy_bench::conformance`. Also: divergence is an error, resume gives the
 //! same bits, too many particles is a clear error.
 //!
 //! Without a GPU adapter these tests print that they skipped; with
@@ -9,12 +9,13 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+use eddy_bench::conformance;
 use eddy_scene::{BUILTINS, Scene};
 use eddy_solvers::{
     Backend, DivergenceReason, EquationOfState, Serial, SerialBackend, Setup, SolverError, TimeStep,
 };
 use eddy_spatial::StructureKind;
-use eddy_wgpu::{GpuBackend, GpuContext, GpuError, conformance};
+use eddy_wgpu::{GpuBackend, GpuContext, GpuError};
 
 fn gpu() -> Option<GpuContext> {
     let gpu = eddy_wgpu::context_or_skip("the wgpu backend tests").unwrap()?;

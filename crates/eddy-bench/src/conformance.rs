@@ -1,6 +1,7 @@
 //! What "the GPU computes the same physics as the CPU" means, in numbers:
-//! the comparisons and their stated f32 tolerances, used by this crate's
-//! tests and by `cargo xtask conformance` alike.
+//! the comparisons and their stated f32 tolerances, used by the wgpu
+//! backend's tests and by `cargo xtask conformance` alike (harness code:
+//! here, not in the backend).
 //!
 //! - After **one step** from the same state, every particle's density and
 //!   acceleration, matched by id: the sums run in another order and the
