@@ -66,7 +66,7 @@ pub fn all() -> Vec<Problem> {
             // Measured 0.34 at level 0 (the floor layer packs densest).
             quick_bound: 0.45,
             goal: 0.02,
-            notes: "Most of the error is the floor layer: the wall-pressure walls' force is the gradient of the wall density's internal energy, half what a mirrored wall pressure would give, so the bottom layer settles about a quarter spacing above the floor instead of half and reads tens of percent high; from four spacings up every layer is within about 2 % (crates/eddy-solvers/tests/hydrostatic.rs).",
+            notes: "Most of the error is the floor layer: the wall-pressure walls' force is the gradient of the wall density's internal energy, half what a mirrored wall pressure would give, so the bottom layer settles about a quarter spacing above the floor instead of half and reads tens of percent high; from four spacings up every layer is within about 2 % (crates/eddy-solvers/tests/hydrostatic.rs). Mirror walls (boundary = \"mirror\", tank-at-rest's) hold the floor layer at half a spacing: measured 11.6 %, 7.5 %, 5.0 % at the three levels (docs/validation.md).",
             setup: hydrostatic_setup,
             times: hydrostatic_times,
             measure: hydrostatic_measure,
