@@ -7,17 +7,17 @@
 use eddy_rayon::{Rayon, RayonBackend};
 use eddy_scene::{BUILTINS, Scene};
 use eddy_solvers::{
-    Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Setup, Walls,
-    colliding_blocks,
+    Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Particles, Setup,
+    Walls, colliding_blocks,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
 
-/// Runs `setup` to `until` seconds, returning the total energy after
-/// every `every` seconds (the first at t = 0) and the setup's masses.
-fn totals(setup: Setup, until: f64, every: f64) -> Vec<f64> {
+/// Runs `setup` from `particles` to `until` seconds, returning the total
+/// energy after every `every` seconds (the first at t = 0).
+fn totals((setup, particles): (Setup, Particles), until: f64, every: f64) -> Vec<f64> {
     let (fluids, gravity) = (setup.fluids(), setup.gravity);
-    let mut sim = RayonBackend::new(setup, Rayon::global()).unwrap();
+    let mut sim = RayonBackend::new(setup, particles, Rayon::global()).unwrap();
     let masses = sim.particle_masses().to_vec();
     let mut out = Vec::new();
     let mut next = 0.0;
@@ -46,10 +46,10 @@ fn water(mu: f32) -> FluidParams {
 }
 
 /// Two 10³ blocks at ±2 m/s along x in free space, with viscosity.
-fn collision(viscosity: f32) -> Setup {
-    let mut setup = colliding_blocks(10);
+fn collision(viscosity: f32) -> (Setup, Particles) {
+    let (mut setup, particles) = colliding_blocks(10);
     setup.fluid.viscosity = viscosity;
-    setup
+    (setup, particles)
 }
 
 fn rise(totals: &[f64]) -> f64 {
@@ -86,9 +86,9 @@ fn the_paper_model_gains_energy_and_that_is_recorded() {
     // Müller 2003 exactly: poly6 density, spiky gradient, (p_i + p_j)/2ρ_j.
     // Not asserted small: it is what the paper's model does. Measured
     // before kernels were a choice: kinetic energy +34 %.
-    let mut setup = collision(0.0);
+    let (mut setup, particles) = collision(0.0);
     setup.model = ModelPreset::Muller2003.model();
-    let gain = rise(&totals(setup, 0.3, 0.01));
+    let gain = rise(&totals((setup, particles), 0.3, 0.01));
     eprintln!(
         "muller2003, μ = 0: total energy rises {:.1} %",
         100.0 * gain
@@ -97,22 +97,22 @@ fn the_paper_model_gains_energy_and_that_is_recorded() {
 }
 
 /// A 10 × 6 × 10 block 0.2 m above the floor of a closed tank.
-fn drop_onto_floor(model: BoundaryModel) -> Setup {
+fn drop_onto_floor(model: BoundaryModel) -> (Setup, Particles) {
     let x = samples::lattice_block([10, 6, 10], 0.02, Vec3::new(0.1, 0.2, 0.1));
-    let mut setup = Setup::new(water(0.05), 0.02, x);
+    let mut setup = Setup::new(water(0.05), 0.02);
     setup.walls = Walls::new(
         eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(0.4, 0.6, 0.4)),
         model,
     );
-    setup
+    (setup, Particles::at_rest(x))
 }
 
 /// Total energies every 10 ms over 0.6 s, and whether any particle was
 /// ever behind a wall.
 fn settle(model: BoundaryModel) -> (Vec<f64>, bool) {
-    let setup = drop_onto_floor(model);
+    let (setup, particles) = drop_onto_floor(model);
     let (fluids, gravity, planes) = (setup.fluids(), setup.gravity, setup.walls.planes.clone());
-    let mut sim = RayonBackend::new(setup, Rayon::global()).unwrap();
+    let mut sim = RayonBackend::new(setup, particles, Rayon::global()).unwrap();
     let masses = sim.particle_masses().to_vec();
     let (mut out, mut behind, mut next) = (Vec::new(), false, 0.0);
     while sim.time() < 0.6 {
@@ -188,7 +188,7 @@ fn every_builtin_scene_keeps_its_energy_over_its_whole_run() {
         let (fluids, gravity) = (setup.fluids(), setup.gravity);
         let (emitters, spacing) = (setup.emitters.clone(), setup.spacing);
         let fields = setup.fields.clone();
-        let mut sim = RayonBackend::new(setup, Rayon::global()).unwrap();
+        let mut sim = RayonBackend::new(setup, scene.particles.clone(), Rayon::global()).unwrap();
         let masses = sim.particle_masses().to_vec();
         let energy = |sim: &mut RayonBackend| {
             Energy::of(sim.read_state().unwrap(), &masses, &fluids, gravity).total()

@@ -17,7 +17,7 @@ fn every_builtin_scene_runs_with_every_structure() {
         for kind in StructureKind::ALL {
             let mut scene = Scene::load(name).unwrap();
             scene.setup.neighbours = kind;
-            let mut sim = RayonBackend::new(scene.setup, Rayon::global()).unwrap();
+            let mut sim = RayonBackend::new(scene.setup, scene.particles, Rayon::global()).unwrap();
             for step in 0..100 {
                 if let Err(e) = sim.step() {
                     panic!("{name} with the {kind}: step {step}: {e}");

@@ -2,7 +2,7 @@
 //! boxed [`Backend`] for a setup, so every report builds them alike.
 
 use eddy_rayon::{Rayon, RayonBackend};
-use eddy_solvers::{Backend, Serial, SerialBackend, Setup, SolverError};
+use eddy_solvers::{Backend, Particles, Serial, SerialBackend, Setup, SolverError};
 use eddy_wgpu::{GpuBackend, GpuContext};
 
 /// Which backend ran a row.
@@ -22,21 +22,22 @@ impl BackendKind {
         }
     }
 
-    /// The backend for `setup` (`gpu`: the adapter, for the wgpu kind).
+    /// The backend for `setup` from `particles` (`gpu`: the adapter, for the wgpu kind).
     ///
     /// # Errors
     /// The backend's own (a setup it refuses), or no adapter for wgpu.
     pub fn make(
         self,
         setup: Setup,
+        particles: Particles,
         gpu: Option<&GpuContext>,
     ) -> Result<Box<dyn Backend>, SolverError> {
         Ok(match self {
-            BackendKind::Serial => Box::new(SerialBackend::new(setup, Serial)?),
-            BackendKind::Rayon => Box::new(RayonBackend::new(setup, Rayon::global())?),
+            BackendKind::Serial => Box::new(SerialBackend::new(setup, particles, Serial)?),
+            BackendKind::Rayon => Box::new(RayonBackend::new(setup, particles, Rayon::global())?),
             BackendKind::Wgpu => {
                 let gpu = gpu.ok_or_else(|| SolverError::Backend("no GPU adapter".into()))?;
-                Box::new(GpuBackend::new(setup, gpu.clone())?)
+                Box::new(GpuBackend::new(setup, particles, gpu.clone())?)
             }
         })
     }

@@ -53,20 +53,21 @@ pub fn run(args: &Args) -> Result<(), String> {
     })?;
     let mut rows = Vec::new();
     for &nx in sizes {
-        let mut setup = dam_break_benchmark(nx);
+        let (mut setup, particles) = dam_break_benchmark(nx);
         setup.model = preset.model();
         if preset == ModelPreset::Muller2003 {
             setup.walls.model = BoundaryModel::Harada {
                 push_distance: 0.5 * setup.spacing,
             };
         }
-        let n = setup.positions.len();
+        let n = particles.len();
         eprintln!("  {n} particles ...");
-        let mut rayon =
-            RayonBackend::new(setup.clone(), Rayon::global()).map_err(|e| e.to_string())?;
+        let mut rayon = RayonBackend::new(setup.clone(), particles.clone(), Rayon::global())
+            .map_err(|e| e.to_string())?;
         rows.push(measure(&mut rayon, n, args.steps)?);
         if args.serial {
-            let mut serial = SerialBackend::new(setup, Serial).map_err(|e| e.to_string())?;
+            let mut serial =
+                SerialBackend::new(setup, particles, Serial).map_err(|e| e.to_string())?;
             rows.push(measure(&mut serial, n, args.steps)?);
         }
     }

@@ -100,14 +100,15 @@ fn sets(s: &impl NeighbourSearch) -> Vec<Vec<usize>> {
 /// the tests run the full 100 in CI already).
 fn gpu_rows(
     name: &str,
-    setup: &Setup,
+    (setup, particles): (&Setup, &Particles),
     (gpu, steps): (&GpuContext, usize),
     rows: &mut Vec<Row>,
 ) -> Result<(), String> {
     let subject = format!("serial vs wgpu, {}", setup.neighbours.name());
     let start = Instant::now();
-    let mut cpu = SerialBackend::new(setup.clone(), Serial).map_err(|e| e.to_string())?;
-    let mut wgpu = match GpuBackend::new(setup.clone(), gpu.clone()) {
+    let mut cpu =
+        SerialBackend::new(setup.clone(), particles.clone(), Serial).map_err(|e| e.to_string())?;
+    let mut wgpu = match GpuBackend::new(setup.clone(), particles.clone(), gpu.clone()) {
         Ok(wgpu) => wgpu,
         // Lavapipe's loop limit: brute force would be silently wrong
         // there, so the backend refuses; said, not compared.
@@ -159,7 +160,7 @@ fn gpu_rows(
 
 fn scene_rows(
     name: &str,
-    setup: &Setup,
+    (setup, particles): (&Setup, &Particles),
     steps: usize,
     gpu: Option<(&GpuContext, usize)>,
     rows: &mut Vec<Row>,
@@ -168,7 +169,8 @@ fn scene_rows(
     // One-step physics by the uniform grid: the reference for the others.
     let mut uniform = setup.clone();
     uniform.neighbours = StructureKind::Uniform;
-    let mut reference = SerialBackend::new(uniform, Serial).map_err(|e| e.to_string())?;
+    let mut reference =
+        SerialBackend::new(uniform, particles.clone(), Serial).map_err(|e| e.to_string())?;
     let reference = run(&mut reference, 1)?;
     // Neighbour sets on the state after that step (emitter scenes start empty).
     let positions = &reference.positions;
@@ -182,11 +184,13 @@ fn scene_rows(
 
         let start = Instant::now();
         let serial = run(
-            &mut SerialBackend::new(s.clone(), Serial).map_err(|e| e.to_string())?,
+            &mut SerialBackend::new(s.clone(), particles.clone(), Serial)
+                .map_err(|e| e.to_string())?,
             steps,
         )?;
         let rayon = run(
-            &mut RayonBackend::new(s.clone(), Rayon::global()).map_err(|e| e.to_string())?,
+            &mut RayonBackend::new(s.clone(), particles.clone(), Rayon::global())
+                .map_err(|e| e.to_string())?,
             steps,
         )?;
         rows.push(Row {
@@ -199,7 +203,7 @@ fn scene_rows(
         });
 
         if let Some(gpu) = gpu {
-            gpu_rows(name, &s, gpu, rows)?;
+            gpu_rows(name, (&s, particles), gpu, rows)?;
         }
 
         // Brute force is the reference for neighbour sets.
@@ -232,7 +236,7 @@ fn scene_rows(
         if kind != StructureKind::Uniform && dropped.is_empty() {
             let start = Instant::now();
             let one = run(
-                &mut SerialBackend::new(s, Serial).map_err(|e| e.to_string())?,
+                &mut SerialBackend::new(s, particles.clone(), Serial).map_err(|e| e.to_string())?,
                 1,
             )?;
             let (rho, acc) = reference
@@ -283,7 +287,7 @@ pub fn run_all(args: &Args) -> Result<(), String> {
         eprintln!("  {name} ...");
         scene_rows(
             name,
-            &scene.setup,
+            (&scene.setup, &scene.particles),
             steps,
             gpu.as_ref().map(|g| (g, gpu_steps)),
             &mut rows,
@@ -292,12 +296,12 @@ pub fn run_all(args: &Args) -> Result<(), String> {
     // What the built-ins do not cover (integrators, equation of state,
     // pressure forms, fields, two fluids), on the GPU.
     if let Some(gpu) = &gpu {
-        for (name, base) in conformance::variants() {
+        for (name, base, particles) in conformance::variants() {
             eprintln!("  {name} ...");
             for kind in [StructureKind::Uniform, StructureKind::Buckets] {
                 let mut setup = base.clone();
                 setup.neighbours = kind;
-                gpu_rows(name, &setup, (gpu, gpu_steps), &mut rows)?;
+                gpu_rows(name, (&setup, &particles), (gpu, gpu_steps), &mut rows)?;
             }
         }
     }

@@ -16,8 +16,8 @@ use std::time::Instant;
 use eddy_rayon::{Rayon, RayonBackend};
 use eddy_scene::Scene;
 use eddy_solvers::{
-    Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Setup, TimeStep,
-    Walls, colliding_blocks,
+    Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Particles, Setup,
+    TimeStep, Walls, colliding_blocks,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -153,7 +153,7 @@ pub(crate) fn front(p: &eddy_solvers::Particles, dx: f32, started: bool) -> f64 
 
 /// The dam break: a column `a` wide and `2a` high, 4 spacings deep
 /// between walls, at spacing `dx`, the default model.
-pub(crate) fn dam_break_setup(a: f32, dx: f32) -> Setup {
+pub(crate) fn dam_break_setup(a: f32, dx: f32) -> (Setup, Particles) {
     let g = 9.81f32;
     let (nx, ny, nz) = (
         (a / dx).round() as usize,
@@ -168,11 +168,7 @@ pub(crate) fn dam_break_setup(a: f32, dx: f32) -> Setup {
         gamma: 7.0,
     };
     fluid.viscosity = 0.05;
-    let mut setup = Setup::new(
-        fluid,
-        dx,
-        samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO),
-    );
+    let mut setup = Setup::new(fluid, dx);
     setup.walls = Walls::new(
         eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(6.0 * a, 3.0 * a, depth)),
         BoundaryModel::WallPressure { restitution: 0.0 },
@@ -181,14 +177,16 @@ pub(crate) fn dam_break_setup(a: f32, dx: f32) -> Setup {
         cfl: 0.4,
         max_dt: 1e-3,
     };
-    setup
+    let particles = Particles::at_rest(samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO));
+    (setup, particles)
 }
 
 fn dam_break(a: f32, dx: f32, variant: &Variant) -> Result<Front, String> {
-    let mut setup = dam_break_setup(a, dx);
+    let (mut setup, particles) = dam_break_setup(a, dx);
     (variant.apply)(&mut setup);
     let (fluids, gravity) = (setup.fluids(), setup.gravity);
-    let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
+    let mut sim =
+        RayonBackend::new(setup, particles, Rayon::global()).map_err(|e| e.to_string())?;
     let masses = sim.particle_masses().to_vec();
     let scale = time_scale(a);
     let start = Instant::now();
@@ -286,11 +284,12 @@ impl Cost {
 /// sampled every step, every 10 ms (as `stats.csv` frames would be), and
 /// of the kinetic energy alone.
 fn collision(variant: &Variant, quick: bool) -> Result<((f64, f64, f64), Cost), String> {
-    let mut setup = colliding_blocks(if quick { 8 } else { 10 });
+    let (mut setup, particles) = colliding_blocks(if quick { 8 } else { 10 });
     let dx = setup.spacing;
     (variant.apply)(&mut setup);
     let fluids = setup.fluids();
-    let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
+    let mut sim =
+        RayonBackend::new(setup, particles, Rayon::global()).map_err(|e| e.to_string())?;
     let masses = sim.particle_masses().to_vec();
     let (mut e0, mut max, mut kinetic0, mut kinetic_max) = (None, f64::MIN, None, f64::MIN);
     let (mut framed_max, mut next) = (f64::MIN, 0.0);
@@ -328,7 +327,8 @@ fn tank(variant: &Variant, quick: bool) -> Result<(f64, Cost), String> {
     (variant.apply)(&mut setup);
     let (dx, rho0) = (setup.spacing, setup.fluid.rest_density);
     let g = -setup.gravity.y;
-    let mut sim = RayonBackend::new(setup, Rayon::global()).map_err(|e| e.to_string())?;
+    let mut sim =
+        RayonBackend::new(setup, scene.particles, Rayon::global()).map_err(|e| e.to_string())?;
     let end = if quick { 1.0 } else { 2.5 };
     let start = Instant::now();
     let (mut cov, mut var) = (0.0f64, 0.0f64);

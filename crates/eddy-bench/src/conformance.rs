@@ -165,7 +165,7 @@ pub fn aggregates(reference: &Aggregates, gpu: &Aggregates, drops: (usize, usize
 /// Wendland C2, spiky density with a poly6 gradient, no-slip walls, and a
 /// periodic channel. Compared like the
 /// built-in scenes, by the tests and by `cargo xtask conformance`.
-pub fn variants() -> Vec<(&'static str, Setup)> {
+pub fn variants() -> Vec<(&'static str, Setup, Particles)> {
     use eddy_solvers::{
         BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, PressureForce,
         TimeStep, Walls,
@@ -181,7 +181,8 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     };
     let mut out = Vec::new();
 
-    let mut s = Setup::new(FluidParams::water(), dx, block([8, 10, 6]));
+    let mut s = Setup::new(FluidParams::water(), dx);
+    let p = Particles::at_rest(block([8, 10, 6]));
     s.integrator = Integrator::LeapFrog;
     s.walls = tank(BoundaryModel::Muller { restitution: 0.5 });
     s.fields = vec![ForceField::Uniform {
@@ -192,12 +193,17 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     for p in &mut s.walls.planes {
         p.no_slip = p.normal.z == 0.0;
     }
-    out.push(("leap-frog, Müller walls (no-slip but z), uniform field", s));
+    out.push((
+        "leap-frog, Müller walls (no-slip but z), uniform field",
+        s,
+        p,
+    ));
 
     let mut fluid = FluidParams::water();
     fluid.eos = EquationOfState::Linear { stiffness: 400.0 };
     fluid.viscosity = 0.5;
-    let mut s = Setup::new(fluid, dx, block([8, 10, 6]));
+    let mut s = Setup::new(fluid, dx);
+    let p = Particles::at_rest(block([8, 10, 6]));
     s.model.pressure_force = PressureForce::Monaghan;
     // Explicit Euler gains energy every step: small steps keep it bounded
     // over the 100 compared.
@@ -206,7 +212,7 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
         push_distance: 0.5 * dx,
     });
     s.time_step = TimeStep::Fixed(1e-4);
-    out.push(("explicit Euler, linear EOS, Monaghan", s));
+    out.push(("explicit Euler, linear EOS, Monaghan", s, p));
 
     let mut fluid = FluidParams::water();
     fluid.surface_tension = 0.05;
@@ -215,24 +221,27 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     light.rest_density = 600.0;
     light.viscosity = 0.05;
     light.surface_tension = 0.02;
-    let mut s = Setup::new(fluid, dx, block([8, 10, 6]));
+    let mut s = Setup::new(fluid, dx);
+    let p = Particles::at_rest(block([8, 10, 6]));
     s.model.pressure_force = PressureForce::MonaghanRenormalised;
-    let n = s.positions.len();
+    let mut p = p;
     s.more_fluids = vec![light];
-    s.phases = (0..n).map(|k| u8::from(k % 3 == 0)).collect();
+    p.phases = (0..p.len()).map(|k| u8::from(k % 3 == 0)).collect();
     s.walls = tank(BoundaryModel::Harada {
         push_distance: 0.5 * dx,
     });
-    out.push(("two fluids, surface tension, renormalised", s));
+    out.push(("two fluids, surface tension, renormalised", s, p));
 
-    let mut s = Setup::new(FluidParams::water(), dx, block([8, 10, 6]));
+    let mut s = Setup::new(FluidParams::water(), dx);
+    let p = Particles::at_rest(block([8, 10, 6]));
     s.model = eddy_solvers::ModelPreset::Muller2003.model();
     s.walls = tank(BoundaryModel::Harada {
         push_distance: 0.5 * dx,
     });
-    out.push(("muller2003 preset, Harada push-back", s));
+    out.push(("muller2003 preset, Harada push-back", s, p));
 
-    let mut s = Setup::new(FluidParams::water(), dx, block([8, 10, 6]));
+    let mut s = Setup::new(FluidParams::water(), dx);
+    let p = Particles::at_rest(block([8, 10, 6]));
     s.model = eddy_solvers::Model {
         density_kernel: eddy_solvers::eddy_kernels::KernelKind::WendlandC2,
         gradient_kernel: eddy_solvers::eddy_kernels::KernelKind::WendlandC2,
@@ -243,34 +252,37 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     for p in &mut s.walls.planes {
         p.no_slip = true;
     }
-    out.push(("Wendland C2, no-slip wall-pressure walls", s));
+    out.push(("Wendland C2, no-slip wall-pressure walls", s, p));
 
-    let mut s = Setup::new(FluidParams::water(), dx, block([8, 10, 6]));
+    let mut s = Setup::new(FluidParams::water(), dx);
+    let p = Particles::at_rest(block([8, 10, 6]));
     s.model = eddy_solvers::Model {
         density_kernel: eddy_solvers::eddy_kernels::KernelKind::Spiky,
         gradient_kernel: eddy_solvers::eddy_kernels::KernelKind::Poly6,
         ..eddy_solvers::Model::default()
     };
     s.walls = tank(BoundaryModel::WallPressure { restitution: 0.0 });
-    out.push(("spiky density, poly6 gradient", s));
+    out.push(("spiky density, poly6 gradient", s, p));
 
     // Mirror walls from the first step: a block in the tank's corner, so
     // that every image (faces, edges, the corner) is summed.
-    let mut s = Setup::new(
-        FluidParams::water(),
+    let mut s = Setup::new(FluidParams::water(), dx);
+    let p = Particles::at_rest(eddy_spatial::samples::lattice_block(
+        [8, 10, 6],
         dx,
-        eddy_spatial::samples::lattice_block([8, 10, 6], dx, Vec3::ZERO),
-    );
+        Vec3::ZERO,
+    ));
     s.fluid.viscosity = 0.1;
     s.walls = tank(BoundaryModel::Mirror { restitution: 0.0 });
-    out.push(("mirror walls, a block in the corner", s));
+    out.push(("mirror walls, a block in the corner", s, p));
 
     // A channel: periodic along x and z, a no-slip floor, driven along x.
-    let mut s = Setup::new(
-        FluidParams::water(),
+    let mut s = Setup::new(FluidParams::water(), dx);
+    let p = Particles::at_rest(eddy_spatial::samples::lattice_block(
+        [10, 8, 8],
         dx,
-        eddy_spatial::samples::lattice_block([10, 8, 8], dx, Vec3::ZERO),
-    );
+        Vec3::ZERO,
+    ));
     s.fluid.viscosity = 0.1;
     s.gravity = Vec3::new(2.0, -9.81, 0.0);
     s.walls = Walls::new(
@@ -281,6 +293,6 @@ pub fn variants() -> Vec<(&'static str, Setup)> {
     s.periodic =
         eddy_spatial::PeriodicBox::new(Vec3::ZERO, Vec3::new(0.2, 0.0, 0.16), [true, false, true])
             .ok();
-    out.push(("periodic in x and z, no-slip floor, driven along x", s));
+    out.push(("periodic in x and z, no-slip floor, driven along x", s, p));
     out
 }

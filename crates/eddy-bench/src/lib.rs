@@ -14,7 +14,9 @@
 //!
 //! ```
 //! use eddy_solvers::{Serial, SerialBackend};
-//! let rows = eddy_bench::run_sizes(&[8], |setup| SerialBackend::new(setup, Serial));
+//! let rows = eddy_bench::run_sizes(&[8], |setup, particles| {
+//!     SerialBackend::new(setup, particles, Serial)
+//! });
 //! assert_eq!(rows.len(), 1);
 //! assert!(rows[0].median_step_ms > 0.0);
 //! println!("{}", eddy_bench::table(&rows));
@@ -116,13 +118,13 @@ pub fn run_steps(
 /// cannot be built or fails to step is reported there and left out.
 pub fn run_sizes<B: Backend, E: std::fmt::Display>(
     sizes: &[usize],
-    mut make: impl FnMut(eddy_solvers::Setup) -> Result<B, E>,
+    mut make: impl FnMut(eddy_solvers::Setup, eddy_solvers::Particles) -> Result<B, E>,
 ) -> Vec<BenchRow> {
     let mut rows = Vec::new();
     for &nx in sizes {
-        let setup = eddy_solvers::dam_break_benchmark(nx);
-        let n = setup.positions.len();
-        let row = make(setup)
+        let (setup, particles) = eddy_solvers::dam_break_benchmark(nx);
+        let n = particles.len();
+        let row = make(setup, particles)
             .map_err(|e| e.to_string())
             .and_then(|mut sim| run(&mut sim, n).map_err(|e| e.to_string()));
         match row {

@@ -122,7 +122,7 @@ fn check(name: &str) -> ExitCode {
         .map(|p| p.name())
         .collect();
     println!("{}: {}", scene.name, scene.description);
-    println!("  particles   {} at the start", setup.positions.len());
+    println!("  particles   {} at the start", scene.particles.len());
     for e in &setup.emitters {
         println!(
             "  emitter     at {} towards {}, {} m/s, radius {} m, from {} s for {} s",
@@ -187,7 +187,7 @@ fn main() -> ExitCode {
                 match Scene::load(name) {
                     Ok(scene) => println!(
                         "{name:16} {:>7} particles  {}",
-                        scene.setup.positions.len(),
+                        scene.particles.len(),
                         scene.description
                     ),
                     Err(e) => println!("{name:16} (invalid: {e})"),

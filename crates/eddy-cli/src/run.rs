@@ -51,29 +51,31 @@ pub struct RunArgs {
     resume: bool,
 }
 
+/// Where a run starts: the scene's particles, or a checkpoint's state.
+/// Either is moved into the backend, so a resume copies the state once at
+/// most (the GPU's upload).
+enum Start {
+    Fresh(eddy_solvers::Particles),
+    Resume(eddy_io::Checkpoint),
+}
+
 fn make<E: eddy_solvers::Executor + 'static>(
-    scene: &Scene,
+    setup: eddy_solvers::Setup,
+    start: Start,
     exec: E,
-    checkpoint: Option<&eddy_io::Checkpoint>,
 ) -> Result<Box<dyn Backend>, String> {
-    let sim = match checkpoint {
-        Some(c) => Simulation::resume(
-            scene.setup.clone(),
-            exec,
-            c.particles.clone(),
-            c.steps,
-            c.time,
-        ),
-        None => Simulation::new(scene.setup.clone(), exec),
+    let sim = match start {
+        Start::Resume(c) => Simulation::resume(setup, exec, c.particles, c.steps, c.time),
+        Start::Fresh(particles) => Simulation::new(setup, particles, exec),
     };
     sim.map(|s| Box::new(s) as Box<dyn Backend>)
         .map_err(|e| e.to_string())
 }
 
 fn make_gpu(
-    scene: &Scene,
+    setup: eddy_solvers::Setup,
+    start: Start,
     adapter: Option<&str>,
-    checkpoint: Option<&eddy_io::Checkpoint>,
 ) -> Result<Box<dyn Backend>, String> {
     let gpu = match adapter {
         Some(name) => GpuContext::with_adapter(Some(name)),
@@ -81,15 +83,9 @@ fn make_gpu(
     }
     .map_err(|e| e.to_string())?;
     eprintln!("GPU: {}", gpu.adapter_name());
-    let sim = match checkpoint {
-        Some(c) => GpuBackend::resume(
-            scene.setup.clone(),
-            gpu,
-            c.particles.clone(),
-            c.steps,
-            c.time,
-        ),
-        None => GpuBackend::new(scene.setup.clone(), gpu),
+    let sim = match start {
+        Start::Resume(c) => GpuBackend::resume(setup, gpu, c.particles, c.steps, c.time),
+        Start::Fresh(particles) => GpuBackend::new(setup, particles, gpu),
     };
     sim.map(|s| Box::new(s) as Box<dyn Backend>)
         .map_err(|e| e.to_string())
@@ -215,10 +211,16 @@ pub fn run(args: &RunArgs) -> ExitCode {
         );
         return ExitCode::SUCCESS;
     }
+    let first_frame = checkpoint.as_ref().map_or(0, |c| c.frames);
+    let start = match checkpoint {
+        Some(c) => Start::Resume(c),
+        None => Start::Fresh(std::mem::take(&mut scene.particles)),
+    };
+    let setup = scene.setup.clone();
     let built = match args.backend {
-        BackendChoice::Serial => make(&scene, Serial, checkpoint.as_ref()),
-        BackendChoice::Rayon => make(&scene, Rayon::global(), checkpoint.as_ref()),
-        BackendChoice::Wgpu => make_gpu(&scene, args.adapter.as_deref(), checkpoint.as_ref()),
+        BackendChoice::Serial => make(setup, start, Serial),
+        BackendChoice::Rayon => make(setup, start, Rayon::global()),
+        BackendChoice::Wgpu => make_gpu(setup, start, args.adapter.as_deref()),
     };
     let mut sim = match built {
         Ok(s) => s,
@@ -228,13 +230,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
         }
     };
     let resume_hint = format!("eddy run {} --out {} --resume", args.scene, out.display());
-    match simulate(
-        &scene,
-        &mut sim,
-        &out,
-        checkpoint.as_ref().map_or(0, |c| c.frames),
-        &resume_hint,
-    ) {
+    match simulate(&scene, &mut sim, &out, first_frame, &resume_hint) {
         Ok(summary) => summary,
         Err(message) => {
             eprintln!("\nerror: {message}");

@@ -9,7 +9,9 @@ use eddy_rayon::{Rayon, RayonBackend};
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let sizes = if quick { &SIZES[..2] } else { &SIZES[..] };
-    let rows = benchmark::run_sizes(sizes, |setup| RayonBackend::new(setup, Rayon::global()));
+    let rows = benchmark::run_sizes(sizes, |setup, particles| {
+        RayonBackend::new(setup, particles, Rayon::global())
+    });
     println!(
         "dam-break benchmark, rayon backend, {} threads\n\n{}\n{}",
         rayon::current_num_threads(),

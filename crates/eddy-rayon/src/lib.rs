@@ -11,8 +11,9 @@
 //! use eddy_rayon::{Rayon, RayonBackend};
 //! use eddy_solvers::{Backend, Serial, SerialBackend, dam_break_benchmark};
 //!
-//! let mut parallel = RayonBackend::new(dam_break_benchmark(6), Rayon::with_threads(2)?)?;
-//! let mut serial = SerialBackend::new(dam_break_benchmark(6), Serial)?;
+//! let (setup, particles) = dam_break_benchmark(6);
+//! let mut parallel = RayonBackend::new(setup.clone(), particles.clone(), Rayon::with_threads(2)?)?;
+//! let mut serial = SerialBackend::new(setup, particles, Serial)?;
 //! for _ in 0..5 {
 //!     parallel.step()?;
 //!     serial.step()?;

@@ -12,11 +12,16 @@ use eddy_spatial::StructureKind;
 /// executor's serial cut-off), with viscosity and surface tension on so
 /// that every force pass is exercised.
 fn scene(kind: StructureKind) -> Setup {
-    let mut setup = dam_break_benchmark(12); // 3,456 particles
+    let (mut setup, _) = dam_break_benchmark(12);
     setup.neighbours = kind;
     setup.fluid.viscosity = 0.1;
     setup.fluid.surface_tension = 0.0728;
     setup
+}
+
+/// The particles the dam break starts from (3,456).
+fn start() -> Particles {
+    dam_break_benchmark(12).1
 }
 
 fn run(mut backend: impl Backend, steps: usize) -> Particles {
@@ -60,13 +65,13 @@ fn assert_bitwise(a: &Particles, b: &Particles, what: &str) {
 #[test]
 fn rayon_is_bitwise_identical_to_serial_for_any_thread_count() {
     let serial = run(
-        SerialBackend::new(scene(StructureKind::Uniform), Serial).unwrap(),
+        SerialBackend::new(scene(StructureKind::Uniform), start(), Serial).unwrap(),
         50,
     );
     for threads in [1, 2, 4] {
         let exec = Rayon::with_threads(threads).unwrap();
         let parallel = run(
-            RayonBackend::new(scene(StructureKind::Uniform), exec).unwrap(),
+            RayonBackend::new(scene(StructureKind::Uniform), start(), exec).unwrap(),
             50,
         );
         assert_bitwise(&serial, &parallel, &format!("{threads} threads"));
@@ -79,9 +84,12 @@ fn every_structure_is_bitwise_identical_across_backends() {
         if kind == StructureKind::BruteForce {
             continue; // O(n²) at this size; the serial tests cover it.
         }
-        let serial = run(SerialBackend::new(scene(kind), Serial).unwrap(), 10);
+        let serial = run(
+            SerialBackend::new(scene(kind), start(), Serial).unwrap(),
+            10,
+        );
         let parallel = run(
-            RayonBackend::new(scene(kind), Rayon::with_threads(3).unwrap()).unwrap(),
+            RayonBackend::new(scene(kind), start(), Rayon::with_threads(3).unwrap()).unwrap(),
             10,
         );
         assert_bitwise(&serial, &parallel, kind.name());
@@ -112,9 +120,12 @@ fn every_kernel_and_pressure_form_is_bitwise_identical_across_backends() {
                 push_distance: 0.5 * setup.spacing,
             };
         }
-        let serial = run(SerialBackend::new(setup.clone(), Serial).unwrap(), 10);
+        let serial = run(
+            SerialBackend::new(setup.clone(), start(), Serial).unwrap(),
+            10,
+        );
         let parallel = run(
-            RayonBackend::new(setup, Rayon::with_threads(3).unwrap()).unwrap(),
+            RayonBackend::new(setup, start(), Rayon::with_threads(3).unwrap()).unwrap(),
             10,
         );
         assert_bitwise(&serial, &parallel, kernel.name());
@@ -152,9 +163,12 @@ fn a_periodic_box_is_bitwise_identical_across_backends() {
             )
             .unwrap(),
         );
-        let serial = run(SerialBackend::new(setup.clone(), Serial).unwrap(), 30);
+        let serial = run(
+            SerialBackend::new(setup.clone(), start(), Serial).unwrap(),
+            30,
+        );
         let parallel = run(
-            RayonBackend::new(setup, Rayon::with_threads(3).unwrap()).unwrap(),
+            RayonBackend::new(setup, start(), Rayon::with_threads(3).unwrap()).unwrap(),
             30,
         );
         assert_bitwise(&serial, &parallel, &format!("periodic, {}", kind.name()));

@@ -26,7 +26,7 @@
 //!     min = [0, 0, 0]
 //!     max = [0.8, 0.6, 0.2]
 //! "#, "column.toml")?;
-//! assert_eq!(scene.setup.positions.len(), 10 * 20 * 10);
+//! assert_eq!(scene.particles.len(), 10 * 20 * 10);
 //!
 //! let err = eddy_scene::Scene::parse("[fluid]\nspacing = -0.02\n", "bad.toml").unwrap_err();
 //! assert_eq!((err.line, err.column), (2, 11));
@@ -77,6 +77,9 @@ pub struct Scene {
     pub description: String,
     /// What the solver runs.
     pub setup: eddy_solvers::Setup,
+    /// The particles the run starts from (the blocks, spheres and tanks'
+    /// fillings; emitters add theirs as the run goes).
+    pub particles: eddy_solvers::Particles,
     /// What to write.
     pub output: OutputSpec,
     /// The TOML it was read from.

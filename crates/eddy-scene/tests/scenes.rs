@@ -11,10 +11,10 @@ fn builtin_scenes_parse() {
     for (name, _) in BUILTINS {
         let scene = Scene::load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(scene.name, name);
-        assert!(!scene.setup.positions.is_empty() || !scene.setup.emitters.is_empty());
+        assert!(!scene.particles.positions.is_empty() || !scene.setup.emitters.is_empty());
         assert!(!scene.description.is_empty());
         assert!(
-            scene.setup.positions.len() < 40_000,
+            scene.particles.positions.len() < 40_000,
             "{name}: keep built-ins quick to run"
         );
     }
@@ -106,9 +106,10 @@ fn several_fluids_each_with_their_own_parameters() {
     let s = &scene.setup;
     assert_eq!(s.more_fluids.len(), 1);
     assert_eq!(s.more_fluids[0].rest_density, 800.0);
-    assert_eq!(s.phases.len(), s.positions.len());
-    assert_eq!(s.phases.iter().filter(|&&p| p == 0).count(), 1000);
-    assert_eq!(s.phases.iter().filter(|&&p| p == 1).count(), 1000);
+    let p = &scene.particles;
+    assert_eq!(p.phases.len(), p.positions.len());
+    assert_eq!(p.phases.iter().filter(|&&p| p == 0).count(), 1000);
+    assert_eq!(p.phases.iter().filter(|&&p| p == 1).count(), 1000);
     assert_eq!(s.emitters[0].phase, 1);
 }
 

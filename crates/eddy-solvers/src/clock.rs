@@ -153,7 +153,7 @@ impl Clock {
 
     /// The clock of a run of `setup` resumed from a saved state (a
     /// checkpoint): `particles` after `steps` steps at simulated `time`,
-    /// checked in place against the setup ([`Setup::validate_for`]) and
+    /// checked in place against the setup ([`Setup::validate`]) and
     /// for consistency ([`Particles::check_resumable`]).
     ///
     /// # Errors
@@ -165,11 +165,7 @@ impl Clock {
         time: f64,
     ) -> Result<Self, SolverError> {
         particles.check_resumable(time)?;
-        setup.validate_for(
-            &particles.positions,
-            &particles.velocities,
-            &particles.phases,
-        )?;
+        setup.validate(particles)?;
         let mut clock = Clock::resumed(setup, steps, time);
         if let Some(guard) = &mut clock.energy_guard {
             guard.begin(particles, time);

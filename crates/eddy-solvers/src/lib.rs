@@ -3,8 +3,9 @@
 //! (`eddy-rayon`), the GPU backend (`eddy-wgpu`), a scene format
 //! (`eddy-scene`) or an output writer (`eddy-io`).
 //!
-//! A [`Setup`] (fluid parameters, particles, walls, fields, integrator,
-//! time-step policy, neighbour structure) is validated once into a
+//! A [`Setup`] (what to simulate: fluid parameters, walls, fields,
+//! integrator, time-step policy, neighbour structure) and the
+//! [`Particles`] it starts from are validated once into a
 //! [`Simulation`]; its step pipeline is assembled from what the setup has
 //! ([`Pass::plan`]): no walls, no wall passes; no surface tension, no
 //! colour-field pass; no fields, no field pass. The per-particle physics
@@ -23,15 +24,15 @@
 //! # Example
 //!
 //! ```
-//! use eddy_solvers::{Backend, FluidParams, Plane, SerialBackend, Setup, Serial};
+//! use eddy_solvers::{Backend, FluidParams, Particles, Plane, SerialBackend, Setup, Serial};
 //! use glam::Vec3;
 //!
 //! let dx = 0.02;
 //! let positions = eddy_spatial::samples::lattice_block([6, 6, 6], dx, Vec3::splat(0.1));
-//! let mut setup = Setup::new(FluidParams::water(), dx, positions);
+//! let mut setup = Setup::new(FluidParams::water(), dx);
 //! setup.walls.planes = Plane::tank(Vec3::ZERO, Vec3::splat(0.4));
 //!
-//! let mut sim = SerialBackend::new(setup, Serial)?;
+//! let mut sim = SerialBackend::new(setup, Particles::at_rest(positions), Serial)?;
 //! for _ in 0..10 {
 //!     let report = sim.step()?;
 //!     assert!(report.cfl <= 0.4 + 1e-6); // adaptive dt keeps the CFL number

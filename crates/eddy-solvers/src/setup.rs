@@ -10,8 +10,11 @@ use crate::integrate::Integrator;
 use crate::params::FluidParams;
 use crate::timestep::{Limits, TimeStep};
 
-/// Everything a simulation needs. Build one in code (or, with `eddy-scene`,
-/// from a scene file) and hand it to a backend, which validates it.
+/// What to simulate: the fluids, walls, fields, emitters and numerics. The
+/// particles a run starts from are the other value a backend takes
+/// ([`Particles`](crate::Particles), e.g. [`Particles::at_rest`](crate::Particles::at_rest)).
+/// Build one in code (or, with `eddy-scene`, from a scene file) and hand
+/// both to a backend, which validates them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setup {
     /// The fluid (fluid 0).
@@ -23,12 +26,6 @@ pub struct Setup {
     /// Initial particle spacing `dx`, m: one for every fluid (the particle
     /// masses and the wall tables are calibrated on its lattice).
     pub spacing: f32,
-    /// Fluid of each initial particle (empty: all fluid 0).
-    pub phases: Vec<u8>,
-    /// Initial positions, m.
-    pub positions: Vec<Vec3>,
-    /// Initial velocities, m/s (same length).
-    pub velocities: Vec<Vec3>,
     /// Gravity, m/s².
     pub gravity: Vec3,
     /// Walls and their model.
@@ -170,20 +167,16 @@ impl Setup {
             .fold(0.0, f32::max)
     }
 
-    /// A setup of `fluid` with these particles at rest on a lattice of
-    /// `spacing`, `h = 2 spacing`, and everything else default: gravity
-    /// −9.81 y, no walls, symplectic Euler, adaptive dt, uniform grid, the
+    /// A setup of `fluid` on a lattice of `spacing`, `h = 2 spacing`, and
+    /// everything else default: gravity −9.81 y, no walls, symplectic
+    /// Euler, adaptive dt, uniform grid, the
     /// [`ModelPreset::Consistent`](crate::ModelPreset) model.
-    pub fn new(fluid: FluidParams, spacing: f32, positions: Vec<Vec3>) -> Self {
-        let velocities = vec![Vec3::ZERO; positions.len()];
+    pub fn new(fluid: FluidParams, spacing: f32) -> Self {
         Setup {
             fluid,
             more_fluids: Vec::new(),
             h: 2.0 * spacing,
             spacing,
-            phases: Vec::new(),
-            positions,
-            velocities,
             gravity: Vec3::new(0.0, -9.81, 0.0),
             walls: Walls::none(),
             fields: Vec::new(),
@@ -266,40 +259,19 @@ impl Setup {
         Ok(())
     }
 
-    /// Moves the setup's particle arrays out, as the state a run starts
-    /// from (phases empty: every particle fluid 0), leaving them empty.
-    pub fn take_particles(&mut self) -> crate::Particles {
-        let mut particles = crate::Particles::new(
-            std::mem::take(&mut self.positions),
-            std::mem::take(&mut self.velocities),
+    /// Checks everything a user can get wrong, in the setup and in the
+    /// particles a run of it starts (or resumes) from: their positions,
+    /// velocities and phases (which may be empty: every particle fluid 0).
+    /// Only those three arrays are read, in place.
+    ///
+    /// # Errors
+    /// The first problem found.
+    pub fn validate(&self, particles: &crate::Particles) -> Result<(), SolverError> {
+        let (positions, velocities, phases) = (
+            particles.positions.as_slice(),
+            particles.velocities.as_slice(),
+            particles.phases.as_slice(),
         );
-        let phases = std::mem::take(&mut self.phases);
-        if !phases.is_empty() {
-            particles.phases = phases;
-        }
-        particles
-    }
-
-    /// Checks everything a user can get wrong.
-    ///
-    /// # Errors
-    /// The first problem found.
-    pub fn validate(&self) -> Result<(), SolverError> {
-        self.validate_for(&self.positions, &self.velocities, &self.phases)
-    }
-
-    /// [`validate`](Self::validate) for these particle arrays in place of
-    /// the setup's own (a resumed state's: nothing is copied). `phases`
-    /// may be empty (every particle fluid 0).
-    ///
-    /// # Errors
-    /// The first problem found.
-    pub fn validate_for(
-        &self,
-        positions: &[Vec3],
-        velocities: &[Vec3],
-        phases: &[u8],
-    ) -> Result<(), SolverError> {
         Setup::check_resolution(self.h, self.spacing)?;
         // Kernels f32 cannot represent at this h fail here, not at the
         // first step.
@@ -452,7 +424,7 @@ impl Setup {
 /// `c = 25 m/s`, `γ = 7`, no viscosity. Nothing outside does work, so
 /// total energy can only stay or fall: the first test of an energy budget
 /// (the energy tests and `cargo xtask validate` both run it).
-pub fn colliding_blocks(n: usize) -> Setup {
+pub fn colliding_blocks(n: usize) -> (Setup, crate::Particles) {
     let dx = 0.02f32;
     let mut fluid = FluidParams::water();
     fluid.eos = crate::EquationOfState::Tait {
@@ -467,12 +439,12 @@ pub fn colliding_blocks(n: usize) -> Setup {
         dx,
         Vec3::new(gap, 0.0, 0.0),
     ));
-    let mut setup = Setup::new(fluid, dx, x);
+    let mut setup = Setup::new(fluid, dx);
     setup.gravity = Vec3::ZERO;
-    setup.velocities = (0..2 * half)
+    let velocities = (0..2 * half)
         .map(|k| Vec3::new(if k < half { 2.0 } else { -2.0 }, 0.0, 0.0))
         .collect();
-    setup
+    (setup, crate::Particles::new(x, velocities))
 }
 
 /// The dam-break benchmark scene: a column of `nx × 2nx × nx` particles on
@@ -483,7 +455,7 @@ pub fn colliding_blocks(n: usize) -> Setup {
 /// (Harada's wall density with the force it implies). The speed of sound is chosen
 /// so that the CFL number at rest is 0.4 (32 m/s). `nx = 20, 32, 51, 80`
 /// give 16,000 to 1,024,000 particles.
-pub fn dam_break_benchmark(nx: usize) -> Setup {
+pub fn dam_break_benchmark(nx: usize) -> (Setup, crate::Particles) {
     let dx = 0.02f32;
     let dt = 5e-4f32;
     let mut fluid = FluidParams::water();
@@ -493,11 +465,12 @@ pub fn dam_break_benchmark(nx: usize) -> Setup {
     };
     let w = nx as f32 * dx;
     let h_col = 2.0 * w;
-    let mut setup = Setup::new(fluid, dx, eddy_spatial::samples::dam_break_block(nx, dx));
+    let mut setup = Setup::new(fluid, dx);
     setup.walls = Walls::new(
         crate::Plane::tank(Vec3::ZERO, Vec3::new(4.0 * w, 1.5 * h_col, w)),
         crate::BoundaryModel::WallPressure { restitution: 0.0 },
     );
     setup.time_step = TimeStep::Fixed(dt);
-    setup
+    let particles = crate::Particles::at_rest(eddy_spatial::samples::dam_break_block(nx, dx));
+    (setup, particles)
 }

@@ -43,6 +43,26 @@ impl Particles {
         }
     }
 
+    /// Particles at rest at `positions`, every one fluid 0 (set
+    /// [`phases`](Self::phases) for others), ids `0..n`.
+    pub fn at_rest(positions: Vec<Vec3>) -> Self {
+        let velocities = vec![Vec3::ZERO; positions.len()];
+        Particles::new(positions, velocities)
+    }
+
+    /// The state a run starts from: these positions, velocities and phases
+    /// (empty phases: every particle fluid 0), ids `0..n` in this order,
+    /// the leap-frog half-step velocities equal to the velocities, and
+    /// density, pressure and acceleration zero until the first step.
+    pub fn into_start(self) -> Self {
+        let phases = self.phases;
+        let mut start = Particles::new(self.positions, self.velocities);
+        if !phases.is_empty() {
+            start.phases = phases;
+        }
+        start
+    }
+
     /// Appends a particle of fluid `phase` with the next id.
     pub fn push(&mut self, position: Vec3, velocity: Vec3, phase: u8) {
         self.ids.push(self.positions.len() as u32);

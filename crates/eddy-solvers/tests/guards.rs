@@ -5,8 +5,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, BoundaryModel, DivergenceReason, Emitter, Energy, FluidParams, ModelPreset, Plane,
-    Serial, SerialBackend, Setup, SolverError, Walls, colliding_blocks,
+    Backend, BoundaryModel, DivergenceReason, Emitter, Energy, FluidParams, ModelPreset, Particles,
+    Plane, Serial, SerialBackend, Setup, SolverError, Walls, colliding_blocks,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -25,10 +25,10 @@ fn run(sim: &mut SerialBackend, steps: usize) -> Result<(), SolverError> {
 /// consistent model runs on under the same watch.
 #[test]
 fn the_energy_watch_stops_a_run_that_creates_energy() {
-    let mut paper = colliding_blocks(6);
+    let (mut paper, paper_particles) = colliding_blocks(6);
     paper.model = ModelPreset::Muller2003.model();
     paper.limits.max_energy_gain = Some(0.01);
-    let mut sim = SerialBackend::new(paper, Serial).unwrap();
+    let mut sim = SerialBackend::new(paper, paper_particles, Serial).unwrap();
     let err = run(&mut sim, 400).expect_err("Müller's model gains more than 1 %");
     let d = err.divergence().expect("a divergence");
     assert_eq!(d.step % eddy_solvers::ENERGY_CHECK_EVERY, 0);
@@ -43,22 +43,22 @@ fn the_energy_watch_stops_a_run_that_creates_energy() {
     let masses = sim.particle_masses().to_vec();
     assert!(Energy::of(&state, &masses, &[FluidParams::water()], Vec3::ZERO).total() > 0.0);
 
-    let mut consistent = colliding_blocks(6);
+    let (mut consistent, consistent_particles) = colliding_blocks(6);
     consistent.limits.max_energy_gain = Some(0.01);
-    let mut sim = SerialBackend::new(consistent, Serial).unwrap();
+    let mut sim = SerialBackend::new(consistent, consistent_particles, Serial).unwrap();
     run(&mut sim, 400).unwrap();
 }
 
 /// The watch is refused where forces do work it cannot count.
 #[test]
 fn the_energy_watch_refuses_driven_setups() {
-    let mut driven = colliding_blocks(3);
+    let (mut driven, driven_particles) = colliding_blocks(3);
     driven.fields = vec![eddy_solvers::ForceField::Uniform {
         acceleration: Vec3::X,
     }];
     driven.limits.max_energy_gain = Some(0.05);
     assert!(matches!(
-        SerialBackend::new(driven, Serial),
+        SerialBackend::new(driven, driven_particles, Serial),
         Err(SolverError::InvalidParameter {
             name: "max_energy_gain",
             ..
@@ -72,16 +72,13 @@ fn the_energy_watch_refuses_driven_setups() {
 #[test]
 fn a_new_run_starts_with_its_densities() {
     let dx = 0.02;
-    let mut setup = Setup::new(
-        FluidParams::water(),
-        dx,
-        samples::lattice_block([6, 6, 6], dx, Vec3::ZERO),
-    );
+    let mut setup = Setup::new(FluidParams::water(), dx);
+    let particles = Particles::at_rest(samples::lattice_block([6, 6, 6], dx, Vec3::ZERO));
     setup.walls = Walls::new(
         Plane::tank(Vec3::ZERO, Vec3::splat(0.2)),
         BoundaryModel::WallPressure { restitution: 0.0 },
     );
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let start = sim.read_state().unwrap().clone();
     assert!(
         start.densities.iter().all(|&r| r > 500.0),
@@ -108,7 +105,8 @@ fn a_new_run_starts_with_its_densities() {
 #[test]
 fn a_blocked_emitter_is_diagnosed() {
     let dx = 0.02;
-    let mut setup = Setup::new(FluidParams::water(), dx, Vec::new());
+    let mut setup = Setup::new(FluidParams::water(), dx);
+    let particles = Particles::at_rest(Vec::new());
     setup.walls = Walls::new(
         Plane::tank(Vec3::ZERO, Vec3::splat(0.12)),
         BoundaryModel::WallPressure { restitution: 0.0 },
@@ -122,7 +120,7 @@ fn a_blocked_emitter_is_diagnosed() {
         duration: f32::INFINITY,
         phase: 0,
     }];
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let err = run(&mut sim, 20_000).expect_err("the tank fills up");
     let d = err.divergence().expect("a divergence");
     assert_eq!(d.reason, DivergenceReason::EmitterBlocked { emitter: 0 });
@@ -139,10 +137,11 @@ fn positions_f32_cannot_resolve_are_refused() {
     assert!((far - 0.01 * dx / f32::EPSILON).abs() < 1.0);
     let mut x = samples::lattice_block([3, 3, 3], dx, Vec3::ZERO);
     x.push(Vec3::new(2.0 * far, 0.0, 0.0));
-    let mut setup = Setup::new(FluidParams::water(), dx, x);
+    let mut setup = Setup::new(FluidParams::water(), dx);
+    let particles = Particles::at_rest(x);
     setup.gravity = Vec3::ZERO;
     assert!(matches!(
-        SerialBackend::new(setup, Serial),
+        SerialBackend::new(setup, particles, Serial),
         Err(SolverError::InvalidParameter {
             name: "positions",
             ..
@@ -159,10 +158,11 @@ fn a_start_too_dense_says_to_check_the_positions() {
     let block = samples::lattice_block([5, 5, 5], dx, Vec3::ZERO);
     let mut x = block.clone();
     x.extend(block);
-    let mut setup = Setup::new(FluidParams::water(), dx, x);
+    let mut setup = Setup::new(FluidParams::water(), dx);
+    let particles = Particles::at_rest(x);
     setup.gravity = Vec3::ZERO;
     setup.limits.max_density_ratio = 1.5;
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let err = sim.step().expect_err("twice the density");
     let message = err.to_string();
     assert!(message.contains("at the start"), "{message}");
@@ -172,9 +172,7 @@ fn a_start_too_dense_says_to_check_the_positions() {
 /// A saved state at a negative or non-finite time is not resumed.
 #[test]
 fn a_checkpoint_time_before_the_start_is_refused() {
-    let setup = colliding_blocks(3);
-    let mut live = setup.clone();
-    let particles = live.take_particles();
+    let (setup, particles) = colliding_blocks(3);
     for time in [-1e300, f64::NAN, f64::INFINITY] {
         assert!(
             eddy_solvers::Clock::resume(&setup, &particles, 10, time).is_err(),

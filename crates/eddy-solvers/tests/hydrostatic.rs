@@ -24,8 +24,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, BoundaryModel, EquationOfState, FluidParams, ModelPreset, PressureForce, Serial,
-    SerialBackend, Setup, TimeStep, Walls,
+    Backend, BoundaryModel, EquationOfState, FluidParams, ModelPreset, Particles, PressureForce,
+    Serial, SerialBackend, Setup, TimeStep, Walls,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -73,11 +73,8 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
     };
     fluid.viscosity = 20.0;
     let h = 2.0 * dx;
-    let mut setup = Setup::new(
-        fluid,
-        dx,
-        samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO),
-    );
+    let mut setup = Setup::new(fluid, dx);
+    let particles = Particles::at_rest(samples::lattice_block([nx, ny, nz], dx, Vec3::ZERO));
     setup.walls = Walls::new(
         eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::new(width, 2.0 * depth, length)),
         BoundaryModel::Harada {
@@ -89,7 +86,7 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
         max_dt: 1e-3,
     };
     configure(&mut setup);
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     while sim.time() < SETTLE {
         sim.step().unwrap();
     }

@@ -6,8 +6,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, BoundaryModel, EquationOfState, FluidParams, Plane, Serial, SerialBackend, Setup,
-    TimeStep, Walls,
+    Backend, BoundaryModel, EquationOfState, FluidParams, Particles, Plane, Serial, SerialBackend,
+    Setup, TimeStep, Walls,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -15,21 +15,22 @@ use glam::Vec3;
 const DX: f32 = 0.02;
 
 /// A block of `n` lattice cells in the corner of a tank, mirror walls.
-fn corner_block(n: [usize; 3], spacing: f32, fluid: FluidParams) -> Setup {
-    let mut setup = Setup::new(fluid, DX, samples::lattice_block(n, spacing, Vec3::ZERO));
+fn corner_block(n: [usize; 3], spacing: f32, fluid: FluidParams) -> (Setup, Particles) {
+    let mut setup = Setup::new(fluid, DX);
+    let particles = Particles::at_rest(samples::lattice_block(n, spacing, Vec3::ZERO));
     setup.walls = Walls::new(
         Plane::tank(Vec3::ZERO, Vec3::splat(1.0)),
         BoundaryModel::Mirror { restitution: 0.0 },
     );
-    setup
+    (setup, particles)
 }
 
 #[test]
 fn a_lattice_against_mirror_walls_has_the_bulk_density_at_faces_edges_and_corners() {
     // Six cells from the corner is beyond the support (2 spacings) of the
     // walls and of the block's free faces: the bulk.
-    let setup = corner_block([10, 10, 10], DX, FluidParams::water());
-    let sim = SerialBackend::new(setup, Serial).unwrap();
+    let (setup, particles) = corner_block([10, 10, 10], DX, FluidParams::water());
+    let sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let p = sim.particles();
     let density_at = |cell: [usize; 3]| {
         let x = (Vec3::from_array(cell.map(|c| c as f32)) + 0.5) * DX;
@@ -100,17 +101,13 @@ fn the_mirror_force_is_the_gradient_of_the_internal_energy() {
         }
         x
     };
-    let setup_of = |x: Vec<Vec3>| {
-        let mut s = corner_block([1, 1, 1], DX, fluid);
-        s.positions = x.clone();
-        s.velocities = vec![Vec3::ZERO; x.len()];
-        s.phases = vec![0; x.len()];
-        s.gravity = Vec3::ZERO;
-        s.time_step = TimeStep::Fixed(1e-9);
-        s.sort_every = 0;
-        s
-    };
-    let mut sim = SerialBackend::new(setup_of(positions(None)), Serial).unwrap();
+    let (mut setup, _) = corner_block([1, 1, 1], DX, fluid);
+    setup.gravity = Vec3::ZERO;
+    setup.time_step = TimeStep::Fixed(1e-9);
+    setup.sort_every = 0;
+    let sim_of =
+        |x: Vec<Vec3>| SerialBackend::new(setup.clone(), Particles::at_rest(x), Serial).unwrap();
+    let mut sim = sim_of(positions(None));
     // One step of 1 ns: the accelerations of the start positions.
     sim.step().unwrap();
     let a = sim.particles().accelerations.clone();
@@ -119,12 +116,7 @@ fn the_mirror_force_is_the_gradient_of_the_internal_energy() {
     let eps = 1e-3 * DX;
     for k in [0usize, 2, 12, 62] {
         for axis in 0..3 {
-            let e = |by: f32| {
-                internal_energy(
-                    &SerialBackend::new(setup_of(positions(Some((k, axis, by)))), Serial).unwrap(),
-                    &fluid,
-                )
-            };
+            let e = |by: f32| internal_energy(&sim_of(positions(Some((k, axis, by)))), &fluid);
             let gradient = (e(eps) - e(-eps)) / f64::from(2.0 * eps);
             let force = m * f64::from(a[k][axis]);
             let scale = m * f64::from(a[k].length());

@@ -8,8 +8,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, BoundaryModel, Energy, FluidParams, Pass, Serial, SerialBackend, Setup, SolverError,
-    TimeStep, WallWeightTable, Walls,
+    Backend, BoundaryModel, Energy, FluidParams, Particles, Pass, Serial, SerialBackend, Setup,
+    SolverError, TimeStep, WallWeightTable, Walls,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -71,13 +71,14 @@ fn the_no_slip_table_is_the_half_space_integral_of_the_viscosity_laplacian() {
 
 /// A slab `depth` deep sliding at `u` along x over a floor at y = 0, no
 /// gravity, viscosity `mu`; the floor no-slip or not.
-fn sliding_slab(no_slip: bool, mu: f32) -> Setup {
+fn sliding_slab(no_slip: bool, mu: f32) -> (Setup, Particles) {
     let dx = 0.01;
     let mut fluid = FluidParams::water();
     fluid.viscosity = mu;
     let positions = samples::lattice_block([40, 20, 10], dx, Vec3::ZERO);
-    let mut setup = Setup::new(fluid, dx, positions);
-    setup.velocities = vec![Vec3::X; setup.positions.len()];
+    let mut setup = Setup::new(fluid, dx);
+    let mut particles = Particles::at_rest(positions);
+    particles.velocities = vec![Vec3::X; particles.positions.len()];
     setup.gravity = Vec3::ZERO;
     setup.walls = Walls::new(
         vec![eddy_solvers::Plane::new(Vec3::ZERO, Vec3::Y).with_no_slip(no_slip)],
@@ -87,14 +88,14 @@ fn sliding_slab(no_slip: bool, mu: f32) -> Setup {
         cfl: 0.4,
         max_dt: 1e-3,
     };
-    setup
+    (setup, particles)
 }
 
 /// Momentum along x per unit floor area, and total energy, every 10 ms
 /// to `end`.
-fn slide(setup: Setup, end: f64) -> Vec<(f64, f64, f64)> {
+fn slide((setup, particles): (Setup, Particles), end: f64) -> Vec<(f64, f64, f64)> {
     let (fluids, area) = (setup.fluids(), 40.0 * 10.0 * 0.01 * 0.01);
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let mass = f64::from(sim.particle_masses()[0]);
     let mut out = Vec::new();
     let mut next = 0.0;
@@ -154,11 +155,12 @@ fn a_slab_sliding_over_a_no_slip_floor_loses_the_momentum_of_stokes_first_proble
 
 #[test]
 fn no_slip_walls_plan_their_pass_and_need_a_viscosity() {
-    let setup = sliding_slab(true, 1.0);
+    let (setup, _) = sliding_slab(true, 1.0);
     assert!(eddy_solvers::Pass::plan(&setup).contains(&Pass::WallViscosity));
-    let free = sliding_slab(false, 1.0);
+    let (free, _) = sliding_slab(false, 1.0);
     assert!(!eddy_solvers::Pass::plan(&free).contains(&Pass::WallViscosity));
-    match SerialBackend::new(sliding_slab(true, 0.0), Serial) {
+    let (viscous_free, particles) = sliding_slab(true, 0.0);
+    match SerialBackend::new(viscous_free, particles, Serial) {
         Err(SolverError::InvalidParameter { name, .. }) => assert_eq!(name, "no_slip"),
         other => panic!("expected an error, got {:?}", other.map(|_| ())),
     }

@@ -5,15 +5,15 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, EquationOfState, FluidParams, Plane, Serial, SerialBackend, Setup, SolverError,
-    TimeStep, Walls,
+    Backend, EquationOfState, FluidParams, Particles, Plane, Serial, SerialBackend, Setup,
+    SolverError, TimeStep, Walls,
 };
 use eddy_spatial::{PeriodicBox, StructureKind, samples};
 use glam::Vec3;
 
 /// A box of `n³` particles at spacing 0.02 filling a box periodic along
-/// every axis, moving at `v(x)`, no gravity.
-fn filled_box(n: usize, v: impl Fn(Vec3) -> Vec3) -> Setup {
+/// every axis, moving at `v(x)`, no gravity; and its particles.
+fn filled_box(n: usize, v: impl Fn(Vec3) -> Vec3) -> (Setup, Particles) {
     let dx = 0.02f32;
     let mut fluid = FluidParams::water();
     fluid.eos = EquationOfState::Tait {
@@ -22,15 +22,16 @@ fn filled_box(n: usize, v: impl Fn(Vec3) -> Vec3) -> Setup {
     };
     fluid.viscosity = 0.0;
     let x = samples::lattice_block([n, n, n], dx, Vec3::ZERO);
-    let mut s = Setup::new(fluid, dx, x);
-    s.velocities = s.positions.iter().map(|&p| v(p)).collect();
+    let mut s = Setup::new(fluid, dx);
+    let mut start = Particles::at_rest(x);
+    start.velocities = start.positions.iter().map(|&p| v(p)).collect();
     s.gravity = Vec3::ZERO;
     s.periodic = Some(PeriodicBox::new(Vec3::ZERO, Vec3::splat(n as f32 * dx), [true; 3]).unwrap());
     s.time_step = TimeStep::Adaptive {
         cfl: 0.4,
         max_dt: 1e-3,
     };
-    s
+    (s, start)
 }
 
 fn momentum(p: &eddy_solvers::Particles, m: f32) -> glam::DVec3 {
@@ -46,12 +47,12 @@ fn a_filled_periodic_box_has_no_surface_and_keeps_its_particles() {
     let l = n as f32 * 0.02;
     // A uniform flow through every face, with a shear on top of it.
     for kind in StructureKind::ALL {
-        let mut setup = filled_box(n, |p| {
+        let (mut setup, particles) = filled_box(n, |p| {
             Vec3::new(1.5, 0.5 * (std::f32::consts::TAU * p.y / l).sin(), -0.7)
         });
         setup.neighbours = kind;
         let m = setup.particle_masses()[0];
-        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
         let p0 = momentum(sim.read_state().unwrap(), m);
         sim.step().unwrap();
         // The lattice fills the box: every particle has the interior's
@@ -91,8 +92,8 @@ fn a_filled_periodic_box_has_no_surface_and_keeps_its_particles() {
 fn rayon_order_and_resume_do_not_matter_in_a_periodic_box() {
     // Serial twice from the same setup: identical; and a run resumed from
     // its state after 20 steps continues with the same bits.
-    let setup = filled_box(8, |p| Vec3::new(2.0, (p.x * 20.0).sin(), 0.3));
-    let mut a = SerialBackend::new(setup.clone(), Serial).unwrap();
+    let (setup, particles) = filled_box(8, |p| Vec3::new(2.0, (p.x * 20.0).sin(), 0.3));
+    let mut a = SerialBackend::new(setup.clone(), particles, Serial).unwrap();
     for _ in 0..20 {
         a.step().unwrap();
     }
@@ -110,9 +111,9 @@ fn rayon_order_and_resume_do_not_matter_in_a_periodic_box() {
 
 #[test]
 fn bad_periodic_setups_are_refused() {
-    let mut small = filled_box(4, |_| Vec3::ZERO);
+    let (mut small, particles) = filled_box(4, |_| Vec3::ZERO);
     small.periodic = Some(PeriodicBox::new(Vec3::ZERO, Vec3::splat(0.06), [true; 3]).unwrap());
-    let e = SerialBackend::new(small, Serial).unwrap_err();
+    let e = SerialBackend::new(small, particles, Serial).unwrap_err();
     assert!(
         matches!(
             e,
@@ -123,9 +124,9 @@ fn bad_periodic_setups_are_refused() {
         ),
         "{e}"
     );
-    let mut walled = filled_box(6, |_| Vec3::ZERO);
+    let (mut walled, particles) = filled_box(6, |_| Vec3::ZERO);
     walled.walls = Walls::none();
     walled.walls.planes.push(Plane::new(Vec3::ZERO, Vec3::X));
-    let e = SerialBackend::new(walled, Serial).unwrap_err();
+    let e = SerialBackend::new(walled, particles, Serial).unwrap_err();
     assert!(e.to_string().contains("periodic axis"), "{e}");
 }

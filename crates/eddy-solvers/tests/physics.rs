@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Pass,
+    Backend, BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Particles, Pass,
     PressureForce, Serial, SerialBackend, Setup, SolverError, TimeStep, WallWeightTable, Walls,
 };
 use eddy_spatial::{StructureKind, samples};
@@ -15,15 +15,19 @@ use glam::Vec3;
 mod common;
 use common::dam_break;
 
-fn block_setup(n: [usize; 3], dx: f32) -> Setup {
+/// Water at spacing `dx`, and a block of `n` lattice cells at rest.
+fn block_setup(n: [usize; 3], dx: f32) -> (Setup, Particles) {
     let positions = samples::lattice_block(n, dx, Vec3::splat(0.1));
-    Setup::new(FluidParams::water(), dx, positions)
+    (
+        Setup::new(FluidParams::water(), dx),
+        Particles::at_rest(positions),
+    )
 }
 
 #[test]
 fn pipeline_runs_only_what_the_setup_needs() {
     let dx = 0.02;
-    let bare = block_setup([3, 3, 3], dx);
+    let (bare, bare_particles) = block_setup([3, 3, 3], dx);
     let core = [
         Pass::Neighbours,
         Pass::Density,
@@ -57,7 +61,7 @@ fn pipeline_runs_only_what_the_setup_needs() {
         assert!(plan.contains(&pass), "{pass:?}");
     }
     assert!(!plan.contains(&Pass::WallPushBack));
-    let mut sim = SerialBackend::new(pressure, Serial).unwrap();
+    let mut sim = SerialBackend::new(pressure, bare_particles.clone(), Serial).unwrap();
     sim.step().unwrap();
     let ran: Vec<Pass> = sim.timings().entries().iter().map(|(p, ..)| *p).collect();
     assert_eq!(ran, plan);
@@ -74,7 +78,7 @@ fn pipeline_runs_only_what_the_setup_needs() {
     assert_eq!(plan.len(), Pass::ALL.len() - 4);
 
     // The simulation runs exactly the planned passes.
-    let mut sim = SerialBackend::new(everything, Serial).unwrap();
+    let mut sim = SerialBackend::new(everything, bare_particles.clone(), Serial).unwrap();
     sim.step().unwrap();
     let ran: Vec<Pass> = sim.timings().entries().iter().map(|(p, ..)| *p).collect();
     assert_eq!(ran, plan);
@@ -82,9 +86,9 @@ fn pipeline_runs_only_what_the_setup_needs() {
 
 /// A free blob (no walls, no gravity) with random velocities, of two
 /// fluids (the second half as dense and twice as viscous).
-fn free_blob(integrator: Integrator, kind: StructureKind) -> Setup {
+fn free_blob(integrator: Integrator, kind: StructureKind) -> (Setup, Particles) {
     let dx = 0.02;
-    let mut setup = block_setup([7, 7, 7], dx);
+    let (mut setup, mut particles) = block_setup([7, 7, 7], dx);
     setup.gravity = Vec3::ZERO;
     setup.fluid.viscosity = 0.5;
     setup.integrator = integrator;
@@ -93,17 +97,17 @@ fn free_blob(integrator: Integrator, kind: StructureKind) -> Setup {
     light.rest_density = 500.0;
     light.viscosity = 1.0;
     setup.more_fluids.push(light);
-    let n = setup.positions.len();
-    setup.phases = (0..n).map(|k| u8::from(k >= n / 2)).collect();
+    let n = particles.positions.len();
+    particles.phases = (0..n).map(|k| u8::from(k >= n / 2)).collect();
     let mut seed = 12345u32;
-    for v in &mut setup.velocities {
+    for v in &mut particles.velocities {
         let mut next = || {
             seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12345);
             (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
         };
         *v = Vec3::new(next(), next(), next()) * 0.5;
     }
-    setup
+    (setup, particles)
 }
 
 #[test]
@@ -117,10 +121,10 @@ fn mass_is_exact_and_momentum_is_conserved_with_two_fluids() {
             PressureForce::MonaghanRenormalised,
         ),
     ] {
-        let mut setup = free_blob(integrator, StructureKind::Uniform);
+        let (mut setup, particles) = free_blob(integrator, StructureKind::Uniform);
         setup.model.pressure_force = form;
-        let n = setup.positions.len();
-        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        let n = particles.positions.len();
+        let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
         let masses = sim.particle_masses().to_vec();
         assert_eq!(masses.len(), 2);
         assert!((masses[1] / masses[0] - 0.5).abs() < 1e-6);
@@ -158,10 +162,11 @@ fn free_fall_matches_kinematics() {
         Integrator::SymplecticEuler,
         Integrator::ExplicitEuler,
     ] {
-        let mut setup = Setup::new(FluidParams::water(), 0.02, vec![Vec3::new(0.0, 10.0, 0.0)]);
+        let mut setup = Setup::new(FluidParams::water(), 0.02);
+        let particles = Particles::at_rest(vec![Vec3::new(0.0, 10.0, 0.0)]);
         setup.integrator = integrator;
         setup.time_step = TimeStep::Fixed(dt);
-        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
         for _ in 0..steps {
             sim.step().unwrap();
         }
@@ -223,11 +228,8 @@ fn wall_density_completes_the_density_next_to_a_wall() {
     // A lattice resting on a Harada floor: the first layer's density with
     // the wall term matches that of an interior particle within 2 %.
     let dx = 0.02;
-    let mut setup = Setup::new(
-        FluidParams::water(),
-        dx,
-        samples::lattice_block([10, 10, 10], dx, Vec3::ZERO),
-    );
+    let mut setup = Setup::new(FluidParams::water(), dx);
+    let particles = Particles::at_rest(samples::lattice_block([10, 10, 10], dx, Vec3::ZERO));
     setup.walls = Walls::new(
         vec![eddy_solvers::Plane::new(Vec3::ZERO, Vec3::Y)],
         BoundaryModel::Harada {
@@ -235,7 +237,7 @@ fn wall_density_completes_the_density_next_to_a_wall() {
         },
     );
     setup.time_step = TimeStep::Fixed(1e-5);
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     sim.step().unwrap();
     let state = sim.read_state().unwrap();
     let at = |x: f32, y: f32, z: f32| {
@@ -262,9 +264,9 @@ fn every_structure_gives_the_same_physics() {
     let dx = 0.02;
     let mut results = Vec::new();
     for kind in StructureKind::ALL {
-        let mut setup = dam_break(8, dx);
+        let (mut setup, particles) = dam_break(8, dx);
         setup.neighbours = kind;
-        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
         sim.step().unwrap();
         let state = sim.read_state().unwrap().clone();
         let slots = state.slots_by_id();
@@ -280,7 +282,7 @@ fn every_structure_gives_the_same_physics() {
     // acceleration difference of about c² (δρ/ρ) / h (`acceleration_round_off`):
     // with c = 40 m/s, h = 0.04 m and δρ/ρ = 2e-6 that is 0.08 m/s². A lost neighbour would
     // move the density by percents and the acceleration by hundreds.
-    let accel_tolerance = dam_break(8, dx).acceleration_round_off(2e-6);
+    let accel_tolerance = dam_break(8, dx).0.acceleration_round_off(2e-6);
     let (_, reference) = &results[0];
     for (kind, values) in &results[1..] {
         for (id, ((rho, a), (rho_ref, a_ref))) in values.iter().zip(reference).enumerate() {
@@ -307,10 +309,10 @@ fn all_finite(sim: &mut SerialBackend) -> bool {
 #[test]
 fn a_stiff_setup_with_a_large_fixed_dt_is_reported_not_nan() {
     let dx = 0.02;
-    let mut setup = dam_break(6, dx);
+    let (mut setup, particles) = dam_break(6, dx);
     setup.fluid.eos = EquationOfState::Linear { stiffness: 1.0e6 };
     setup.time_step = TimeStep::Fixed(5e-3);
-    let mut sim = SerialBackend::new(setup.clone(), Serial).unwrap();
+    let mut sim = SerialBackend::new(setup.clone(), particles.clone(), Serial).unwrap();
     let err = sim.step().unwrap_err();
     let d = err.divergence().expect("a divergence report");
     assert_eq!(d.step, 1);
@@ -324,7 +326,7 @@ fn a_stiff_setup_with_a_large_fixed_dt_is_reported_not_nan() {
     // With the CFL check out of the way, the blow-up itself is caught:
     // by the density ratio or as a non-finite number, never returned as NaN.
     setup.limits.max_cfl = f32::MAX;
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let mut outcome = None;
     for _ in 0..200 {
         if let Err(e) = sim.step() {
@@ -347,12 +349,12 @@ fn a_stiff_setup_with_a_large_fixed_dt_is_reported_not_nan() {
 /// state for inspection.
 #[test]
 fn an_overflowing_position_is_reported_for_its_particle() {
-    let mut setup = block_setup([5, 5, 5], 0.02);
+    let (mut setup, particles) = block_setup([5, 5, 5], 0.02);
     // Gravity alone over an absurd step: v = g dt, then x = v dt = inf.
     setup.time_step = TimeStep::Fixed(1e30);
     setup.limits.max_cfl = f32::MAX;
     setup.integrator = Integrator::SymplecticEuler;
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let err = sim.step().unwrap_err();
     let d = err.divergence().expect("a divergence report");
     assert_eq!(d.step, 1);
@@ -368,13 +370,13 @@ fn an_overflowing_position_is_reported_for_its_particle() {
 /// whole number of clusters) of two fluids.
 #[test]
 fn the_step_reports_the_states_maxima() {
-    let mut setup = free_blob(Integrator::LeapFrog, StructureKind::Uniform);
+    let (mut setup, mut particles) = free_blob(Integrator::LeapFrog, StructureKind::Uniform);
     setup.gravity = Vec3::new(0.0, -9.81, 0.0);
-    setup.positions.truncate(125);
-    setup.velocities.truncate(125);
-    setup.phases.truncate(125);
-    setup.phases[..60].fill(1);
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    particles.positions.truncate(125);
+    particles.velocities.truncate(125);
+    particles.phases.truncate(125);
+    particles.phases[..60].fill(1);
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let rest = [1000.0f32, 500.0];
     for _ in 0..20 {
         let before = sim.read_state().unwrap().clone();
@@ -395,46 +397,47 @@ fn the_step_reports_the_states_maxima() {
 #[test]
 fn bad_setups_are_errors() {
     let dx = 0.02;
-    let mut bad = block_setup([2, 2, 2], dx);
+    let (mut bad, bad_particles) = block_setup([2, 2, 2], dx);
     bad.h = -1.0;
     assert!(matches!(
-        SerialBackend::new(bad, Serial),
+        SerialBackend::new(bad, bad_particles, Serial),
         Err(SolverError::InvalidParameter { name: "h", .. })
     ));
-    let mut bad = block_setup([2, 2, 2], dx);
+    let (mut bad, bad_particles) = block_setup([2, 2, 2], dx);
     bad.h = 20.0 * dx;
-    assert!(SerialBackend::new(bad, Serial).is_err());
-    let mut bad = block_setup([2, 2, 2], dx);
-    bad.positions[3].x = f32::NAN;
+    assert!(SerialBackend::new(bad, bad_particles, Serial).is_err());
+    let (bad, mut bad_particles) = block_setup([2, 2, 2], dx);
+    bad_particles.positions[3].x = f32::NAN;
     assert!(matches!(
-        SerialBackend::new(bad, Serial),
+        SerialBackend::new(bad, bad_particles, Serial),
         Err(SolverError::Spatial(_))
     ));
-    let mut bad = block_setup([2, 2, 2], dx);
-    bad.velocities.pop();
+    let (bad, mut bad_particles) = block_setup([2, 2, 2], dx);
+    bad_particles.velocities.pop();
     assert!(matches!(
-        SerialBackend::new(bad, Serial),
+        SerialBackend::new(bad, bad_particles, Serial),
         Err(SolverError::LengthMismatch { .. })
     ));
-    let mut bad = block_setup([2, 2, 2], dx);
-    bad.positions.clear();
-    bad.velocities.clear();
+    let (bad, mut bad_particles) = block_setup([2, 2, 2], dx);
+    bad_particles.positions.clear();
+    bad_particles.velocities.clear();
     assert!(matches!(
-        SerialBackend::new(bad, Serial),
+        SerialBackend::new(bad, bad_particles, Serial),
         Err(SolverError::NoParticles)
     ));
-    let mut bad = block_setup([2, 2, 2], dx);
+    let (mut bad, bad_particles) = block_setup([2, 2, 2], dx);
     bad.time_step = TimeStep::Fixed(0.0);
-    assert!(SerialBackend::new(bad, Serial).is_err());
-    let mut bad = block_setup([2, 2, 2], dx);
+    assert!(SerialBackend::new(bad, bad_particles, Serial).is_err());
+    let (mut bad, bad_particles) = block_setup([2, 2, 2], dx);
     bad.walls.model = BoundaryModel::Muller { restitution: 1.5 };
-    assert!(SerialBackend::new(bad, Serial).is_err());
+    assert!(SerialBackend::new(bad, bad_particles, Serial).is_err());
 }
 
 #[test]
 fn emitters_pour_at_their_rate_on_a_time_schedule() {
     let dx = 0.02;
-    let mut setup = Setup::new(FluidParams::water(), dx, Vec::new());
+    let mut setup = Setup::new(FluidParams::water(), dx);
+    let particles = Particles::at_rest(Vec::new());
     let emitter = eddy_solvers::Emitter {
         position: Vec3::new(0.2, 0.5, 0.2),
         direction: Vec3::new(0.0, -1.0, 0.0),
@@ -450,7 +453,7 @@ fn emitters_pour_at_their_rate_on_a_time_schedule() {
     assert!(eddy_solvers::Pass::plan(&setup).contains(&Pass::Emit));
     let layer = emitter.layer(dx).len();
     assert!(layer >= 9, "a disc of radius 1.5 dx holds {layer}");
-    let mut sim = SerialBackend::new(setup.clone(), Serial).unwrap();
+    let mut sim = SerialBackend::new(setup.clone(), particles.clone(), Serial).unwrap();
     assert_eq!(sim.particles().len(), 0, "nothing before the start time");
     let mut resumed = None;
     for step in 0..300 {
@@ -486,7 +489,7 @@ fn emitters_pour_at_their_rate_on_a_time_schedule() {
     // simulation is made, and the step driver counts it once.
     let mut early = setup;
     early.emitters[0].start = 0.0;
-    let mut sim = SerialBackend::new(early, Serial).unwrap();
+    let mut sim = SerialBackend::new(early, particles, Serial).unwrap();
     assert_eq!(sim.len(), layer, "the layer due at t = 0");
     sim.step().unwrap();
     assert_eq!(sim.len(), layer, "no layer twice");
@@ -529,7 +532,8 @@ fn the_time_step_says_which_bound_decided_it() {
     let mut fluid = FluidParams::water();
     fluid.viscosity = 2000.0;
     let mut sim = SerialBackend::new(
-        Setup::new(fluid, dx, samples::lattice_block([4, 4, 4], dx, Vec3::ZERO)),
+        Setup::new(fluid, dx),
+        Particles::at_rest(samples::lattice_block([4, 4, 4], dx, Vec3::ZERO)),
         Serial,
     )
     .unwrap();

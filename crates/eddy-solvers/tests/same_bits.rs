@@ -33,10 +33,10 @@ fn the_neighbour_skin_changes_no_bit() {
     let steps = 60;
     let mut results = Vec::new();
     for skin in [0.0, 0.05, 0.1, 0.5] {
-        let mut setup = dam_break(8, 0.02);
+        let (mut setup, particles) = dam_break(8, 0.02);
         setup.neighbour_skin = skin;
         setup.sort_every = 0;
-        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
         let mut rebuilds = 0;
         let mut last = Vec::new();
         for _ in 0..steps {
@@ -82,10 +82,10 @@ fn the_neighbour_skin_changes_no_bit() {
 /// offsets are those of the lists' reference positions after every step.
 #[test]
 fn the_structure_stays_the_lists_own_through_sort_steps() {
-    let mut setup = dam_break(8, 0.02);
+    let (mut setup, particles) = dam_break(8, 0.02);
     setup.sort_every = 1;
     setup.time_step = TimeStep::Fixed(5e-4);
-    let mut sim = SerialBackend::new(setup, Serial).unwrap();
+    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let mut kept = 0;
     for _ in 0..40 {
         let before = sim.lists().reference().to_vec();
@@ -109,15 +109,15 @@ fn the_structure_stays_the_lists_own_through_sort_steps() {
 #[test]
 fn fast_particles_drop_the_skin_and_change_no_bit() {
     let run = |skin: f32| {
-        let mut setup = dam_break(8, 0.02);
+        let (mut setup, mut particles) = dam_break(8, 0.02);
         setup.neighbour_skin = skin;
         setup.sort_every = 0;
         setup.time_step = TimeStep::Fixed(5e-4);
         // 3 m/s sideways: 1.5 mm a step against a skin/2 of 2 mm.
-        for (k, v) in setup.velocities.iter_mut().enumerate() {
+        for (k, v) in particles.velocities.iter_mut().enumerate() {
             *v = Vec3::new(if k % 2 == 0 { 3.0 } else { -3.0 }, 0.0, 0.0);
         }
-        let mut sim = SerialBackend::new(setup, Serial).unwrap();
+        let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
         let mut supports = Vec::new();
         for _ in 0..12 {
             sim.step().unwrap();

@@ -43,8 +43,8 @@ fn main() {
     // and batched (passes only submitted; the step's true total).
     let mut rows = Vec::new();
     for waits in [true, false] {
-        rows.extend(benchmark::run_sizes(&sizes, |setup| {
-            GpuBackend::new(setup, gpu.clone()).map(|mut sim| {
+        rows.extend(benchmark::run_sizes(&sizes, |setup, particles| {
+            GpuBackend::new(setup, particles, gpu.clone()).map(|mut sim| {
                 sim.set_pass_waits(waits);
                 sim
             })

@@ -16,13 +16,13 @@
 //! # Example
 //!
 //! ```
-//! use eddy_solvers::{Backend, FluidParams, Setup};
+//! use eddy_solvers::{Backend, FluidParams, Particles, Setup};
 //! use eddy_wgpu::GpuBackend;
 //! use glam::Vec3;
 //!
 //! let dx = 0.02;
 //! let positions = eddy_spatial::samples::lattice_block([8, 8, 8], dx, Vec3::splat(0.1));
-//! let mut setup = Setup::new(FluidParams::water(), dx, positions);
+//! let mut setup = Setup::new(FluidParams::water(), dx);
 //! setup.walls.planes = eddy_solvers::Plane::tank(Vec3::ZERO, Vec3::splat(0.4));
 //!
 //! // GpuContext::new() honours WGPU_BACKEND and WGPU_ADAPTER_NAME; this
@@ -31,7 +31,7 @@
 //!     return Ok(());
 //! };
 //! println!("running on {}", gpu.adapter_name());
-//! let mut sim = GpuBackend::new(setup, gpu)?;
+//! let mut sim = GpuBackend::new(setup, Particles::at_rest(positions), gpu)?;
 //! for _ in 0..10 {
 //!     sim.step()?;
 //! }

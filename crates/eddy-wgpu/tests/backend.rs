@@ -12,7 +12,8 @@
 use eddy_bench::conformance;
 use eddy_scene::{BUILTINS, Scene};
 use eddy_solvers::{
-    Backend, DivergenceReason, EquationOfState, Serial, SerialBackend, Setup, SolverError, TimeStep,
+    Backend, DivergenceReason, EquationOfState, Particles, Serial, SerialBackend, Setup,
+    SolverError, TimeStep,
 };
 use eddy_spatial::StructureKind;
 use eddy_wgpu::{GpuBackend, GpuContext, GpuError};
@@ -23,14 +24,18 @@ fn gpu() -> Option<GpuContext> {
     Some(gpu)
 }
 
-fn setups() -> Vec<(String, Setup)> {
+fn setups() -> Vec<(String, Setup, Particles)> {
     let mut out = Vec::new();
     for (name, _) in BUILTINS {
         let scene = Scene::load(name).unwrap();
         for kind in StructureKind::ALL {
             let mut setup = scene.setup.clone();
             setup.neighbours = kind;
-            out.push((format!("{name} / {}", kind.name()), setup));
+            out.push((
+                format!("{name} / {}", kind.name()),
+                setup,
+                scene.particles.clone(),
+            ));
         }
     }
     out
@@ -39,8 +44,8 @@ fn setups() -> Vec<(String, Setup)> {
 /// The GPU backend for `setup`, or `None`, said loudly, where lavapipe's
 /// loop limit makes it refuse brute force (GpuError::LoopLimit: results
 /// would be silently wrong there; hardware GPUs run every combination).
-fn gpu_backend(what: &str, setup: &Setup) -> Option<GpuBackend> {
-    match GpuBackend::new(setup.clone(), GpuContext::new().unwrap()) {
+fn gpu_backend(what: &str, setup: &Setup, particles: &Particles) -> Option<GpuBackend> {
+    match GpuBackend::new(setup.clone(), particles.clone(), GpuContext::new().unwrap()) {
         Err(e @ GpuError::LoopLimit { .. }) => {
             eprintln!("SKIPPED {what} on this adapter: {e}");
             None
@@ -64,9 +69,9 @@ fn assert_checks(what: &str, checks: &[conformance::Check]) {
 #[test]
 fn one_step_matches_the_serial_backend_particle_by_particle() {
     let Some(_) = gpu() else { return };
-    for (what, setup) in setups() {
-        let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
-        let Some(mut wgpu) = gpu_backend(&what, &setup) else {
+    for (what, setup, particles) in setups() {
+        let mut cpu = SerialBackend::new(setup.clone(), particles.clone(), Serial).unwrap();
+        let Some(mut wgpu) = gpu_backend(&what, &setup, &particles) else {
             continue;
         };
         cpu.step().unwrap();
@@ -84,9 +89,9 @@ fn one_step_matches_the_serial_backend_particle_by_particle() {
 #[test]
 fn aggregates_after_100_steps_match_the_serial_backend() {
     let Some(_) = gpu() else { return };
-    for (what, setup) in setups() {
-        let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
-        let Some(mut wgpu) = gpu_backend(&what, &setup) else {
+    for (what, setup, particles) in setups() {
+        let mut cpu = SerialBackend::new(setup.clone(), particles.clone(), Serial).unwrap();
+        let Some(mut wgpu) = gpu_backend(&what, &setup, &particles) else {
             continue;
         };
         for _ in 0..conformance::AGGREGATE_STEPS {
@@ -116,16 +121,17 @@ fn aggregates_after_100_steps_match_the_serial_backend() {
 fn the_same_passes_run_as_on_the_cpu() {
     let Some(gpu) = gpu() else { return };
     let scene = Scene::load("swirl").unwrap();
-    let cpu = SerialBackend::new(scene.setup.clone(), Serial).unwrap();
-    let wgpu = GpuBackend::new(scene.setup, gpu).unwrap();
+    let cpu = SerialBackend::new(scene.setup.clone(), scene.particles.clone(), Serial).unwrap();
+    let wgpu = GpuBackend::new(scene.setup, scene.particles, gpu).unwrap();
     assert_eq!(cpu.passes(), wgpu.passes());
 }
 
 #[test]
 fn resuming_from_a_read_back_state_gives_the_same_bits() {
     let Some(gpu) = gpu() else { return };
-    let setup = Scene::load("dam-break").unwrap().setup;
-    let mut whole = GpuBackend::new(setup.clone(), gpu).unwrap();
+    let scene = Scene::load("dam-break").unwrap();
+    let setup = scene.setup;
+    let mut whole = GpuBackend::new(setup.clone(), scene.particles, gpu).unwrap();
     for _ in 0..10 {
         whole.step().unwrap();
     }
@@ -146,11 +152,12 @@ fn resuming_from_a_read_back_state_gives_the_same_bits() {
     assert_eq!(whole.time(), resumed.time());
 }
 
-/// Runs both backends until they fail; returns both errors and the GPU's
+/// Runs both backends on `setup` from the dam break's particles until they fail; returns both errors and the GPU's
 /// steps done.
 fn fail_both(setup: Setup, gpu: GpuContext, steps: usize) -> (SolverError, SolverError, u64) {
-    let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
-    let mut wgpu = GpuBackend::new(setup, gpu).unwrap();
+    let particles = Scene::load("dam-break").unwrap().particles;
+    let mut cpu = SerialBackend::new(setup.clone(), particles.clone(), Serial).unwrap();
+    let mut wgpu = GpuBackend::new(setup, particles, gpu).unwrap();
     let cpu_err = (0..steps)
         .find_map(|_| cpu.step().err())
         .expect("the CPU run should diverge");
@@ -203,7 +210,7 @@ fn a_non_finite_acceleration_is_an_error_naming_the_particle() {
     setup.fluid.clamp_negative_pressure = false;
     setup.time_step = TimeStep::Fixed(1e-4);
     setup.limits.max_cfl = 1e30;
-    let n = setup.positions.len() as u32;
+    let n = Scene::load("dam-break").unwrap().particles.len() as u32;
     let (cpu, wgpu, _) = fail_both(setup, gpu, 10);
     let (a, b) = (cpu.divergence().unwrap(), wgpu.divergence().unwrap());
     assert_eq!((a.step, a.reason), (b.step, b.reason), "{a} / {b}");
@@ -236,10 +243,14 @@ fn no_adapter_suggests_the_rayon_backend() {
 #[test]
 fn batched_passes_give_the_same_bits_as_waiting_after_each() {
     let Some(gpu) = gpu() else { return };
-    let mut setup = Scene::load("swirl").unwrap().setup;
+    let Scene {
+        mut setup,
+        particles,
+        ..
+    } = Scene::load("swirl").unwrap();
     setup.neighbours = StructureKind::Sliced;
-    let mut waiting = GpuBackend::new(setup.clone(), gpu.clone()).unwrap();
-    let mut batched = GpuBackend::new(setup, gpu).unwrap();
+    let mut waiting = GpuBackend::new(setup.clone(), particles.clone(), gpu.clone()).unwrap();
+    let mut batched = GpuBackend::new(setup, particles, gpu).unwrap();
     batched.set_pass_waits(false);
     assert_eq!(batched.name(), "wgpu (batched)");
     for _ in 0..20 {
@@ -251,13 +262,13 @@ fn batched_passes_give_the_same_bits_as_waiting_after_each() {
 #[test]
 fn every_integrator_equation_of_state_and_fluid_mix_matches_the_cpu() {
     let Some(gpu) = gpu() else { return };
-    for (what, base) in conformance::variants() {
+    for (what, base, particles) in conformance::variants() {
         for kind in [StructureKind::Uniform, StructureKind::Buckets] {
             let mut setup = base.clone();
             setup.neighbours = kind;
             let what = format!("{what} / {}", kind.name());
-            let mut cpu = SerialBackend::new(setup.clone(), Serial).unwrap();
-            let mut wgpu = GpuBackend::new(setup.clone(), gpu.clone()).unwrap();
+            let mut cpu = SerialBackend::new(setup.clone(), particles.clone(), Serial).unwrap();
+            let mut wgpu = GpuBackend::new(setup.clone(), particles.clone(), gpu.clone()).unwrap();
             assert_eq!(cpu.passes(), wgpu.passes(), "{what}");
             cpu.step().unwrap();
             wgpu.step().unwrap();
@@ -284,9 +295,13 @@ fn every_integrator_equation_of_state_and_fluid_mix_matches_the_cpu() {
 #[test]
 fn brute_force_past_lavapipes_loop_limit_is_refused_there() {
     let Some(gpu) = gpu() else { return };
-    let mut setup = Scene::load("tank-at-rest").unwrap().setup;
+    let Scene {
+        mut setup,
+        particles,
+        ..
+    } = Scene::load("tank-at-rest").unwrap();
     setup.neighbours = StructureKind::BruteForce;
-    let result = GpuBackend::new(setup, gpu.clone());
+    let result = GpuBackend::new(setup, particles, gpu.clone());
     if gpu.is_lavapipe() {
         let Err(e) = result else {
             panic!("brute force past the loop limit ran on lavapipe")

@@ -20,7 +20,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use eddy_solvers::eddy_kernels::KernelKind;
-use eddy_solvers::{Backend, ModelPreset, Setup, TimeStep};
+use eddy_solvers::{Backend, ModelPreset, Particles, Setup, TimeStep};
 use eddy_spatial::StructureKind;
 use eddy_wgpu::GpuContext;
 
@@ -173,8 +173,8 @@ fn configs(quick: bool, gpu: bool) -> Vec<Config> {
 }
 
 /// The problem's setup for a configuration.
-fn setup_of(problem: &Problem, c: &Config) -> Setup {
-    let mut s = (problem.setup)(problem.levels[c.level]);
+fn setup_of(problem: &Problem, c: &Config) -> (Setup, Particles) {
+    let (mut s, particles) = (problem.setup)(problem.levels[c.level]);
     s.model = c.preset.model();
     if let Some(k) = c.kernel {
         s.model.density_kernel = k;
@@ -190,7 +190,7 @@ fn setup_of(problem: &Problem, c: &Config) -> Setup {
         s.time_step = TimeStep::Adaptive { cfl: c.cfl, max_dt };
     }
     s.neighbours = c.structure;
-    s
+    (s, particles)
 }
 
 /// Steps `sim` to each of `times` and keeps the state there.
@@ -209,13 +209,13 @@ fn observe(sim: &mut dyn Backend, times: &[f64]) -> Result<(Observed, u64), Stri
 }
 
 fn run_one(problem: &Problem, c: &Config, gpu: Option<&GpuContext>) -> Result<Row, String> {
-    let setup = setup_of(problem, c);
+    let (setup, start_state) = setup_of(problem, c);
     let times = (problem.times)(&setup);
-    let particles = setup.positions.len();
+    let particles = start_state.len();
     let start = Instant::now();
     let mut sim = c
         .backend
-        .make(setup.clone(), gpu)
+        .make(setup.clone(), start_state, gpu)
         .map_err(|e| e.to_string())?;
     let (observed, steps) = observe(sim.as_mut(), &times)?;
     let seconds = start.elapsed().as_secs_f64();

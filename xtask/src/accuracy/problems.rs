@@ -47,7 +47,7 @@ pub struct Problem {
     /// What limits the error, as far as we know (for the report).
     pub notes: &'static str,
     /// The setup at a resolution.
-    pub setup: fn(usize) -> Setup,
+    pub setup: fn(usize) -> (Setup, Particles),
     /// The times to observe at, s.
     pub times: fn(&Setup) -> Vec<f64>,
     /// The error of what was observed.
@@ -155,7 +155,7 @@ fn tg_velocity(x: Vec3, t: f64) -> DVec3 {
     )
 }
 
-fn taylor_green_setup(n: usize) -> Setup {
+fn taylor_green_setup(n: usize) -> (Setup, Particles) {
     let dx = (TG_L / n as f64) as f32;
     // A slab six spacings thick, periodic along every axis.
     let nz = 6;
@@ -168,12 +168,9 @@ fn taylor_green_setup(n: usize) -> Setup {
     // The vortex's pressure is below the mean in its cores.
     fluid.clamp_negative_pressure = false;
     let x = samples::lattice_block([n, n, nz], dx, Vec3::ZERO);
-    let mut s = Setup::new(fluid, dx, x);
-    s.velocities = s
-        .positions
-        .iter()
-        .map(|&p| tg_velocity(p, 0.0).as_vec3())
-        .collect();
+    let mut s = Setup::new(fluid, dx);
+    let velocities = x.iter().map(|&p| tg_velocity(p, 0.0).as_vec3()).collect();
+    let particles = Particles::new(x, velocities);
     s.gravity = Vec3::ZERO;
     let size = Vec3::new(TG_L as f32, TG_L as f32, nz as f32 * dx);
     s.periodic = PeriodicBox::new(Vec3::ZERO, size, [true; 3]).ok();
@@ -181,7 +178,7 @@ fn taylor_green_setup(n: usize) -> Setup {
         cfl: TimeStep::DEFAULT_CFL,
         max_dt: 1e-2,
     };
-    s
+    (s, particles)
 }
 
 fn taylor_green_times(_: &Setup) -> Vec<f64> {
@@ -257,7 +254,7 @@ fn poiseuille_velocity(y: f64, t: f64) -> f64 {
     steady - transient
 }
 
-fn poiseuille_setup(n: usize) -> Setup {
+fn poiseuille_setup(n: usize) -> (Setup, Particles) {
     let dx = (POI_H / n as f64) as f32;
     // Periodic along x and z, eight spacings each; walls across y.
     let (nx, nz) = (8, 6);
@@ -270,7 +267,8 @@ fn poiseuille_setup(n: usize) -> Setup {
         gamma: 7.0,
     };
     let x = samples::lattice_block([nx, n, nz], dx, Vec3::ZERO);
-    let mut s = Setup::new(fluid, dx, x);
+    let mut s = Setup::new(fluid, dx);
+    let particles = Particles::at_rest(x);
     s.gravity = Vec3::new(POI_F as f32, 0.0, 0.0);
     let h = POI_H as f32;
     s.walls = Walls::new(
@@ -286,7 +284,7 @@ fn poiseuille_setup(n: usize) -> Setup {
         cfl: TimeStep::DEFAULT_CFL,
         max_dt: 1e-2,
     };
-    s
+    (s, particles)
 }
 
 fn poiseuille_times(_: &Setup) -> Vec<f64> {
@@ -319,7 +317,7 @@ const HYDRO_DEPTH: f32 = 0.32;
 const HYDRO_SETTLE: f64 = 2.0;
 const HYDRO_AVERAGE: f64 = 0.5;
 
-fn hydrostatic_setup(n: usize) -> Setup {
+fn hydrostatic_setup(n: usize) -> (Setup, Particles) {
     let dx = HYDRO_DEPTH / n as f32;
     let ny = n;
     let nx = (0.75 * n as f32).round() as usize;
@@ -333,7 +331,8 @@ fn hydrostatic_setup(n: usize) -> Setup {
     // so viscosity does not change it).
     fluid.viscosity = 20.0;
     let x = samples::lattice_block([nx, ny, nx], dx, Vec3::ZERO);
-    let mut s = Setup::new(fluid, dx, x);
+    let mut s = Setup::new(fluid, dx);
+    let particles = Particles::at_rest(x);
     let w = nx as f32 * dx;
     s.walls = Walls::new(
         Plane::tank(Vec3::ZERO, Vec3::new(w, 2.0 * HYDRO_DEPTH, w)),
@@ -343,7 +342,7 @@ fn hydrostatic_setup(n: usize) -> Setup {
         cfl: TimeStep::DEFAULT_CFL,
         max_dt: 1e-3,
     };
-    s
+    (s, particles)
 }
 
 fn hydrostatic_times(_: &Setup) -> Vec<f64> {
@@ -423,7 +422,7 @@ fn hydrostatic_measure(setup: &Setup, o: &Observed) -> Measured {
 
 // --- Dam break -------------------------------------------------------------
 
-fn dam_break_setup(n: usize) -> Setup {
+fn dam_break_setup(n: usize) -> (Setup, Particles) {
     validate::dam_break_setup(validate::COLUMN_WIDTH, validate::COLUMN_WIDTH / n as f32)
 }
 
@@ -458,7 +457,7 @@ fn dam_break_measure(setup: &Setup, o: &Observed) -> Measured {
 const DROP_R: f32 = 0.1;
 const DROP_SIGMA: f32 = 5.0;
 
-fn laplace_setup(n: usize) -> Setup {
+fn laplace_setup(n: usize) -> (Setup, Particles) {
     let dx = DROP_R / n as f32;
     let mut fluid = FluidParams::water();
     fluid.surface_tension = DROP_SIGMA;
@@ -476,13 +475,14 @@ fn laplace_setup(n: usize) -> Setup {
         .into_iter()
         .filter(|p| p.length() < DROP_R)
         .collect();
-    let mut s = Setup::new(fluid, dx, x);
+    let mut s = Setup::new(fluid, dx);
+    let particles = Particles::at_rest(x);
     s.gravity = Vec3::ZERO;
     s.time_step = TimeStep::Adaptive {
         cfl: TimeStep::DEFAULT_CFL,
         max_dt: 1e-3,
     };
-    s
+    (s, particles)
 }
 
 fn laplace_times(_: &Setup) -> Vec<f64> {

@@ -5,8 +5,8 @@
 //! else.
 
 use eddy_solvers::{
-    BoundaryModel, Emitter, EquationOfState, FluidParams, Integrator, Plane, Setup, TimeStep,
-    Walls, colliding_blocks,
+    BoundaryModel, Emitter, EquationOfState, FluidParams, Integrator, Particles, Plane, Setup,
+    TimeStep, Walls, colliding_blocks,
 };
 use eddy_spatial::{StructureKind, samples};
 use glam::Vec3;
@@ -21,6 +21,8 @@ pub struct Case {
     pub group: &'static str,
     /// The setup (the model preset is set by the runner).
     pub setup: Setup,
+    /// The particles it starts from.
+    pub particles: Particles,
     /// Simulated seconds to run.
     pub duration: f64,
 }
@@ -28,7 +30,7 @@ pub struct Case {
 /// The dam break every stiffness and step case starts from: a column
 /// `a × 2a` of side `a = 0.1 m` at spacing 0.01 m, 4 spacings deep,
 /// wall-pressure walls, adaptive steps (c = 20 √(2 g a) ≈ 28 m/s).
-pub fn dam_break() -> Setup {
+pub fn dam_break() -> (Setup, Particles) {
     dam_break_setup(0.1, 0.01)
 }
 
@@ -57,13 +59,14 @@ pub fn cfl_limit(setup: &Setup) -> f32 {
 /// the report gives the cost), and too low (c below 3 |v|max: density
 /// errors of several percent, which the report shows as the Mach number).
 pub fn stiffness(quick: bool) -> Vec<Case> {
-    let base = dam_break();
+    let (base, particles) = dam_break();
     let c = sound(&base);
     let duration = if quick { 0.02 } else { 0.2 };
     let mut cases = vec![Case {
         name: "dam break, c as set".into(),
         group: "stiffness",
         setup: base.clone(),
+        particles: particles.clone(),
         duration,
     }];
     // With mirror walls too: their lattice start is exactly at rest
@@ -82,6 +85,7 @@ pub fn stiffness(quick: bool) -> Vec<Case> {
                 ),
                 group: "stiffness",
                 setup,
+                particles: particles.clone(),
                 duration: if quick {
                     0.004
                 } else {
@@ -94,6 +98,7 @@ pub fn stiffness(quick: bool) -> Vec<Case> {
         name: "dam break, c = 4 m/s (below 3 × the fastest flow)".into(),
         group: "stiffness",
         setup: with_sound(base, 4.0),
+        particles,
         duration: if quick { 0.1 } else { 0.4 },
     });
     cases
@@ -102,7 +107,7 @@ pub fn stiffness(quick: bool) -> Vec<Case> {
 /// Fixed steps at 0.5, 1, 2 and 5 times the CFL limit, for every
 /// integrator.
 pub fn fixed_steps(quick: bool) -> Vec<Case> {
-    let base = dam_break();
+    let (base, particles) = dam_break();
     let limit = cfl_limit(&base);
     let integrators: &[Integrator] = if quick {
         &[Integrator::SymplecticEuler]
@@ -119,6 +124,7 @@ pub fn fixed_steps(quick: bool) -> Vec<Case> {
                 name: format!("fixed dt = {factor} × CFL limit, {}", integrator.name()),
                 group: "time step",
                 setup,
+                particles: particles.clone(),
                 duration: if quick { 0.03 } else { 0.2 },
             });
         }
@@ -149,8 +155,8 @@ pub fn extreme(quick: bool) -> Vec<Case> {
             dx,
             Vec3::new(0.14, 0.3, 0.14),
         ));
-        let mut setup = Setup::new(FluidParams::water(), dx, x);
-        setup.velocities = (0..setup.positions.len())
+        let mut setup = Setup::new(FluidParams::water(), dx);
+        let velocities = (0..x.len())
             .map(|k| {
                 if k < pool {
                     Vec3::ZERO
@@ -159,24 +165,27 @@ pub fn extreme(quick: bool) -> Vec<Case> {
                 }
             })
             .collect();
+        let particles = Particles::new(x, velocities);
         setup.walls = tank(0.4);
         cases.push(Case {
             name: "a drop hits a pool at 20 m/s".into(),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.05),
         });
     }
     // Two blocks colliding at 50 m/s (±25 m/s, c = 25 m/s: Mach 1 each).
     {
-        let mut setup = colliding_blocks(8);
-        for v in &mut setup.velocities {
+        let (setup, mut particles) = colliding_blocks(8);
+        for v in &mut particles.velocities {
             *v *= 12.5;
         }
         cases.push(Case {
             name: "two blocks collide at 50 m/s".into(),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.02),
         });
     }
@@ -189,18 +198,18 @@ pub fn extreme(quick: bool) -> Vec<Case> {
             dx,
             Vec3::new(0.0, 0.1, 0.0),
         ));
-        let mut setup = Setup::new(FluidParams::water(), dx, x);
+        let mut setup = Setup::new(FluidParams::water(), dx);
         let mut air = FluidParams::water();
         air.rest_density = 1.0;
         setup.more_fluids = vec![air];
-        setup.phases = (0..setup.positions.len())
-            .map(|k| u8::from(k >= water))
-            .collect();
+        let mut particles = Particles::at_rest(x);
+        particles.phases = (0..particles.len()).map(|k| u8::from(k >= water)).collect();
         setup.walls = tank(0.2);
         cases.push(Case {
             name: "two fluids, density ratio 1 : 1000".into(),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.1),
         });
     }
@@ -208,27 +217,27 @@ pub fn extreme(quick: bool) -> Vec<Case> {
     {
         let mut fluid = FluidParams::water();
         fluid.viscosity = 1000.0;
-        let mut setup = Setup::new(
-            fluid,
-            dx,
-            samples::lattice_block([10, 10, 10], dx, Vec3::ZERO),
-        );
+        let mut setup = Setup::new(fluid, dx);
+        let particles = Particles::at_rest(samples::lattice_block([10, 10, 10], dx, Vec3::ZERO));
         setup.walls = tank(0.4);
         cases.push(Case {
             name: "viscosity 1000 Pa·s (the viscous limit sets dt)".into(),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.02),
         });
     }
     // All particles at one point.
     {
-        let mut setup = Setup::new(FluidParams::water(), dx, vec![Vec3::splat(0.1); 64]);
+        let mut setup = Setup::new(FluidParams::water(), dx);
+        let particles = Particles::at_rest(vec![Vec3::splat(0.1); 64]);
         setup.walls = tank(0.2);
         cases.push(Case {
             name: "64 particles at one point".into(),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.05),
         });
     }
@@ -237,31 +246,37 @@ pub fn extreme(quick: bool) -> Vec<Case> {
         let block = samples::lattice_block([6, 6, 6], dx, Vec3::splat(0.04));
         let mut x = block.clone();
         x.extend(block);
-        let mut setup = Setup::new(FluidParams::water(), dx, x);
+        let mut setup = Setup::new(FluidParams::water(), dx);
+        let particles = Particles::at_rest(x);
         setup.walls = tank(0.2);
         cases.push(Case {
             name: "two blocks exactly overlapping".into(),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.05),
         });
     }
     // One particle, and none.
     {
-        let mut setup = Setup::new(FluidParams::water(), dx, vec![Vec3::splat(0.1)]);
+        let mut setup = Setup::new(FluidParams::water(), dx);
+        let particles = Particles::at_rest(vec![Vec3::splat(0.1)]);
         setup.walls = tank(0.2);
         cases.push(Case {
             name: "one particle".into(),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.2),
         });
-        let mut none = Setup::new(FluidParams::water(), dx, Vec::new());
+        let mut none = Setup::new(FluidParams::water(), dx);
+        let particles = Particles::at_rest(Vec::new());
         none.walls = tank(0.2);
         cases.push(Case {
             name: "zero particles".into(),
             group: "extreme",
             setup: none,
+            particles,
             duration: short(0.05),
         });
     }
@@ -274,13 +289,15 @@ pub fn extreme(quick: bool) -> Vec<Case> {
             dx,
             Vec3::new(1e5, 0.0, 0.0),
         ));
-        let mut setup = Setup::new(FluidParams::water(), dx, x);
+        let mut setup = Setup::new(FluidParams::water(), dx);
+        let particles = Particles::at_rest(x);
         setup.gravity = Vec3::ZERO;
         setup.neighbours = kind;
         cases.push(Case {
             name: format!("sparse, 10⁵ m wide, {}", kind.name()),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.02),
         });
     }
@@ -289,19 +306,22 @@ pub fn extreme(quick: bool) -> Vec<Case> {
     for kind in StructureKind::ALL {
         let mut x = samples::lattice_block([5, 5, 5], dx, Vec3::ZERO);
         x.extend(samples::lattice_block([5, 5, 5], dx, Vec3::splat(1000.0)));
-        let mut setup = Setup::new(FluidParams::water(), dx, x);
+        let mut setup = Setup::new(FluidParams::water(), dx);
+        let particles = Particles::at_rest(x);
         setup.gravity = Vec3::ZERO;
         setup.neighbours = kind;
         cases.push(Case {
             name: format!("sparse, 1 km apart, {}", kind.name()),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.02),
         });
     }
     // An emitter that fills a small tank to the lid.
     {
-        let mut setup = Setup::new(FluidParams::water(), dx, Vec::new());
+        let mut setup = Setup::new(FluidParams::water(), dx);
+        let particles = Particles::at_rest(Vec::new());
         setup.walls = tank(0.16);
         setup.emitters = vec![Emitter {
             position: Vec3::new(0.08, 0.14, 0.08),
@@ -316,21 +336,20 @@ pub fn extreme(quick: bool) -> Vec<Case> {
             name: "an emitter fills the tank to the lid".into(),
             group: "extreme",
             setup,
+            particles,
             duration: if quick { 0.3 } else { 1.5 },
         });
     }
     // The tank at rest for 10 s: drift, creep, leaks.
     {
-        let mut setup = Setup::new(
-            FluidParams::water(),
-            dx,
-            samples::lattice_block([8, 8, 8], dx, Vec3::ZERO),
-        );
+        let mut setup = Setup::new(FluidParams::water(), dx);
+        let particles = Particles::at_rest(samples::lattice_block([8, 8, 8], dx, Vec3::ZERO));
         setup.walls = tank(0.16);
         cases.push(Case {
             name: "tank at rest".into(),
             group: "extreme",
             setup,
+            particles,
             duration: if quick { 0.5 } else { 10.0 },
         });
     }
@@ -340,16 +359,14 @@ pub fn extreme(quick: bool) -> Vec<Case> {
     {
         let mut fluid = FluidParams::water();
         fluid.clamp_negative_pressure = false;
-        let mut setup = Setup::new(
-            fluid,
-            dx,
-            samples::lattice_block([8, 8, 8], 1.1 * dx, Vec3::ZERO),
-        );
+        let mut setup = Setup::new(fluid, dx);
+        let particles = Particles::at_rest(samples::lattice_block([8, 8, 8], 1.1 * dx, Vec3::ZERO));
         setup.gravity = Vec3::ZERO;
         cases.push(Case {
             name: "negative pressure kept (tensile instability)".into(),
             group: "extreme",
             setup,
+            particles,
             duration: short(0.1),
         });
     }

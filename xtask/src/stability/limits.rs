@@ -62,7 +62,7 @@ fn stable(combo: Combo, cfl: f64, quick: bool) -> Result<(), String> {
         boundary,
         watch_energy,
     } = combo;
-    let mut setup = cases::dam_break();
+    let (mut setup, particles) = cases::dam_break();
     setup.integrator = integrator;
     setup.model = preset.model();
     setup.walls.model = boundary;
@@ -75,6 +75,7 @@ fn stable(combo: Combo, cfl: f64, quick: bool) -> Result<(), String> {
     let duration = if quick { 0.1 } else { 0.3 };
     let row = run_case(
         setup,
+        particles,
         &Run {
             case: "stability map",
             group: "map",
@@ -140,7 +141,7 @@ pub fn stability_map(quick: bool) -> Vec<Limit> {
     } else {
         ModelPreset::ALL.to_vec()
     };
-    let spacing = cases::dam_break().spacing;
+    let spacing = cases::dam_break().0.spacing;
     let mut out = Vec::new();
     for &integrator in &integrators {
         for &preset in &presets {

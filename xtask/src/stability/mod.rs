@@ -21,7 +21,7 @@ mod report;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use eddy_solvers::{Energy, ModelPreset, Setup, SolverError};
+use eddy_solvers::{Energy, ModelPreset, Particles, Setup, SolverError};
 use eddy_wgpu::GpuContext;
 
 use crate::backends::BackendKind;
@@ -143,10 +143,10 @@ pub struct Run<'a> {
 /// and stops a run past it, so energy created is diagnosed at its step.
 pub const ENERGY_BOUND: f32 = 0.01;
 
-/// Runs `setup` for `duration` simulated seconds on `backend` (at most
+/// Runs `setup` from `particles` for `duration` simulated seconds on `backend` (at most
 /// `max_steps` steps) and judges the outcome. Undriven setups run with
 /// the solver's energy watch at [`ENERGY_BOUND`].
-pub fn run_case(setup: Setup, run: &Run<'_>) -> Row {
+pub fn run_case(setup: Setup, particles: Particles, run: &Run<'_>) -> Row {
     let Run {
         case,
         group,
@@ -181,7 +181,8 @@ pub fn run_case(setup: Setup, run: &Run<'_>) -> Row {
         setup.limits.max_energy_gain = Some(ENERGY_BOUND);
     }
     let start = Instant::now();
-    let verdict = match simulate(&setup, duration, backend, gpu, max_steps, limit, &mut row) {
+    let started = (setup, particles);
+    let verdict = match simulate(started, duration, backend, gpu, max_steps, limit, &mut row) {
         Ok(()) => judge(&row),
         Err(e) => diagnosed(e),
     };
@@ -208,7 +209,7 @@ fn diagnosed(e: SolverError) -> Verdict {
 /// What the run leaves in `row` for [`judge`]: steps, time, the energy
 /// change, the final state's measures.
 fn simulate(
-    setup: &Setup,
+    (setup, particles): (Setup, Particles),
     duration: f64,
     backend: BackendKind,
     gpu: Option<&GpuContext>,
@@ -217,7 +218,7 @@ fn simulate(
     row: &mut Row,
 ) -> Result<(), SolverError> {
     let start = Instant::now();
-    let mut sim = backend.make(setup.clone(), gpu)?;
+    let mut sim = backend.make(setup.clone(), particles, gpu)?;
     let fluids = setup.fluids();
     let gravity = setup.potential_gravity();
     let masses = sim.particle_masses().to_vec();
@@ -348,6 +349,7 @@ pub fn run(args: &Args) -> Result<(), String> {
                 };
                 let row = run_case(
                     setup,
+                    case.particles.clone(),
                     &Run {
                         case: &case.name,
                         group: case.group,

@@ -5,8 +5,8 @@ use std::path::Path;
 
 use eddy_solvers::eddy_kernels::KernelKind;
 use eddy_solvers::{
-    BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Model, ModelPreset, Plane,
-    PressureForce, Setup, SolverError, TimeStep, Walls,
+    BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Model, ModelPreset,
+    Particles, Plane, PressureForce, Setup, SolverError, TimeStep, Walls,
 };
 use eddy_spatial::{PeriodicBox, StructureKind};
 use glam::Vec3;
@@ -180,10 +180,15 @@ fn estimated_emission(setup: &Setup, run_time: f64) -> f64 {
 /// only where the speed of sound is well above the flow's (Mach below
 /// 0.1 to 0.3). A start faster than a third of `c` is a warning (density
 /// errors of several percent); one past ten times `c` is refused.
-fn mach(ctx: &Ctx<'_>, setup: &Setup, span: Range<usize>) -> Result<Vec<String>, SceneError> {
+fn mach(
+    ctx: &Ctx<'_>,
+    setup: &Setup,
+    particles: &Particles,
+    span: Range<usize>,
+) -> Result<Vec<String>, SceneError> {
     let c = f64::from(setup.max_speed_of_sound());
     // In f64: a speed of 1e20 has a square f32 cannot hold.
-    let fastest = setup
+    let fastest = particles
         .velocities
         .iter()
         .map(|v| v.as_dvec3().length())
@@ -256,12 +261,12 @@ fn conflicts(
 fn behind_walls(
     ctx: &Ctx<'_>,
     setup: &Setup,
+    positions: &[Vec3],
     raw_walls: &[Spanned<RawWall>],
 ) -> Result<(), SceneError> {
     let tank_walls = setup.walls.planes.len().saturating_sub(raw_walls.len());
     for (wall, plane) in raw_walls.iter().zip(&setup.walls.planes[tank_walls..]) {
-        if let Some(p) = setup
-            .positions
+        if let Some(p) = positions
             .iter()
             .find(|&&x| (x - plane.point).dot(plane.normal) < 0.0)
         {
@@ -422,11 +427,11 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         let span = sim.gravity.as_ref().map_or(0..0, Spanned::span);
         return Err(ctx.error(span, format!("gravity {gravity} must be finite")));
     }
-    let mut setup = Setup::new(fluid, spacing, positions);
+    let mut particles = Particles::new(positions, velocities);
+    particles.phases = phases;
+    let mut setup = Setup::new(fluid, spacing);
     setup.h = h;
-    setup.velocities = velocities;
     setup.more_fluids = more_fluids;
-    setup.phases = phases;
     setup.gravity = gravity;
     setup.walls = walls;
     setup.periodic = periodic;
@@ -449,7 +454,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         .tank
         .as_ref()
         .and_then(|t| t.get_ref().restitution.as_ref().map(Spanned::span));
-    setup.validate().map_err(|e| {
+    setup.validate(&particles).map_err(|e| {
         ctx.solver_error(
             &e,
             &[
@@ -476,16 +481,16 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
 
     let output = output_of(&ctx, &raw.output)?;
     conflicts(&ctx, sim, raw.tank.as_ref(), &setup)?;
-    behind_walls(&ctx, &setup, &raw.walls)?;
+    behind_walls(&ctx, &setup, &particles.positions, &raw.walls)?;
     let run_time = f64::from(output.frames) * f64::from(output.frame_time);
     let emitted = estimated_emission(&setup, run_time);
-    if setup.positions.len() as f64 + emitted > MAX_PARTICLES as f64 {
+    if particles.len() as f64 + emitted > MAX_PARTICLES as f64 {
         let span = raw.emitters.first().map_or(0..0, Spanned::span);
         return Err(ctx.error(
             span,
             format!(
                 "the emitters would bring about {emitted:.3e} particles in the run's {run_time:.3e} s (frames × frame_time), past what a scene may hold ({MAX_PARTICLES} with the {} it starts with): give them a duration, or a smaller radius or speed",
-                setup.positions.len()
+                particles.len()
             ),
         ));
     }
@@ -506,12 +511,13 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             ),
         ));
     }
-    let warnings = mach(&ctx, &setup, fluid_span.clone())?;
+    let warnings = mach(&ctx, &setup, &particles, fluid_span.clone())?;
     Ok(Scene {
         name,
         warnings,
         description: raw.description.unwrap_or_default(),
         setup,
+        particles,
         output,
         source: source.to_owned(),
     })

@@ -69,13 +69,15 @@ pub struct Simulation<E: Executor> {
 }
 
 impl<E: Executor> Simulation<E> {
-    /// Validates `setup` and prepares the first step.
+    /// Validates `setup` and the `particles` it starts from (their
+    /// positions, velocities and phases: see [`Particles::into_start`]) and
+    /// prepares the first step.
     ///
     /// # Errors
-    /// The first problem with the setup.
-    pub fn new(mut setup: Setup, exec: E) -> Result<Self, SolverError> {
-        setup.validate()?;
-        let particles = setup.take_particles();
+    /// The first problem with the setup or the particles.
+    pub fn new(setup: Setup, particles: Particles, exec: E) -> Result<Self, SolverError> {
+        setup.validate(&particles)?;
+        let particles = particles.into_start();
         let clock = Clock::new(&setup);
         let mut sim = Self::with_particles(setup, exec, particles, clock)?;
         sim.emit()?;
@@ -83,15 +85,13 @@ impl<E: Executor> Simulation<E> {
         Ok(sim)
     }
 
-    /// The simulation of a validated `setup` (whose particle arrays are
-    /// dropped) from `particles` and `clock`.
+    /// The simulation of a validated `setup` from `particles` and `clock`.
     fn with_particles(
-        mut setup: Setup,
+        setup: Setup,
         exec: E,
         mut particles: Particles,
         clock: Clock,
     ) -> Result<Self, SolverError> {
-        drop(setup.take_particles());
         // Into the periodic box (what is in it already keeps its bits).
         for x in &mut particles.positions {
             *x = setup.into_box(*x);
@@ -153,8 +153,7 @@ impl<E: Executor> Simulation<E> {
     }
 
     /// Continues a run from a saved state (a checkpoint): `particles` after
-    /// `steps` steps at simulated `time`. The setup's own particle arrays
-    /// are ignored. Stepping on gives the same bits as the run that saved
+    /// `steps` steps at simulated `time` (moved in, not copied). Stepping on gives the same bits as the run that saved
     /// the state would have.
     ///
     /// # Errors
@@ -189,7 +188,7 @@ impl<E: Executor> Simulation<E> {
         &self.particles
     }
 
-    /// The setup (its particle arrays are empty: they moved into the state).
+    /// The setup.
     pub fn setup(&self) -> &Setup {
         &self.setup
     }

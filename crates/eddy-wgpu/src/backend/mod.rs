@@ -78,7 +78,8 @@ pub struct GpuBackend {
 }
 
 impl GpuBackend {
-    /// Validates `setup`, uploads its particles and compiles the passes for
+    /// Validates `setup` and the `particles` it starts from (see
+    /// [`Particles::into_start`]), uploads them and compiles the passes for
     /// its neighbour structure.
     ///
     /// # Errors
@@ -86,21 +87,20 @@ impl GpuBackend {
     /// the particles do not fit the device (the message names the largest
     /// count that does); [`GpuError::Device`] when the adapter lacks what
     /// the passes need.
-    pub fn new(setup: Setup, gpu: GpuContext) -> Result<Self, GpuError> {
-        let mut setup = setup;
-        setup.validate()?;
-        let particles = setup.take_particles();
+    pub fn new(setup: Setup, particles: Particles, gpu: GpuContext) -> Result<Self, GpuError> {
+        setup.validate(&particles)?;
+        let particles = particles.into_start();
         let clock = Clock::new(&setup);
         let mut sim = Self::with_particles(setup, gpu, &particles, clock)?;
         sim.emit()?;
-        sim.build_if_any()?;
+        // Priming runs the neighbour pass (the build, which fails early on
+        // a grid over budget) with the density passes: one build.
         eddy_solvers::hooks::prime(&mut sim)?;
         Ok(sim)
     }
 
     /// Continues a run from a saved state (a checkpoint): `particles` after
-    /// `steps` steps at simulated `time`; the setup's own particle arrays
-    /// are ignored.
+    /// `steps` steps at simulated `time`.
     ///
     /// # Errors
     /// As [`new`](Self::new), and [`GpuError::Setup`] for an inconsistent state.

@@ -6,15 +6,14 @@ use super::*;
 use eddy_solvers::{FluidParams, Plane};
 
 impl GpuBackend {
-    /// The backend of a validated `setup` (whose particle arrays are
-    /// dropped), its buffers holding `particles`, at `clock`.
+    /// The backend of a validated `setup`, its buffers holding `particles`,
+    /// at `clock`.
     pub(super) fn with_particles(
-        mut setup: Setup,
+        setup: Setup,
         gpu: GpuContext,
         particles: &Particles,
         clock: Clock,
     ) -> Result<Self, GpuError> {
-        drop(setup.take_particles());
         let limits = gpu.device().limits();
         let needed = Pipelines::storage_buffers(setup.neighbours.name());
         if limits.max_storage_buffers_per_shader_stage < needed {
