@@ -6,9 +6,8 @@ use glam::Vec3;
 
 use crate::Schedule;
 use crate::geometry::validate;
-use crate::{
-    Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind, squared_distance,
-};
+use crate::search::test_candidate;
+use crate::{Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind};
 
 /// Every pair, tested directly: O(n²) per full pass, no build cost beyond a
 /// copy, and no way to be wrong. The truth for tests and the baseline for
@@ -50,17 +49,7 @@ impl BruteForce {
             if j == skip {
                 continue;
             }
-            let r = q - p;
-            let r2 = squared_distance(r);
-            if COUNT {
-                stats.candidates += 1;
-            }
-            if r2 < self.h2 {
-                if COUNT {
-                    stats.neighbours += 1;
-                }
-                f(Neighbour { index: j, r, r2 });
-            }
+            test_candidate::<COUNT>(q, p, j, self.h2, &mut stats, &mut f);
         }
         stats
     }

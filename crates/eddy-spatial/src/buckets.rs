@@ -8,10 +8,9 @@ use crate::Schedule;
 use crate::cell_grid::{check_cells, map_into};
 use crate::counting_sort::counting_sort;
 use crate::geometry::{Aabb, CellGeometry, check_scale, clamp_box, validate};
+use crate::search::test_candidate;
 use crate::uniform::DEFAULT_MEMORY_BUDGET;
-use crate::{
-    Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind, squared_distance,
-};
+use crate::{Neighbour, NeighbourSearch, QueryStats, SpatialError, StructureKind};
 
 /// An empty slot.
 const EMPTY: u32 = u32::MAX;
@@ -262,17 +261,7 @@ impl Buckets {
                         if j == skip {
                             continue;
                         }
-                        let r = q - self.points[j];
-                        let r2 = squared_distance(r);
-                        if COUNT {
-                            stats.candidates += 1;
-                        }
-                        if r2 < self.h2 {
-                            if COUNT {
-                                stats.neighbours += 1;
-                            }
-                            f(Neighbour { index: j, r, r2 });
-                        }
+                        test_candidate::<COUNT>(q, self.points[j], j, self.h2, &mut stats, &mut f);
                     }
                 }
             }

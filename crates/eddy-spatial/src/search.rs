@@ -329,6 +329,32 @@ pub fn squared_distance(r: Vec3) -> f32 {
     r.x * r.x + r.y * r.y + r.z * r.z
 }
 
+/// One candidate `index` at `p` of a query from `q`: counted in `stats`
+/// when `COUNT` (compiled out otherwise), and handed to `f` when closer
+/// than `√h2`. The scalar structures' (brute force, buckets) inner loop,
+/// written once.
+#[inline(always)]
+pub(crate) fn test_candidate<const COUNT: bool>(
+    q: Vec3,
+    p: Vec3,
+    index: usize,
+    h2: f32,
+    stats: &mut QueryStats,
+    f: &mut impl FnMut(Neighbour),
+) {
+    let r = q - p;
+    let r2 = squared_distance(r);
+    if COUNT {
+        stats.candidates += 1;
+    }
+    if r2 < h2 {
+        if COUNT {
+            stats.neighbours += 1;
+        }
+        f(Neighbour { index, r, r2 });
+    }
+}
+
 /// Reorders `data` by a permutation from [`NeighbourSearch::cell_order`]:
 /// `out[k] = data[order[k]]`. Apply it to every per-particle array
 /// (positions, velocities, stable ids) so they stay together.

@@ -234,17 +234,16 @@ pub(super) fn over_budget<'a>(
     None
 }
 
-/// Fills a fluid's blocks and spheres with particles (`filled`: the
-/// regions filled so far, of every fluid; [`over_budget`] has bounded
-/// their count).
+/// Fills a fluid's blocks and spheres with particles of fluid `phase`,
+/// appended to `particles` (`filled`: the regions filled so far, of every
+/// fluid; [`over_budget`] has bounded their count).
 pub(super) fn fill(
     ctx: &Ctx<'_>,
-    f: &RawFluid,
+    (f, phase): (&RawFluid, u8),
     spacing: f32,
     inside: &dyn Fn(Vec3, Vec3) -> bool,
     filled: &mut Vec<Region>,
-    positions: &mut Vec<Vec3>,
-    velocities: &mut Vec<Vec3>,
+    particles: &mut Particles,
 ) -> Result<(), SceneError> {
     for block in &f.blocks {
         let b = block.get_ref();
@@ -275,8 +274,9 @@ pub(super) fn fill(
         }
         admit(ctx, filled, Shape::Block { lo, hi }, block.span(), spacing)?;
         let filled = fill_block(b, spacing);
-        velocities.extend(std::iter::repeat_n(vec3(b.velocity), filled.len()));
-        positions.extend(filled);
+        for x in filled {
+            particles.push(x, vec3(b.velocity), phase);
+        }
     }
     for sphere in &f.spheres {
         let s = sphere.get_ref();
@@ -308,8 +308,9 @@ pub(super) fn fill(
             spacing,
         )?;
         let filled = fill_sphere(s, spacing);
-        velocities.extend(std::iter::repeat_n(vec3(s.velocity), filled.len()));
-        positions.extend(filled);
+        for x in filled {
+            particles.push(x, vec3(s.velocity), phase);
+        }
     }
     Ok(())
 }

@@ -322,53 +322,43 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             ),
         ));
     }
-    let mut positions = Vec::new();
-    let mut velocities = Vec::new();
+    // Every fluid's blocks and spheres, fluid 0 (`[fluid]`) first; the
+    // others (`[[fluids]]`) share its resolution.
+    let mut particles = Particles::default();
     let mut filled = Vec::new();
-    fill(
-        &ctx,
-        &f,
-        spacing,
-        &inside,
-        &mut filled,
-        &mut positions,
-        &mut velocities,
-    )?;
-    let mut phases = vec![0u8; positions.len()];
-    let mut names = vec![f.name.clone()];
+    let mut names = Vec::new();
     let mut more_fluids = Vec::new();
-    for (k, extra) in raw.fluids.iter().enumerate() {
-        let e = extra.get_ref();
-        let params = fluid_params(&ctx, e, extra.span())?;
-        if resolution_of(&ctx, e)? != (h, spacing) {
-            return Err(ctx.error(
-                extra.span(),
-                format!(
-                    "every fluid needs the first fluid's spacing ({spacing}) and h ({h}): one neighbour structure serves them all"
-                ),
-            ));
+    let every_fluid = std::iter::once((&f, fluid_span.clone()))
+        .chain(raw.fluids.iter().map(|e| (e.get_ref(), e.span())));
+    for (k, (e, span)) in every_fluid.enumerate() {
+        if k > 0 {
+            more_fluids.push(fluid_params(&ctx, e, span.clone())?);
+            if resolution_of(&ctx, e)? != (h, spacing) {
+                return Err(ctx.error(
+                    span,
+                    format!(
+                        "every fluid needs the first fluid's spacing ({spacing}) and h ({h}): one neighbour structure serves them all"
+                    ),
+                ));
+            }
+            if k + 1 > eddy_solvers::MAX_FLUIDS {
+                return Err(ctx.error(span, format!("at most {} fluids", eddy_solvers::MAX_FLUIDS)));
+            }
         }
-        if k + 2 > eddy_solvers::MAX_FLUIDS {
-            return Err(ctx.error(
-                extra.span(),
-                format!("at most {} fluids", eddy_solvers::MAX_FLUIDS),
-            ));
-        }
+        // Below MAX_FLUIDS = 256 (checked above): a byte.
+        let phase = k as u8;
         fill(
             &ctx,
-            e,
+            (e, phase),
             spacing,
             &inside,
             &mut filled,
-            &mut positions,
-            &mut velocities,
+            &mut particles,
         )?;
-        phases.resize(positions.len(), (k + 1) as u8);
-        more_fluids.push(params);
         names.push(e.name.clone());
     }
     let emitters = emitters_of(&ctx, &raw.emitters, &names, spacing, &inside)?;
-    if positions.is_empty() && emitters.is_empty() {
+    if particles.is_empty() && emitters.is_empty() {
         return Err(ctx.error(
             fluid_span,
             "the scene has no fluid: add a [[fluid.blocks]] (min, max), [[fluid.spheres]] (centre, radius) or [[emitters]]",
@@ -427,8 +417,6 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
         let span = sim.gravity.as_ref().map_or(0..0, Spanned::span);
         return Err(ctx.error(span, format!("gravity {gravity} must be finite")));
     }
-    let mut particles = Particles::new(positions, velocities);
-    particles.phases = phases;
     let mut setup = Setup::new(fluid, spacing);
     setup.h = h;
     setup.more_fluids = more_fluids;

@@ -5,9 +5,10 @@ use eddy_spatial::CLUSTER;
 use glam::Vec3;
 
 use super::Simulation;
+use super::forces::PairForces;
 use crate::boundary::{self, Plane};
 use crate::exec::Executor;
-use crate::physics::{self, Fields, Phases};
+use crate::physics::{self, Phases};
 
 impl<E: Executor> Simulation<E> {
     /// [`Pass::WallDensity`](crate::Pass::WallDensity): Harada's wall density `Z_wall(d)`.
@@ -46,19 +47,18 @@ impl<E: Executor> Simulation<E> {
 
     /// [`Pass::WallPressure`](crate::Pass::WallPressure): the force the walls' density implies.
     pub(super) fn wall_pressure(&mut self) {
-        if let Some(m) = &self.mirror {
-            let (k, p) = (&self.kernels, &mut self.particles);
-            let f = Fields {
-                densities: &p.densities,
-                pressures: &p.pressures,
-                velocities: &p.velocities,
-                inverse_kappa: &self.inverse_kappa,
-                muller_terms: &self.muller_terms,
-                pressure_terms: &self.pressure_terms,
-            };
-            let phases = Phases::new(&p.phases, &self.masses, &self.fluids);
-            let x = &p.positions;
-            self.exec.for_each(&mut p.accelerations, |i, a| {
+        if let PairForces {
+            kernels: k,
+            exec,
+            fields: f,
+            phases,
+            positions: x,
+            accelerations,
+            mirror: Some(m),
+            ..
+        } = self.pair_forces()
+        {
+            exec.for_each(accelerations, |i, a| {
                 for image in m.lists.of(i, &m.images, x) {
                     *a += Vec3::from_array(physics::forces_of(&image, k, phases, Vec3::ZERO, f));
                 }
