@@ -1,4 +1,5 @@
-//! Scene files: TOML in, a validated [`Setup`](eddy_solvers::Setup) out.
+//! Scene files: TOML in, a validated [`Setup`](eddy_solvers::Setup) and the
+//! [`Particles`](eddy_solvers::Particles) it starts from out.
 //! It neither runs simulations nor writes output (the `eddy` command and
 //! `eddy-io` do).
 //!
