@@ -207,7 +207,7 @@ fn every_builtin_scene_keeps_its_energy_over_its_whole_run() {
                 } else {
                     field_power(sim.read_state().unwrap(), &masses, &fields)
                 };
-                worked += power * f64::from(sim.step().unwrap().dt);
+                worked += power * f64::from(sim.step_until(t).unwrap().dt);
             }
             let income =
                 eddy_solvers::Energy::emitted(&emitters, spacing, &masses, gravity, sim.time())

@@ -14,6 +14,7 @@
 //! could not be written); 2 bad input (a scene error, an unknown name, a
 //! bad flag); 130 stopped by Ctrl-C (after writing the current frame).
 
+mod frames;
 mod lock;
 mod run;
 

@@ -6,16 +6,14 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use eddy_io::{
-    FrameStats, StatsCsv, read_checkpoint, read_pvd, write_checkpoint, write_ply, write_pvd,
-    write_vtp,
-};
+use eddy_io::{read_checkpoint, write_checkpoint};
 use eddy_rayon::Rayon;
 use eddy_scene::{Format, Scene};
 use eddy_solvers::{Backend, BoundaryModel, Energy, Serial, Simulation, StepReport};
 use eddy_wgpu::{GpuBackend, GpuContext};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::frames::FrameWriter;
 use crate::lock::OutputLock;
 use crate::{BAD_INPUT, BackendChoice, StructureParser, load};
 
@@ -89,10 +87,6 @@ fn make_gpu(
     };
     sim.map(|s| Box::new(s) as Box<dyn Backend>)
         .map_err(|e| e.to_string())
-}
-
-fn frame_name(k: u32) -> String {
-    format!("frame_{k:04}")
 }
 
 /// Mesa's device-select Vulkan layer prints "error: XDG_RUNTIME_DIR is
@@ -322,22 +316,8 @@ fn simulate(
     }
     let spec = &scene.output;
     let formats = &spec.formats;
-    let csv_path = out.join("stats.csv");
-    let mut csv = if written > 0 && formats.contains(&Format::Csv) {
-        StatsCsv::resume(&csv_path, written as usize).map_err(|e| e.to_string())?
-    } else {
-        StatsCsv::new(&csv_path)
-    };
-    let pvd_path = out.join(format!("{}.pvd", scene.name));
-    let mut series: Vec<(f64, String)> = if written > 0 && formats.contains(&Format::Vtk) {
-        let mut s = read_pvd(&pvd_path).map_err(|e| e.to_string())?;
-        s.truncate(written as usize);
-        s
-    } else {
-        Vec::new()
-    };
-    let fluids = scene.setup.fluids();
-    let gravity = scene.setup.potential_gravity();
+    let resumed = written > 0 || sim.steps() > 0;
+    let mut frames = FrameWriter::open(scene, out, resumed.then_some(written))?;
     let mut budget = {
         let masses = sim.particle_masses().to_vec();
         let time = sim.time();
@@ -345,10 +325,22 @@ fn simulate(
         EnergyBudget::start(
             scene,
             &masses,
-            Energy::of(state, &masses, &fluids, gravity),
+            Energy::of(
+                state,
+                &masses,
+                &scene.setup.fluids(),
+                scene.setup.potential_gravity(),
+            ),
             time,
         )
     };
+    if !resumed {
+        // Frame 0: the start, with the densities priming gave it.
+        let (masses, drops, time) = (sim.particle_masses().to_vec(), sim.dropped(), sim.time());
+        let state = sim.read_state().map_err(|e| e.to_string())?;
+        let energy = frames.write(0, (state, &masses), time, None, drops)?;
+        budget.check(&energy, 0, time, &masses);
+    }
     let bar = ProgressBar::new(u64::from(spec.frames));
     bar.set_style(
         ProgressStyle::with_template("{bar:30} frame {pos}/{len} {msg}")
@@ -375,7 +367,8 @@ fn simulate(
                 );
                 return Ok(ExitCode::from(INTERRUPTED));
             }
-            let report = sim.step().map_err(|e| e.to_string())?;
+            // Shortened where needed to land on the frame's time.
+            let report = sim.step_until(target).map_err(|e| e.to_string())?;
             // The weakly compressible model holds density errors to about
             // a percent only well below the speed of sound.
             if !mach_warned && report.max_speed > sound / 3.0 {
@@ -404,28 +397,8 @@ fn simulate(
         let (time, steps) = (backend.time(), backend.steps());
         let masses = backend.particle_masses().to_vec();
         let state = backend.read_state().map_err(|e| e.to_string())?;
-        let name = frame_name(written);
-        if formats.contains(&Format::Vtk) {
-            write_vtp(&out.join(format!("{name}.vtp")), state, time).map_err(|e| e.to_string())?;
-            series.push((time, format!("{name}.vtp")));
-            write_pvd(&pvd_path, &series).map_err(|e| e.to_string())?;
-        }
-        if formats.contains(&Format::Ply) {
-            write_ply(&out.join(format!("{name}.ply")), state).map_err(|e| e.to_string())?;
-        }
-        if formats.contains(&Format::Csv) {
-            let stats =
-                FrameStats::of(state, &masses, &fluids, gravity, time, last.as_ref(), drops);
-            budget.check(&stats.energy, written, time, &masses);
-            csv.push(stats).map_err(|e| e.to_string())?;
-        } else {
-            budget.check(
-                &Energy::of(state, &masses, &fluids, gravity),
-                written,
-                time,
-                &masses,
-            );
-        }
+        let energy = frames.write(written + 1, (state, &masses), time, last.as_ref(), drops)?;
+        budget.check(&energy, written + 1, time, &masses);
         written += 1;
         let interrupted = stop.load(Ordering::SeqCst);
         if written.is_multiple_of(spec.checkpoint_every) || written == spec.frames || interrupted {
@@ -467,10 +440,7 @@ fn simulate(
     );
     println!("{}", budget.summary());
     if formats.contains(&Format::Vtk) {
-        println!(
-            "open {} in ParaView",
-            out.join(format!("{}.pvd", scene.name)).display()
-        );
+        println!("open {} in ParaView", frames.series_path().display());
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -21,11 +21,28 @@ fn run_writes_frames_a_series_and_statistics() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(frames(&out).len(), 3);
+    // Frame 0 (the start) and three more, each at its frame time exactly.
+    assert_eq!(frames(&out).len(), 4);
     let pvd = std::fs::read_to_string(out.join("dam-break.pvd")).unwrap();
-    assert_eq!(pvd.matches("<DataSet").count(), 3);
+    assert_eq!(pvd.matches("<DataSet").count(), 4);
+    let frame_time = eddy_scene::Scene::load("dam-break")
+        .unwrap()
+        .output
+        .frame_time;
+    let times: Vec<f64> = pvd
+        .split("timestep=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap().parse().unwrap())
+        .collect();
+    for (k, t) in times.iter().enumerate() {
+        let due = k as f64 * f64::from(frame_time);
+        assert!(
+            (t - due).abs() <= 1e-12 * due.max(1.0),
+            "frame {k} at {t}, due {due}"
+        );
+    }
     let csv = std::fs::read_to_string(out.join("stats.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 4);
+    assert_eq!(csv.lines().count(), 5);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         stdout.contains("3 frames") && stdout.contains("ms per step"),
@@ -134,7 +151,7 @@ fn the_wgpu_backend_writes_the_same_kind_of_frames_or_says_why_not() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("wgpu backend"));
     assert!(run("rayon", &cpu_out).status.success());
     let (g, c) = (frames(&gpu_out), frames(&cpu_out));
-    assert_eq!(g.len(), 2);
+    assert_eq!(g.len(), 3);
     assert_eq!(
         g.iter().map(|p| p.file_name()).collect::<Vec<_>>(),
         c.iter().map(|p| p.file_name()).collect::<Vec<_>>()
@@ -286,8 +303,9 @@ fn ctrl_c_stops_after_a_whole_frame_and_the_run_resumes() {
                 .ends_with("</VTKFile>\n")
         );
     }
-    // The checkpoint is of the last frame written: resuming adds one more.
-    let next = (written + 1).to_string();
+    // The checkpoint is of the last frame written (frame 0 is the start,
+    // so `written − 1` frames after it): resuming adds one more.
+    let next = written.to_string();
     let o = eddy(&[
         "run",
         "dam-break",
@@ -354,7 +372,16 @@ fn a_run_reports_its_energy_budget_and_warns_when_it_rises() {
     let value = |name: &str| row[col(name)].parse::<f64>().unwrap();
     let parts = value("kinetic_energy") + value("potential_energy") + value("internal_energy");
     assert!((parts - value("total_energy")).abs() < 1e-9 * parts.abs().max(1.0));
-    assert_eq!(row[col("dt_limit")], "cfl");
+    // Frame 2's last step was shortened to land on its time (or, rarely,
+    // the CFL step landed there by itself); frame 0 took no step.
+    assert!(
+        ["frame", "cfl"].contains(&row[col("dt_limit")]),
+        "{}",
+        row[col("dt_limit")]
+    );
+    let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(first[col("dt_limit")], "none");
+    assert_eq!(first[col("time")].parse::<f64>().unwrap(), 0.0);
 
     // The paper's model gains energy: a warning naming the frame and the cause.
     let scene = collision_scene(&dir, "model = \"muller2003\"");
@@ -413,7 +440,7 @@ formats = ["vtk", "csv"]
     );
     assert!(!stderr.contains("warning: total energy"), "{stderr}");
     let written = frames(&out);
-    assert_eq!(written.len(), 6);
+    assert_eq!(written.len(), 7);
     let mut mean_u = 0.0;
     for frame in &written {
         let text = std::fs::read_to_string(frame).unwrap();

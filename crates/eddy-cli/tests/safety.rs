@@ -26,13 +26,13 @@ fn the_output_folder_is_the_runs_own() {
     let (code, _, err) = run_args(&["run", s, "--out", o]);
     assert_eq!(code, Some(0), "{err}");
     assert!(out.join("my.pvd").exists());
-    assert_eq!(frames(&out).len(), 3);
+    assert_eq!(frames(&out).len(), 4, "frame 0 and three more");
     assert!(!out.join(".eddy.lock").exists(), "the lock is released");
 
     // A shorter fresh run leaves no stale frames beside its series.
     let (code, _, err) = run_args(&["run", s, "--out", o, "--frames", "1"]);
     assert_eq!(code, Some(0), "{err}");
-    assert_eq!(frames(&out).len(), 1, "{err}");
+    assert_eq!(frames(&out).len(), 2, "{err}");
     assert!(err.contains("removed"), "{err}");
 
     // A live run's lock (this test's own process) keeps a second run out.
@@ -40,7 +40,7 @@ fn the_output_folder_is_the_runs_own() {
     let (code, _, err) = run_args(&["run", s, "--out", o]);
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("another eddy run"), "{err}");
-    assert_eq!(frames(&out).len(), 1, "nothing was written");
+    assert_eq!(frames(&out).len(), 2, "nothing was written");
     // A dead run's lock is taken over (where /proc shows processes).
     if Path::new("/proc/self").exists() {
         std::fs::write(out.join(".eddy.lock"), u32::MAX.to_string()).unwrap();
@@ -82,7 +82,7 @@ fn a_resume_refuses_a_changed_scene() {
         err.contains("neighbours: \"uniform\" → \"hashed\""),
         "{err}"
     );
-    assert_eq!(frames(&out).len(), 3, "no frame was overwritten");
+    assert_eq!(frames(&out).len(), 4, "no frame was overwritten");
 }
 
 /// Ctrl-C is honoured within a step, not only between frames: a run whose
@@ -107,7 +107,12 @@ fn ctrl_c_is_honoured_within_a_frame() {
     let o = interrupt(child);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");
-    assert!(frames(&out).is_empty(), "no frame was due yet");
+    let written = frames(&out);
+    assert_eq!(
+        written.len(),
+        1,
+        "only frame 0, the start: frame 1 was not due yet"
+    );
     assert!(out.join("checkpoint.bin").exists());
     let hint = err
         .split('`')

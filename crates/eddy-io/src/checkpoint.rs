@@ -12,7 +12,8 @@ use glam::Vec3;
 use crate::{IoError, write_atomic};
 
 const MAGIC: &[u8; 8] = b"EDDYCKPT";
-const VERSION: u32 = 3;
+// 4: a run's frame count starts from its frame at t = 0.
+const VERSION: u32 = 4;
 
 /// FNV-1a, 64 bits: enough to catch a damaged or edited file (it is no
 /// defence against someone who recomputes it).

@@ -59,7 +59,8 @@ pub enum Format {
 /// What to write and how often.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputSpec {
-    /// Frames to write (the run ends after the last).
+    /// Frames to write after the start (frame 0, the start, is written too;
+    /// the run ends at `frames × frame_time`).
     pub frames: u32,
     /// Simulated seconds between frames.
     pub frame_time: f32,

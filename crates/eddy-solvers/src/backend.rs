@@ -118,6 +118,22 @@ pub trait Backend {
         crate::clock::step(self)
     }
 
+    /// [`step`](Self::step), never past `until`: where the time-step
+    /// policy's `dt` would pass `until`, the step is shortened to end on it
+    /// exactly ([`DtLimit::Frame`](crate::DtLimit::Frame)); where it would
+    /// leave less than one more full step, it takes half the way, so no
+    /// sliver of a step is left. Calling it until `time() == until` lands
+    /// on `until` to the bit (frames at their times).
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    fn step_until(&mut self, until: f64) -> Result<StepReport, SolverError> {
+        self.clock_mut().landing = Some(until);
+        let report = self.step();
+        self.clock_mut().landing = None;
+        report
+    }
+
     /// The current state (GPU backends read it back first).
     ///
     /// # Errors

@@ -35,6 +35,10 @@ pub struct Clock {
     pub timings: PassTimings,
     /// The total-energy watch of [`Limits::max_energy_gain`](crate::Limits), if set.
     pub energy_guard: Option<EnergyGuard>,
+    /// A time the step under way must not pass (set by
+    /// [`Backend::step_until`](crate::Backend::step_until) for its one
+    /// step): the time-step pass shortens `dt` to land on it.
+    pub landing: Option<f64>,
 }
 
 /// Steps between two checks of an [`EnergyGuard`] (each reads the state
@@ -148,6 +152,7 @@ impl Clock {
             emitted: crate::emitter::layers_emitted(&setup.emitters, setup.spacing, time),
             timings: PassTimings::default(),
             energy_guard: EnergyGuard::new(setup),
+            landing: None,
         }
     }
 

@@ -33,6 +33,9 @@ pub enum DtLimit {
     Force,
     /// The viscous limit `0.125 h² ρ0 / μ`.
     Viscous,
+    /// Shortened to land on a frame's time
+    /// ([`Backend::step_until`](crate::Backend::step_until)).
+    Frame,
 }
 
 impl DtLimit {
@@ -44,6 +47,7 @@ impl DtLimit {
             DtLimit::Cfl => "cfl",
             DtLimit::Force => "force",
             DtLimit::Viscous => "viscous",
+            DtLimit::Frame => "frame",
         }
     }
 }
@@ -171,22 +175,48 @@ pub struct StepMaxima {
     pub speed: (f32, u32),
 }
 
+/// `dt` (decided by `limit`) from `time`, shortened so as not to pass
+/// `landing`: the step that reaches it ends on it exactly (the returned end
+/// time is `landing` itself; the `f32` step differs from it by round-off
+/// only); one that would leave less than a full step before it goes half
+/// the way. A step within 1/10,000 of landing keeps its `dt` to the bit
+/// (a fixed step that divides the frame time stays the same step, though
+/// its `f32` value and the frame time differ in their last digits).
+fn land(time: f64, dt: f32, limit: DtLimit, landing: Option<f64>) -> (f32, DtLimit, f64) {
+    let full = f64::from(dt);
+    let Some(target) = landing.filter(|&t| t > time) else {
+        return (dt, limit, time + full);
+    };
+    let (left, round_off) = (target - time, 1e-4 * full);
+    if (left - full).abs() <= round_off {
+        (dt, limit, target)
+    } else if left < full {
+        (left as f32, DtLimit::Frame, target)
+    } else if left < 2.0 * full - round_off {
+        let half = (0.5 * left) as f32;
+        (half, DtLimit::Frame, time + f64::from(half))
+    } else {
+        (dt, limit, time + full)
+    }
+}
+
 /// The time-step pass, shared by every backend: from the maxima of the
 /// state (`None`: no particles yet) chooses `dt` by the setup's policy and
 /// runs the divergence checks in a fixed order (non-finite density,
-/// acceleration, velocity; CFL number; density ratio). `step` is the number
-/// of steps done and `time` the time now.
+/// acceleration, velocity; CFL number; density ratio), at the `clock`'s
+/// step and time, shortening `dt` to land on its
+/// [`landing`](crate::Clock::landing) time if it has one.
 ///
 /// # Errors
 /// [`SolverError::Diverged`] naming the step, time, particle and check.
 pub fn assess(
     setup: &crate::Setup,
     sound: f32,
-    step: u64,
-    time: f64,
+    clock: &crate::Clock,
     maxima: Option<StepMaxima>,
 ) -> Result<crate::StepReport, SolverError> {
     use crate::{Divergence, DivergenceReason};
+    let (step, time) = (clock.step, clock.time);
     let h = setup.h;
     let nu = setup.max_kinematic_viscosity();
     let diverged = |particle: u32, reason: DivergenceReason| {
@@ -200,10 +230,11 @@ pub fn assess(
     let Some(m) = maxima else {
         // Nothing to move yet (emitters not started): the policy's dt.
         let (dt, limit) = setup.time_step.choose_with_limit(h, sound, 0.0, 0.0, nu);
+        let (dt, limit, end) = land(time, dt, limit, clock.landing);
         return Ok(crate::StepReport {
             limit,
             step: step + 1,
-            time: time + f64::from(dt),
+            time: end,
             dt,
             cfl: cfl_number(dt, h, sound, 0.0),
             max_speed: 0.0,
@@ -226,6 +257,7 @@ pub fn assess(
     let (dt, limit) = setup
         .time_step
         .choose_with_limit(h, sound, speed, accel, nu);
+    let (dt, limit, end) = land(time, dt, limit, clock.landing);
     let cfl = cfl_number(dt, h, sound, speed);
     let limits = setup.limits;
     if cfl > limits.max_cfl {
@@ -242,7 +274,7 @@ pub fn assess(
     Ok(crate::StepReport {
         limit,
         step: step + 1,
-        time: time + f64::from(dt),
+        time: end,
         dt,
         cfl,
         max_speed: speed,

@@ -518,7 +518,7 @@ fn the_time_step_says_which_bound_decided_it() {
             DtLimit::MaxDt => 1e-3,
             DtLimit::Force => 0.25 * (h / a).sqrt(),
             DtLimit::Viscous => 0.125 * h * h / nu,
-            DtLimit::Fixed => unreachable!(),
+            DtLimit::Fixed | DtLimit::Frame => unreachable!(),
         };
         assert_eq!(dt, expected);
     }

@@ -234,13 +234,7 @@ impl<E: Executor> Simulation<E> {
                 speed: (speed, p.ids[vi]),
             }
         });
-        assess(
-            &self.setup,
-            self.sound,
-            self.clock.step,
-            self.clock.time,
-            maxima,
-        )
+        assess(&self.setup, self.sound, &self.clock, maxima)
     }
 
     fn execute(&mut self, pass: Pass, report: &mut Option<StepReport>) -> Result<(), SolverError> {

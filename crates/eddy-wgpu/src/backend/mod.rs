@@ -396,13 +396,7 @@ impl GpuBackend {
                 speed: pick(stat::SPEED, stat::SPEED_ID, stat::BAD_SPEED),
             })
         };
-        let report = assess(
-            &self.setup,
-            self.sound,
-            self.clock.step,
-            self.clock.time,
-            maxima,
-        )?;
+        let report = assess(&self.setup, self.sound, &self.clock, maxima)?;
         self.params.dt = report.dt;
         self.params.started = u32::from(self.clock.started);
         self.write_params();
