@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use eddy_io::{FrameStats, StatsCsv, read_pvd, write_ply, write_pvd, write_vtp};
+use eddy_io::{FrameStats, StatsCsv, VtkEncoding, read_pvd, write_ply, write_pvd, write_vtp};
 use eddy_scene::{Format, Scene};
 use eddy_solvers::{Energy, FluidParams, Particles, StepReport};
 use glam::Vec3;
@@ -17,6 +17,7 @@ pub fn frame_name(k: u32) -> String {
 /// Where a run's frames go, and the series and statistics written so far.
 pub struct FrameWriter<'a> {
     out: &'a Path,
+    vtk: VtkEncoding,
     formats: &'a [Format],
     pvd_path: PathBuf,
     series: Vec<(f64, String)>,
@@ -26,13 +27,18 @@ pub struct FrameWriter<'a> {
 }
 
 impl<'a> FrameWriter<'a> {
-    /// The writer of `scene`'s frames into `out`, where frames `0..=done`
+    /// The writer of `scene`'s frames into `out` (`.vtp` frames encoded
+    /// as `vtk` says), where frames `0..=done`
     /// exist already (a resumed run: the series and statistics keep theirs
     /// and drop anything after), or none (`done` is `None`).
     ///
     /// # Errors
     /// If the earlier run's series or statistics cannot be read.
-    pub fn open(scene: &'a Scene, out: &'a Path, done: Option<u32>) -> Result<Self, String> {
+    pub fn open(
+        scene: &'a Scene,
+        (out, vtk): (&'a Path, VtkEncoding),
+        done: Option<u32>,
+    ) -> Result<Self, String> {
         let formats = &scene.output.formats;
         let kept = done.map_or(0, |k| k as usize + 1);
         let csv_path = out.join("stats.csv");
@@ -51,6 +57,7 @@ impl<'a> FrameWriter<'a> {
         };
         Ok(FrameWriter {
             out,
+            vtk,
             formats,
             pvd_path,
             series,
@@ -77,7 +84,7 @@ impl<'a> FrameWriter<'a> {
         let name = frame_name(k);
         if self.formats.contains(&Format::Vtk) {
             let file = format!("{name}.vtp");
-            write_vtp(&self.out.join(&file), state, time).map_err(|e| e.to_string())?;
+            write_vtp(&self.out.join(&file), state, time, self.vtk).map_err(|e| e.to_string())?;
             self.series.push((time, file));
             write_pvd(&self.pvd_path, &self.series).map_err(|e| e.to_string())?;
         }

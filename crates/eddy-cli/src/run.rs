@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use eddy_io::{read_checkpoint, write_checkpoint};
+use eddy_io::{VtkEncoding, read_checkpoint, write_checkpoint};
 use eddy_rayon::Rayon;
 use eddy_scene::{Format, Scene};
 use eddy_solvers::{Backend, BoundaryModel, Energy, Serial, Simulation, StepReport};
@@ -47,6 +47,21 @@ pub struct RunArgs {
     /// Continue from the checkpoint in the output folder.
     #[arg(long)]
     resume: bool,
+    /// How `.vtp` frames hold their arrays: `binary` (raw, appended: a
+    /// third of the size) or `ascii` (text, readable by eye).
+    #[arg(long, value_parser = vtk_encoding, default_value = "binary")]
+    vtk: VtkEncoding,
+}
+
+/// A [`VtkEncoding`] by its name.
+fn vtk_encoding(name: &str) -> Result<VtkEncoding, String> {
+    VtkEncoding::ALL
+        .into_iter()
+        .find(|e| e.name() == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = VtkEncoding::ALL.iter().map(|e| e.name()).collect();
+            format!("expected one of: {}", names.join(", "))
+        })
 }
 
 /// Where a run starts: the scene's particles, or a checkpoint's state.
@@ -224,7 +239,13 @@ pub fn run(args: &RunArgs) -> ExitCode {
         }
     };
     let resume_hint = format!("eddy run {} --out {} --resume", args.scene, out.display());
-    match simulate(&scene, &mut sim, &out, first_frame, &resume_hint) {
+    match simulate(
+        &scene,
+        &mut sim,
+        (&out, args.vtk),
+        first_frame,
+        &resume_hint,
+    ) {
         Ok(summary) => summary,
         Err(message) => {
             eprintln!("\nerror: {message}");
@@ -296,7 +317,7 @@ fn clear_earlier_run(out: &Path, name: &str) {
 fn simulate(
     scene: &Scene,
     sim: &mut Box<dyn Backend>,
-    out: &Path,
+    (out, vtk): (&Path, VtkEncoding),
     mut written: u32,
     resume_hint: &str,
 ) -> Result<ExitCode, String> {
@@ -317,7 +338,7 @@ fn simulate(
     let spec = &scene.output;
     let formats = &spec.formats;
     let resumed = written > 0 || sim.steps() > 0;
-    let mut frames = FrameWriter::open(scene, out, resumed.then_some(written))?;
+    let mut frames = FrameWriter::open(scene, (out, vtk), resumed.then_some(written))?;
     let mut budget = {
         let masses = sim.particle_masses().to_vec();
         let time = sim.time();

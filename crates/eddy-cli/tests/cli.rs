@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{eddy, eddy_in, frames, interrupt, run_scene, spawn, temp};
+use common::{eddy, eddy_in, frames, interrupt, run_scene, run_scene_with, spawn, temp};
 
 #[test]
 fn run_writes_frames_a_series_and_statistics() {
@@ -433,7 +433,9 @@ formats = ["vtk", "csv"]
         "{shown}"
     );
     let out = dir.join("out");
-    let (stdout, stderr) = run_scene(&scene, &out);
+    // Text frames, to read the numbers here (binary ones hold the same:
+    // eddy-io's tests).
+    let (stdout, stderr) = run_scene_with(&scene, &out, &["--vtk", "ascii"]);
     assert!(
         stdout.contains("gravity along a periodic axis did work"),
         "{stdout}"

@@ -11,19 +11,21 @@
 //! The VTK and PLY writers are hand-written: both formats are a page of
 //! text, and the crates for them (vtkio, ply-rs) bring dependencies and
 //! APIs larger than the little that particles need; the tests read the
-//! files back with an independent XML parser.
+//! files back with independent readers (vtkio for frames, binary and
+//! ASCII alike, and an XML parser). Frames are binary by default
+//! ([`VtkEncoding`]: base64 inside the XML, the numbers to the bit).
 //!
 //! # Example
 //!
 //! ```
-//! use eddy_io::{FrameStats, write_vtp};
+//! use eddy_io::{FrameStats, VtkEncoding, write_vtp};
 //! use eddy_solvers::Particles;
 //! use glam::Vec3;
 //!
 //! let particles = Particles::new(vec![Vec3::ZERO, Vec3::X], vec![Vec3::ZERO; 2]);
 //! let dir = std::env::temp_dir().join(format!("eddy-io-doc-{}", std::process::id()));
 //! std::fs::create_dir_all(&dir)?;
-//! write_vtp(&dir.join("frame.vtp"), &particles, 0.0)?;
+//! write_vtp(&dir.join("frame.vtp"), &particles, 0.0, VtkEncoding::Binary)?;
 //! let text = std::fs::read_to_string(dir.join("frame.vtp"))?;
 //! assert!(text.contains("NumberOfPoints=\"2\""));
 //! let water = eddy_solvers::FluidParams::water();
@@ -45,7 +47,7 @@ pub use checkpoint::{Checkpoint, read_checkpoint, write_checkpoint};
 pub use csv::{HEADER as STATS_HEADER, StatsCsv};
 pub use ply::write_ply;
 pub use stats::FrameStats;
-pub use vtk::{read_pvd, write_pvd, write_vtp};
+pub use vtk::{VtkEncoding, read_pvd, write_pvd, write_vtp};
 
 /// An output error: which file, and what the system said.
 #[derive(Debug, thiserror::Error)]

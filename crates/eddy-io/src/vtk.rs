@@ -1,24 +1,140 @@
 use std::io::Write;
 use std::path::Path;
 
+use base64::prelude::{BASE64_STANDARD, Engine as _};
 use eddy_solvers::Particles;
 
 use crate::{IoError, write_atomic};
 
-/// Writes one frame as VTK XML PolyData (ASCII): points, one vertex cell
-/// per particle (so ParaView draws them), and point data `velocity`,
-/// `density`, `pressure` and `id`, in stable-id order.
+/// How a `.vtp` frame holds its arrays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VtkEncoding {
+    /// Each array's little-endian bytes, base64-encoded inside its
+    /// element (VTK's inline `binary` format, with a 64-bit byte count
+    /// before the bytes): 5⅓ characters a 4-byte value where decimal text
+    /// takes 9 to 13, exact to the bit, and still well-formed XML (raw
+    /// bytes appended after the XML would be a quarter smaller again, but
+    /// are no longer XML: many readers, vtkio among them, then trip on a
+    /// byte that looks like `<`). The default.
+    #[default]
+    Binary,
+    /// Decimal text inside the XML, readable by eye and by any XML tool.
+    Ascii,
+}
+
+impl VtkEncoding {
+    /// Every encoding, the default first.
+    pub const ALL: [VtkEncoding; 2] = [VtkEncoding::Binary, VtkEncoding::Ascii];
+
+    /// The name a scene file or the command line uses.
+    pub const fn name(self) -> &'static str {
+        match self {
+            VtkEncoding::Binary => "binary",
+            VtkEncoding::Ascii => "ascii",
+        }
+    }
+}
+
+/// One point-data array of a frame, in stable-id order.
+enum Values {
+    Vectors(Vec<glam::Vec3>),
+    Floats(Vec<f32>),
+    Ids(Vec<u32>),
+    Int32(Vec<i32>),
+    Int64(Vec<i64>),
+}
+
+impl Values {
+    fn ty(&self) -> &'static str {
+        match self {
+            Values::Vectors(_) | Values::Floats(_) => "Float32",
+            Values::Ids(_) => "UInt32",
+            Values::Int32(_) => "Int32",
+            Values::Int64(_) => "Int64",
+        }
+    }
+
+    fn components(&self) -> usize {
+        if matches!(self, Values::Vectors(_)) {
+            3
+        } else {
+            1
+        }
+    }
+
+    fn bytes(&self) -> Vec<u8> {
+        match self {
+            Values::Vectors(v) => v
+                .iter()
+                .flat_map(|p| p.to_array())
+                .flat_map(f32::to_le_bytes)
+                .collect(),
+            Values::Floats(v) => v.iter().copied().flat_map(f32::to_le_bytes).collect(),
+            Values::Ids(v) => v.iter().copied().flat_map(u32::to_le_bytes).collect(),
+            Values::Int32(v) => v.iter().copied().flat_map(i32::to_le_bytes).collect(),
+            Values::Int64(v) => v.iter().copied().flat_map(i64::to_le_bytes).collect(),
+        }
+    }
+
+    fn write_ascii(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        match self {
+            Values::Vectors(v) => v
+                .iter()
+                .try_for_each(|p| writeln!(w, "{} {} {}", p.x, p.y, p.z)),
+            Values::Floats(v) => v.iter().try_for_each(|x| writeln!(w, "{x}")),
+            Values::Ids(v) => v.iter().try_for_each(|x| writeln!(w, "{x}")),
+            Values::Int32(v) => v.iter().try_for_each(|x| writeln!(w, "{x}")),
+            Values::Int64(v) => v.iter().try_for_each(|x| writeln!(w, "{x}")),
+        }
+    }
+}
+
+/// Writes one frame as VTK XML PolyData: points, one vertex cell per
+/// particle (so ParaView draws them), and point data `velocity`,
+/// `density`, `pressure` and `id`, in stable-id order, the arrays encoded
+/// as `encoding` says (the simulated `time` is a field either way).
 ///
 /// # Errors
 /// If the file cannot be written.
-pub fn write_vtp(path: &Path, particles: &Particles, time: f64) -> Result<(), IoError> {
+pub fn write_vtp(
+    path: &Path,
+    particles: &Particles,
+    time: f64,
+    encoding: VtkEncoding,
+) -> Result<(), IoError> {
     let slots = particles.slots_by_id();
     let n = slots.len();
+    let p = particles;
+    let gather = |v: &[glam::Vec3]| slots.iter().map(|&k| v[k]).collect();
+    let floats = |v: &[f32]| slots.iter().map(|&k| v[k]).collect();
+    let position = [("position", Values::Vectors(gather(&p.positions)))];
+    let point_data = [
+        ("velocity", Values::Vectors(gather(&p.velocities))),
+        ("density", Values::Floats(floats(&p.densities))),
+        ("pressure", Values::Floats(floats(&p.pressures))),
+        ("id", Values::Ids(slots.iter().map(|&k| p.ids[k]).collect())),
+    ];
+    // The vertex cells' indices: 32-bit where they fit (half the bytes).
+    let verts = match i32::try_from(n) {
+        Ok(n) => [
+            ("connectivity", Values::Int32((0..n).collect())),
+            ("offsets", Values::Int32((1..=n).collect())),
+        ],
+        Err(_) => [
+            ("connectivity", Values::Int64((0..n as i64).collect())),
+            ("offsets", Values::Int64((1..=n as i64).collect())),
+        ],
+    };
     write_atomic(path, |w| {
+        // Binary arrays start with their byte count, as a UInt64.
+        let header = match encoding {
+            VtkEncoding::Binary => r#" header_type="UInt64""#,
+            VtkEncoding::Ascii => "",
+        };
         writeln!(w, r#"<?xml version="1.0"?>"#)?;
         writeln!(
             w,
-            r#"<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">"#
+            r#"<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian"{header}>"#
         )?;
         writeln!(w, "<PolyData>")?;
         writeln!(
@@ -29,68 +145,44 @@ pub fn write_vtp(path: &Path, particles: &Particles, time: f64) -> Result<(), Io
             w,
             r#"<Piece NumberOfPoints="{n}" NumberOfVerts="{n}" NumberOfLines="0" NumberOfStrips="0" NumberOfPolys="0">"#
         )?;
+        let array = |w: &mut dyn Write, name: &str, values: &Values| -> std::io::Result<()> {
+            let (ty, c) = (values.ty(), values.components());
+            let format = encoding.name();
+            writeln!(
+                w,
+                r#"<DataArray type="{ty}" Name="{name}" NumberOfComponents="{c}" format="{format}">"#
+            )?;
+            match encoding {
+                VtkEncoding::Ascii => values.write_ascii(w)?,
+                VtkEncoding::Binary => {
+                    // One base64 stream: the byte count, then the bytes.
+                    let bytes = values.bytes();
+                    let mut block = Vec::with_capacity(8 + bytes.len());
+                    block.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+                    block.extend_from_slice(&bytes);
+                    writeln!(w, "{}", BASE64_STANDARD.encode(&block))?;
+                }
+            }
+            writeln!(w, "</DataArray>")
+        };
         writeln!(w, "<Points>")?;
-        vector_array(w, "position", slots.iter().map(|&k| particles.positions[k]))?;
+        for (name, v) in &position {
+            array(w, name, v)?;
+        }
         writeln!(w, "</Points>")?;
         writeln!(w, r#"<PointData Scalars="density" Vectors="velocity">"#)?;
-        vector_array(
-            w,
-            "velocity",
-            slots.iter().map(|&k| particles.velocities[k]),
-        )?;
-        scalar_array(
-            w,
-            "density",
-            "Float32",
-            slots.iter().map(|&k| particles.densities[k].to_string()),
-        )?;
-        scalar_array(
-            w,
-            "pressure",
-            "Float32",
-            slots.iter().map(|&k| particles.pressures[k].to_string()),
-        )?;
-        scalar_array(
-            w,
-            "id",
-            "UInt32",
-            slots.iter().map(|&k| particles.ids[k].to_string()),
-        )?;
+        for (name, v) in &point_data {
+            array(w, name, v)?;
+        }
         writeln!(w, "</PointData>")?;
         writeln!(w, "<Verts>")?;
-        scalar_array(w, "connectivity", "Int64", (0..n).map(|i| i.to_string()))?;
-        scalar_array(w, "offsets", "Int64", (1..=n).map(|i| i.to_string()))?;
+        for (name, v) in &verts {
+            array(w, name, v)?;
+        }
         writeln!(w, "</Verts>")?;
-        writeln!(w, "</Piece>\n</PolyData>\n</VTKFile>")
+        writeln!(w, "</Piece>\n</PolyData>")?;
+        writeln!(w, "</VTKFile>")
     })
-}
-
-fn vector_array(
-    w: &mut dyn Write,
-    name: &str,
-    values: impl Iterator<Item = glam::Vec3>,
-) -> std::io::Result<()> {
-    writeln!(
-        w,
-        r#"<DataArray type="Float32" Name="{name}" NumberOfComponents="3" format="ascii">"#
-    )?;
-    for v in values {
-        writeln!(w, "{} {} {}", v.x, v.y, v.z)?;
-    }
-    writeln!(w, "</DataArray>")
-}
-
-fn scalar_array(
-    w: &mut dyn Write,
-    name: &str,
-    ty: &str,
-    values: impl Iterator<Item = String>,
-) -> std::io::Result<()> {
-    writeln!(w, r#"<DataArray type="{ty}" Name="{name}" format="ascii">"#)?;
-    for v in values {
-        writeln!(w, "{v}")?;
-    }
-    writeln!(w, "</DataArray>")
 }
 
 /// Writes a ParaView `.pvd` collection listing `(time, file)` frames

@@ -6,8 +6,8 @@
 use std::path::PathBuf;
 
 use eddy_io::{
-    FrameStats, StatsCsv, read_checkpoint, write_atomic, write_checkpoint, write_ply, write_pvd,
-    write_vtp,
+    FrameStats, StatsCsv, VtkEncoding, read_checkpoint, write_atomic, write_checkpoint, write_ply,
+    write_pvd, write_vtp,
 };
 use eddy_solvers::Particles;
 use glam::Vec3;
@@ -53,7 +53,7 @@ fn vtp_frames_read_back_in_id_order() {
     let dir = temp_dir("vtp");
     let p = shuffled();
     let path = dir.join("frame_0000.vtp");
-    write_vtp(&path, &p, 0.25).unwrap();
+    write_vtp(&path, &p, 0.25, VtkEncoding::Ascii).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
     let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).unwrap();
@@ -229,4 +229,60 @@ fn planted_links_at_temporary_names_are_not_followed() {
     write_atomic(&target, |w| w.write_all(b"frame")).unwrap();
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
     assert_eq!(std::fs::read_to_string(&target).unwrap(), "frame");
+}
+
+/// Every point-data array of a `.vtp` and its points, as f64, read by
+/// vtkio (an independent VTK reader).
+fn read_with_vtkio(path: &std::path::Path) -> Vec<(String, Vec<f64>)> {
+    use vtkio::model::{Attribute, DataSet, Piece};
+    let vtk = vtkio::Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
+    let DataSet::PolyData { pieces, .. } = vtk.data else {
+        panic!("not PolyData");
+    };
+    let piece = match pieces.into_iter().next().unwrap() {
+        Piece::Inline(p) => *p,
+        other => panic!("{other:?}"),
+    };
+    let mut out = vec![(
+        "position".to_owned(),
+        piece.points.cast_into::<f64>().unwrap(),
+    )];
+    for a in piece.data.point {
+        if let Attribute::DataArray(d) = a {
+            out.push((d.name, d.data.cast_into::<f64>().unwrap()));
+        }
+    }
+    out
+}
+
+#[test]
+fn binary_and_ascii_frames_hold_the_same_numbers() {
+    let dir = temp_dir("binary");
+    let p = shuffled();
+    let (binary, ascii) = (dir.join("binary.vtp"), dir.join("ascii.vtp"));
+    write_vtp(&binary, &p, 0.25, VtkEncoding::Binary).unwrap();
+    write_vtp(&ascii, &p, 0.25, VtkEncoding::Ascii).unwrap();
+    let (b, a) = (read_with_vtkio(&binary), read_with_vtkio(&ascii));
+    let names: Vec<&str> = b.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["position", "velocity", "density", "pressure", "id"]);
+    assert_eq!(b, a, "the same numbers, to the bit");
+    // And they are the state's, in id order.
+    let slots = p.slots_by_id();
+    let density = &b[2].1;
+    for id in 0..p.len() {
+        assert_eq!(density[id], f64::from(p.densities[slots[id]]));
+    }
+    // Binary is well-formed XML too (any XML tool reads its structure).
+    let text = std::fs::read_to_string(&binary).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    assert!(
+        doc.descendants()
+            .any(|n| n.attribute("format") == Some("binary"))
+    );
+    let size = |f: &std::path::Path| std::fs::metadata(f).unwrap().len();
+    eprintln!(
+        "50 particles: binary {} bytes, ascii {}",
+        size(&binary),
+        size(&ascii)
+    );
 }

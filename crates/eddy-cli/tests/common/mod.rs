@@ -38,12 +38,19 @@ pub fn frames(dir: &Path) -> Vec<PathBuf> {
 
 /// `eddy run SCENE --out OUT`, which must succeed: its stdout and stderr.
 pub fn run_scene(scene: &Path, out: &Path) -> (String, String) {
-    let o = eddy(&[
+    run_scene_with(scene, out, &[])
+}
+
+/// [`run_scene`] with more arguments.
+pub fn run_scene_with(scene: &Path, out: &Path, more: &[&str]) -> (String, String) {
+    let mut args = vec![
         "run",
         scene.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ];
+    args.extend_from_slice(more);
+    let o = eddy(&args);
     let (stdout, stderr) = (
         String::from_utf8_lossy(&o.stdout).into_owned(),
         String::from_utf8_lossy(&o.stderr).into_owned(),
