@@ -6,6 +6,7 @@
 //! eddy run <built-in name | file.toml> [--backend serial|rayon|wgpu]
 //!          [--neighbours uniform|hashed|buckets|sliced|brute] [--frames N]
 //!          [--out DIR] [--resume] [--adapter NAME]
+//! eddy plot <run dir | stats.csv> [--out FILE.svg]
 //! eddy scenes
 //! eddy check <file.toml>
 //! ```
@@ -16,6 +17,7 @@
 
 mod frames;
 mod lock;
+mod plot;
 mod run;
 
 use std::process::ExitCode;
@@ -42,6 +44,9 @@ struct Cli {
 enum Command {
     /// Run a scene and write its frames.
     Run(run::RunArgs),
+    /// Plot a run's statistics (energy budget, density error, dt and
+    /// what decided it, fastest particle) against time, as an SVG.
+    Plot(plot::PlotArgs),
     /// List the built-in scenes.
     Scenes,
     /// Validate a scene file and print what it would run.
@@ -183,6 +188,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(args) => run::run(&args),
+        Command::Plot(args) => plot::plot(&args),
         Command::Scenes => {
             for (name, _) in BUILTINS {
                 match Scene::load(name) {

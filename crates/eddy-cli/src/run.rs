@@ -9,7 +9,7 @@ use std::time::Instant;
 use eddy_io::{VtkEncoding, read_checkpoint, write_checkpoint};
 use eddy_rayon::Rayon;
 use eddy_scene::{Format, Scene};
-use eddy_solvers::{Backend, BoundaryModel, Energy, Serial, Simulation, StepReport};
+use eddy_solvers::{Backend, BoundaryModel, DtLimit, Energy, Serial, Simulation, StepReport};
 use eddy_wgpu::{GpuBackend, GpuContext};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -375,6 +375,7 @@ fn simulate(
     let mut mach_warned = false;
     while written < spec.frames {
         let target = f64::from(written + 1) * f64::from(spec.frame_time);
+        let mut this_frame = false;
         while sim.time() < target {
             if stop.load(Ordering::SeqCst) {
                 // Ctrl-C mid-frame: keep the state reached, not the frame.
@@ -404,7 +405,13 @@ fn simulate(
                     );
                 });
             }
-            last = Some(report);
+            // The frame's row reports the policy's last step (what limits
+            // the run's dt), not the one shortened to land on the frame,
+            // unless every step of the frame was shortened.
+            if report.limit != DtLimit::Frame || !this_frame {
+                last = Some(report);
+                this_frame = true;
+            }
             let elapsed = start.elapsed().as_secs_f64().max(1e-9);
             let rate = (sim.steps() - first_step) as f64 / elapsed;
             let time = sim.time();

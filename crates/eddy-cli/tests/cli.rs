@@ -372,13 +372,9 @@ fn a_run_reports_its_energy_budget_and_warns_when_it_rises() {
     let value = |name: &str| row[col(name)].parse::<f64>().unwrap();
     let parts = value("kinetic_energy") + value("potential_energy") + value("internal_energy");
     assert!((parts - value("total_energy")).abs() < 1e-9 * parts.abs().max(1.0));
-    // Frame 2's last step was shortened to land on its time (or, rarely,
-    // the CFL step landed there by itself); frame 0 took no step.
-    assert!(
-        ["frame", "cfl"].contains(&row[col("dt_limit")]),
-        "{}",
-        row[col("dt_limit")]
-    );
+    // The policy's step, not the one shortened to land on the frame;
+    // frame 0 took no step.
+    assert_eq!(row[col("dt_limit")], "cfl");
     let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
     assert_eq!(first[col("dt_limit")], "none");
     assert_eq!(first[col("time")].parse::<f64>().unwrap(), 0.0);
@@ -477,4 +473,62 @@ formats = ["vtk", "csv"]
     }
     // Driven along x from rest: the last frame flows along +x.
     assert!(mean_u > 0.01, "mean speed along x {mean_u}");
+}
+
+/// `eddy plot` draws a run's statistics: one line per series with a point
+/// per frame, the time steps as one dot per frame after the start, and a
+/// clear error where there are no statistics.
+#[test]
+fn plot_draws_every_frame_of_a_runs_statistics() {
+    let dir = temp("plot");
+    let out = dir.join("out");
+    let o = eddy(&[
+        "run",
+        "dam-break",
+        "--frames",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = eddy(&["plot", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("stats.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    for title in [
+        "energy budget",
+        "density error",
+        "fastest particle",
+        "time step",
+    ] {
+        assert!(
+            doc.descendants()
+                .any(|n| n.text().is_some_and(|t| t.contains(title))),
+            "no panel {title}"
+        );
+    }
+    // Frame 0 and five more: kinetic, potential, internal, total, mean and
+    // max density error, max speed.
+    let lines = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .filter(|n| {
+            n.attribute("points")
+                .is_some_and(|p| p.split_whitespace().count() == 6)
+        })
+        .count();
+    assert!(lines >= 7, "{lines} series of six points");
+    // Five steps' dots (and one in the legend).
+    let dots = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("circle"))
+        .count();
+    assert_eq!(dots, 6, "{dots} dots");
+
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = eddy(&["plot", empty.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("has no statistics"), "{err}");
 }

@@ -83,3 +83,79 @@ impl StatsCsv {
         self.rows.is_empty()
     }
 }
+
+/// A statistics CSV read back: its header and rows, by column name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StatsTable {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl StatsTable {
+    /// Reads the CSV at `path` (one written by [`StatsCsv`], or any CSV
+    /// with a header line).
+    ///
+    /// # Errors
+    /// If it cannot be read, has no header, or a row has another number
+    /// of fields than the header.
+    pub fn read(path: &Path) -> Result<Self, IoError> {
+        let text = std::fs::read_to_string(path).map_err(|e| IoError::new(path, e))?;
+        let bad = |message: String| {
+            IoError::new(
+                path,
+                std::io::Error::new(std::io::ErrorKind::InvalidData, message),
+            )
+        };
+        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+        let header: Vec<String> = lines
+            .next()
+            .ok_or_else(|| bad("empty: no header line".into()))?
+            .split(',')
+            .map(str::to_owned)
+            .collect();
+        let rows = lines
+            .enumerate()
+            .map(|(k, line)| {
+                let row: Vec<String> = line.split(',').map(str::to_owned).collect();
+                if row.len() == header.len() {
+                    Ok(row)
+                } else {
+                    Err(bad(format!(
+                        "line {}: {} fields where the header has {}",
+                        k + 2,
+                        row.len(),
+                        header.len()
+                    )))
+                }
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(StatsTable { header, rows })
+    }
+
+    /// Rows read.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Column `name` as text (`None` if there is no such column).
+    pub fn text(&self, name: &str) -> Option<Vec<&str>> {
+        let k = self.header.iter().position(|h| h == name)?;
+        Some(self.rows.iter().map(|r| r[k].as_str()).collect())
+    }
+
+    /// Column `name` as numbers (`None` if there is no such column; a
+    /// field that is not a number reads as NaN).
+    pub fn numbers(&self, name: &str) -> Option<Vec<f64>> {
+        Some(
+            self.text(name)?
+                .into_iter()
+                .map(|v| v.trim().parse().unwrap_or(f64::NAN))
+                .collect(),
+        )
+    }
+}

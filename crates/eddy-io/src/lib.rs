@@ -44,7 +44,7 @@ mod vtk;
 
 pub use atomic::write_atomic;
 pub use checkpoint::{Checkpoint, read_checkpoint, write_checkpoint};
-pub use csv::{HEADER as STATS_HEADER, StatsCsv};
+pub use csv::{HEADER as STATS_HEADER, StatsCsv, StatsTable};
 pub use ply::write_ply;
 pub use stats::FrameStats;
 pub use vtk::{VtkEncoding, read_pvd, write_pvd, write_vtp};

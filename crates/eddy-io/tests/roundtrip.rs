@@ -152,6 +152,16 @@ fn ply_and_csv() {
     assert!((v[0] + v[1] + v[2] - v[3]).abs() <= 1e-9 * v[3].abs().max(1.0));
     let resumed = StatsCsv::resume(&dir.join("stats.csv"), 2).unwrap();
     assert_eq!(resumed.len(), 2);
+    // Read back by column name.
+    let table = eddy_io::StatsTable::read(&dir.join("stats.csv")).unwrap();
+    assert_eq!(table.len(), 3);
+    assert_eq!(table.numbers("time").unwrap(), [0.0, 1.0, 2.0]);
+    assert_eq!(table.text("dt_limit").unwrap(), ["cfl"; 3]);
+    assert_eq!(table.numbers("total_energy").unwrap()[2], v[3]);
+    assert!(table.numbers("no such column").is_none());
+    std::fs::write(dir.join("bad.csv"), "a,b\n1,2\n3\n").unwrap();
+    let e = eddy_io::StatsTable::read(&dir.join("bad.csv")).unwrap_err();
+    assert!(e.to_string().contains("line 3: 1 fields"), "{e}");
 }
 
 #[test]
