@@ -270,7 +270,7 @@ fn resumable(
             changes.join("\n  ")
         ));
     }
-    let due = f64::from(c.frames) * f64::from(scene.output.frame_time);
+    let due = f64::from(c.frames) * scene.output.frame_time;
     if !(c.time.is_finite() && c.time >= 0.0 && c.time >= due * (1.0 - 1e-9)) {
         return Err(format!(
             "the checkpoint's time {} s does not fit its {} frames of {} s",
@@ -374,7 +374,7 @@ fn simulate(
     let sound = scene.setup.max_speed_of_sound();
     let mut mach_warned = false;
     while written < spec.frames {
-        let target = f64::from(written + 1) * f64::from(spec.frame_time);
+        let target = f64::from(written + 1) * spec.frame_time;
         let mut this_frame = false;
         while sim.time() < target {
             if stop.load(Ordering::SeqCst) {

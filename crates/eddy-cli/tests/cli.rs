@@ -35,7 +35,7 @@ fn run_writes_frames_a_series_and_statistics() {
         .map(|s| s.split('"').next().unwrap().parse().unwrap())
         .collect();
     for (k, t) in times.iter().enumerate() {
-        let due = k as f64 * f64::from(frame_time);
+        let due = k as f64 * frame_time;
         assert!(
             (t - due).abs() <= 1e-12 * due.max(1.0),
             "frame {k} at {t}, due {due}"

@@ -63,7 +63,7 @@ pub struct OutputSpec {
     /// the run ends at `frames × frame_time`).
     pub frames: u32,
     /// Simulated seconds between frames.
-    pub frame_time: f32,
+    pub frame_time: f64,
     /// Formats to write.
     pub formats: Vec<Format>,
     /// Save a checkpoint every this many frames (and after the last).
@@ -189,7 +189,7 @@ pub fn identity_changes(saved: &str, current: &str) -> Vec<String> {
 impl Scene {
     /// The fewest steps its run can take (see [`estimated_steps`]).
     pub fn estimated_steps(&self) -> f64 {
-        let run_time = f64::from(self.output.frames) * f64::from(self.output.frame_time);
+        let run_time = f64::from(self.output.frames) * self.output.frame_time;
         estimated_steps(&self.setup, run_time)
     }
 

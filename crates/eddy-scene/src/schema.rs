@@ -146,7 +146,7 @@ pub struct RawSimulation {
 #[serde(deny_unknown_fields)]
 pub struct RawOutput {
     pub frames: Option<Spanned<u32>>,
-    pub frame_time: Option<Spanned<f32>>,
+    pub frame_time: Option<Spanned<f64>>,
     pub formats: Option<Spanned<Vec<Spanned<String>>>>,
     pub checkpoint_every: Option<Spanned<u32>>,
 }

@@ -35,9 +35,14 @@ impl Ctx<'_> {
         SceneError::at(self.file, self.source, span, message)
     }
 
-    fn positive(&self, name: &str, v: &Spanned<f32>) -> Result<f32, SceneError> {
+    fn positive<T: Copy + Into<f64> + std::fmt::Display>(
+        &self,
+        name: &str,
+        v: &Spanned<T>,
+    ) -> Result<T, SceneError> {
         let x = *v.get_ref();
-        if x.is_finite() && x > 0.0 {
+        let value: f64 = x.into();
+        if value.is_finite() && value > 0.0 {
             Ok(x)
         } else {
             Err(self.error(
@@ -470,7 +475,7 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
     let output = output_of(&ctx, &raw.output)?;
     conflicts(&ctx, sim, raw.tank.as_ref(), &setup)?;
     behind_walls(&ctx, &setup, &particles.positions, &raw.walls)?;
-    let run_time = f64::from(output.frames) * f64::from(output.frame_time);
+    let run_time = f64::from(output.frames) * output.frame_time;
     let emitted = estimated_emission(&setup, run_time);
     if particles.len() as f64 + emitted > MAX_PARTICLES as f64 {
         let span = raw.emitters.first().map_or(0..0, Spanned::span);
@@ -488,9 +493,10 @@ pub(crate) fn build(raw: RawScene, file: &str, source: &str) -> Result<Scene, Sc
             .output
             .frame_time
             .as_ref()
-            .or(sim.dt.as_ref())
-            .or(sim.max_dt.as_ref())
-            .map_or(fluid_span.clone(), Spanned::span);
+            .map(Spanned::span)
+            .or(sim.dt.as_ref().map(Spanned::span))
+            .or(sim.max_dt.as_ref().map(Spanned::span))
+            .unwrap_or(fluid_span.clone());
         return Err(ctx.error(
             span,
             format!(
