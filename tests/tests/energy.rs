@@ -198,7 +198,7 @@ fn every_builtin_scene_keeps_its_energy_over_its_whole_run() {
         // emitters bring: the power at each step's start times its dt.
         let mut worked = 0.0;
         let mut scale = start.abs();
-        let frame = f64::from(scene.output.frame_time);
+        let frame = scene.output.frame_time;
         for k in 1..=scene.output.frames {
             let t = f64::from(k) * frame;
             while sim.time() < t {
