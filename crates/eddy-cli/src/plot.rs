@@ -58,6 +58,12 @@ pub fn plot(args: &PlotArgs) -> ExitCode {
 }
 
 fn draw(args: &PlotArgs) -> Result<PathBuf, String> {
+    if !args.run.exists() {
+        return Err(format!(
+            "{}: no such run folder or statistics file (a run writes its folder with `eddy run SCENE --out DIR`; the default is out/<scene>)",
+            args.run.display()
+        ));
+    }
     let csv = if args.run.is_dir() {
         args.run.join("stats.csv")
     } else {

@@ -531,4 +531,8 @@ fn plot_draws_every_frame_of_a_runs_statistics() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("has no statistics"), "{err}");
+    let o = eddy(&["plot", dir.join("nowhere").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no such run folder"), "{err}");
 }
