@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use eddy_io::StatsTable;
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 /// Options of `eddy plot`.
@@ -191,14 +191,21 @@ fn lines(
             .label(*name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
     }
+    Ok(legend(&mut chart)?)
+}
+
+/// A panel's legend, in its upper right corner.
+fn legend<'a, 'b: 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, SVGBackend<'b>, CT>,
+) -> Result<(), String> {
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .position(SeriesLabelPosition::UpperRight)
         .label_font(("sans-serif", 13))
-        .draw()?;
-    Ok(())
+        .draw()
+        .map_err(|e| e.to_string())
 }
 
 /// `dt` (in ms) against time, each frame's point coloured by the bound
@@ -247,12 +254,5 @@ fn steps(
             .label(name)
             .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font(("sans-serif", 13))
-        .draw()?;
-    Ok(())
+    Ok(legend(&mut chart)?)
 }
