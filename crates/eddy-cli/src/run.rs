@@ -47,8 +47,9 @@ pub struct RunArgs {
     /// Continue from the checkpoint in the output folder.
     #[arg(long)]
     resume: bool,
-    /// How `.vtp` frames hold their arrays: `binary` (raw, appended: a
-    /// third of the size) or `ascii` (text, readable by eye).
+    /// How `.vtp` frames hold their arrays: `binary` (base64 inside the
+    /// XML, the numbers to the bit, about 60 % of the text's size) or
+    /// `ascii` (text, readable by eye).
     #[arg(long, value_parser = vtk_encoding, default_value = "binary")]
     vtk: VtkEncoding,
 }
