@@ -26,7 +26,7 @@ impl VtkEncoding {
     /// Every encoding, the default first.
     pub const ALL: [VtkEncoding; 2] = [VtkEncoding::Binary, VtkEncoding::Ascii];
 
-    /// The name a scene file or the command line uses.
+    /// The name the command line uses (`eddy run --vtk`).
     pub const fn name(self) -> &'static str {
         match self {
             VtkEncoding::Binary => "binary",
