@@ -32,7 +32,13 @@ fn every_builtin_scene_runs_with_every_structure() {
                 continue;
             }
             let path = dir.join(format!("{name}.vtp"));
-            eddy_io::write_vtp(&path, state, time, eddy_io::VtkEncoding::Ascii).unwrap();
+            eddy_io::write_vtp(
+                &path,
+                state,
+                &eddy_io::FrameMeta::at(time),
+                eddy_io::VtkEncoding::Ascii,
+            )
+            .unwrap();
             let text = std::fs::read_to_string(&path).unwrap();
             let doc = roxmltree::Document::parse(&text).unwrap();
             let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).unwrap();

@@ -4,7 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use eddy_io::{FrameStats, StatsCsv, VtkEncoding, read_pvd, write_ply, write_pvd, write_vtp};
+use eddy_io::{
+    FrameMeta, FrameStats, StatsCsv, VtkEncoding, read_pvd, write_ply, write_pvd, write_vtp,
+};
 use eddy_scene::{Format, Scene};
 use eddy_solvers::{Energy, FluidParams, Particles, StepReport};
 use glam::Vec3;
@@ -24,11 +26,13 @@ pub struct FrameWriter<'a> {
     csv: StatsCsv,
     fluids: Vec<FluidParams>,
     gravity: Vec3,
+    /// What every frame says besides its time.
+    meta: FrameMeta,
 }
 
 impl<'a> FrameWriter<'a> {
     /// The writer of `scene`'s frames into `out` (`.vtp` frames encoded
-    /// as `vtk` says), where frames `0..=done`
+    /// as `vtk` says, each naming `tank` as its tank), where frames `0..=done`
     /// exist already (a resumed run: the series and statistics keep theirs
     /// and drop anything after), or none (`done` is `None`).
     ///
@@ -36,7 +40,7 @@ impl<'a> FrameWriter<'a> {
     /// If the earlier run's series or statistics cannot be read.
     pub fn open(
         scene: &'a Scene,
-        (out, vtk): (&'a Path, VtkEncoding),
+        (out, vtk, tank): (&'a Path, VtkEncoding, Option<[Vec3; 2]>),
         done: Option<u32>,
     ) -> Result<Self, String> {
         let formats = &scene.output.formats;
@@ -64,6 +68,11 @@ impl<'a> FrameWriter<'a> {
             csv,
             fluids: scene.setup.fluids(),
             gravity: scene.setup.potential_gravity(),
+            meta: FrameMeta {
+                time: 0.0,
+                tank,
+                spacing: Some(scene.setup.spacing),
+            },
         })
     }
 
@@ -84,7 +93,8 @@ impl<'a> FrameWriter<'a> {
         let name = frame_name(k);
         if self.formats.contains(&Format::Vtk) {
             let file = format!("{name}.vtp");
-            write_vtp(&self.out.join(&file), state, time, self.vtk).map_err(|e| e.to_string())?;
+            let meta = FrameMeta { time, ..self.meta };
+            write_vtp(&self.out.join(&file), state, &meta, self.vtk).map_err(|e| e.to_string())?;
             self.series.push((time, file));
             write_pvd(&self.pvd_path, &self.series).map_err(|e| e.to_string())?;
         }

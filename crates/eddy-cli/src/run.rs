@@ -222,6 +222,8 @@ pub fn run(args: &RunArgs) -> ExitCode {
         return ExitCode::SUCCESS;
     }
     let first_frame = checkpoint.as_ref().map_or(0, |c| c.frames);
+    // The scene's start, resumed or not, frames every picture of the run.
+    let tank = scene.setup.tank_bounds(&scene.particles.positions);
     let start = match checkpoint {
         Some(c) => Start::Resume(c),
         None => Start::Fresh(std::mem::take(&mut scene.particles)),
@@ -243,7 +245,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
     match simulate(
         &scene,
         &mut sim,
-        (&out, args.vtk),
+        (&out, args.vtk, tank),
         first_frame,
         &resume_hint,
     ) {
@@ -318,7 +320,7 @@ fn clear_earlier_run(out: &Path, name: &str) {
 fn simulate(
     scene: &Scene,
     sim: &mut Box<dyn Backend>,
-    (out, vtk): (&Path, VtkEncoding),
+    (out, vtk, tank): (&Path, VtkEncoding, Option<[glam::Vec3; 2]>),
     mut written: u32,
     resume_hint: &str,
 ) -> Result<ExitCode, String> {
@@ -339,7 +341,7 @@ fn simulate(
     let spec = &scene.output;
     let formats = &spec.formats;
     let resumed = written > 0 || sim.steps() > 0;
-    let mut frames = FrameWriter::open(scene, (out, vtk), resumed.then_some(written))?;
+    let mut frames = FrameWriter::open(scene, (out, vtk, tank), resumed.then_some(written))?;
     let mut budget = {
         let masses = sim.particle_masses().to_vec();
         let time = sim.time();

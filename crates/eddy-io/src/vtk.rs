@@ -35,11 +35,37 @@ impl VtkEncoding {
     }
 }
 
+/// What a frame says about itself besides its particles: when it is, and
+/// what a viewer needs to frame and size it (`eddy render` reads both
+/// back; ParaView shows them as field data).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FrameMeta {
+    /// The simulated time, s (field `TimeValue`, which ParaView reads).
+    pub time: f64,
+    /// The tank, `[min, max]`, m (field `TankBounds`): the box a camera
+    /// frames so every frame of a run is seen from the same place.
+    pub tank: Option<[glam::Vec3; 2]>,
+    /// The particles' initial spacing, m (field `ParticleSpacing`): a
+    /// renderer's disc size.
+    pub spacing: Option<f32>,
+}
+
+impl FrameMeta {
+    /// A frame at `time` that says nothing else.
+    pub fn at(time: f64) -> Self {
+        FrameMeta {
+            time,
+            ..FrameMeta::default()
+        }
+    }
+}
+
 /// One point-data array of a frame, in stable-id order.
 enum Values {
     Vectors(Vec<glam::Vec3>),
     Floats(Vec<f32>),
     Ids(Vec<u32>),
+    Bytes(Vec<u8>),
     Int32(Vec<i32>),
     Int64(Vec<i64>),
 }
@@ -49,6 +75,7 @@ impl Values {
         match self {
             Values::Vectors(_) | Values::Floats(_) => "Float32",
             Values::Ids(_) => "UInt32",
+            Values::Bytes(_) => "UInt8",
             Values::Int32(_) => "Int32",
             Values::Int64(_) => "Int64",
         }
@@ -71,6 +98,7 @@ impl Values {
                 .collect(),
             Values::Floats(v) => v.iter().copied().flat_map(f32::to_le_bytes).collect(),
             Values::Ids(v) => v.iter().copied().flat_map(u32::to_le_bytes).collect(),
+            Values::Bytes(v) => v.clone(),
             Values::Int32(v) => v.iter().copied().flat_map(i32::to_le_bytes).collect(),
             Values::Int64(v) => v.iter().copied().flat_map(i64::to_le_bytes).collect(),
         }
@@ -83,6 +111,7 @@ impl Values {
                 .try_for_each(|p| writeln!(w, "{} {} {}", p.x, p.y, p.z)),
             Values::Floats(v) => v.iter().try_for_each(|x| writeln!(w, "{x}")),
             Values::Ids(v) => v.iter().try_for_each(|x| writeln!(w, "{x}")),
+            Values::Bytes(v) => v.iter().try_for_each(|x| writeln!(w, "{x}")),
             Values::Int32(v) => v.iter().try_for_each(|x| writeln!(w, "{x}")),
             Values::Int64(v) => v.iter().try_for_each(|x| writeln!(w, "{x}")),
         }
@@ -91,15 +120,16 @@ impl Values {
 
 /// Writes one frame as VTK XML PolyData: points, one vertex cell per
 /// particle (so ParaView draws them), and point data `velocity`,
-/// `density`, `pressure` and `id`, in stable-id order, the arrays encoded
-/// as `encoding` says (the simulated `time` is a field either way).
+/// `density`, `pressure`, `id` and `fluid`, in stable-id order, the
+/// arrays encoded as `encoding` says; `meta` goes in as field data
+/// (ASCII either way). [`read_vtp`] reads it back.
 ///
 /// # Errors
 /// If the file cannot be written.
 pub fn write_vtp(
     path: &Path,
     particles: &Particles,
-    time: f64,
+    meta: &FrameMeta,
     encoding: VtkEncoding,
 ) -> Result<(), IoError> {
     let slots = particles.slots_by_id();
@@ -113,6 +143,10 @@ pub fn write_vtp(
         ("density", Values::Floats(floats(&p.densities))),
         ("pressure", Values::Floats(floats(&p.pressures))),
         ("id", Values::Ids(slots.iter().map(|&k| p.ids[k]).collect())),
+        (
+            "fluid",
+            Values::Bytes(slots.iter().map(|&k| p.phases[k]).collect()),
+        ),
     ];
     // The vertex cells' indices: 32-bit where they fit (half the bytes).
     let verts = match i32::try_from(n) {
@@ -137,10 +171,29 @@ pub fn write_vtp(
             r#"<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian"{header}>"#
         )?;
         writeln!(w, "<PolyData>")?;
-        writeln!(
-            w,
-            r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{time}</DataArray></FieldData>"#
-        )?;
+        writeln!(w, "<FieldData>")?;
+        let field = |w: &mut dyn Write, name: &str, values: &[f64]| {
+            let text: Vec<String> = values.iter().map(f64::to_string).collect();
+            writeln!(
+                w,
+                r#"<DataArray type="Float64" Name="{name}" NumberOfComponents="{}" NumberOfTuples="1" format="ascii">{}</DataArray>"#,
+                values.len(),
+                text.join(" ")
+            )
+        };
+        field(w, "TimeValue", &[meta.time])?;
+        if let Some([lo, hi]) = meta.tank {
+            let corners: Vec<f64> = [lo, hi]
+                .iter()
+                .flat_map(|c| c.to_array())
+                .map(f64::from)
+                .collect();
+            field(w, "TankBounds", &corners)?;
+        }
+        if let Some(s) = meta.spacing {
+            field(w, "ParticleSpacing", &[f64::from(s)])?;
+        }
+        writeln!(w, "</FieldData>")?;
         writeln!(
             w,
             r#"<Piece NumberOfPoints="{n}" NumberOfVerts="{n}" NumberOfLines="0" NumberOfStrips="0" NumberOfPolys="0">"#

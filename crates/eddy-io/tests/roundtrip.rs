@@ -6,8 +6,8 @@
 use std::path::PathBuf;
 
 use eddy_io::{
-    FrameStats, StatsCsv, VtkEncoding, read_checkpoint, write_atomic, write_checkpoint, write_ply,
-    write_pvd, write_vtp,
+    FrameMeta, FrameStats, StatsCsv, VtkEncoding, read_checkpoint, read_vtp, write_atomic,
+    write_checkpoint, write_ply, write_pvd, write_vtp,
 };
 use eddy_solvers::Particles;
 use glam::Vec3;
@@ -53,7 +53,7 @@ fn vtp_frames_read_back_in_id_order() {
     let dir = temp_dir("vtp");
     let p = shuffled();
     let path = dir.join("frame_0000.vtp");
-    write_vtp(&path, &p, 0.25, VtkEncoding::Ascii).unwrap();
+    write_vtp(&path, &p, &FrameMeta::at(0.25), VtkEncoding::Ascii).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
     let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).unwrap();
@@ -270,11 +270,14 @@ fn binary_and_ascii_frames_hold_the_same_numbers() {
     let dir = temp_dir("binary");
     let p = shuffled();
     let (binary, ascii) = (dir.join("binary.vtp"), dir.join("ascii.vtp"));
-    write_vtp(&binary, &p, 0.25, VtkEncoding::Binary).unwrap();
-    write_vtp(&ascii, &p, 0.25, VtkEncoding::Ascii).unwrap();
+    write_vtp(&binary, &p, &FrameMeta::at(0.25), VtkEncoding::Binary).unwrap();
+    write_vtp(&ascii, &p, &FrameMeta::at(0.25), VtkEncoding::Ascii).unwrap();
     let (b, a) = (read_with_vtkio(&binary), read_with_vtkio(&ascii));
     let names: Vec<&str> = b.iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(names, ["position", "velocity", "density", "pressure", "id"]);
+    assert_eq!(
+        names,
+        ["position", "velocity", "density", "pressure", "id", "fluid"]
+    );
     assert_eq!(b, a, "the same numbers, to the bit");
     // And they are the state's, in id order.
     let slots = p.slots_by_id();
@@ -294,5 +297,46 @@ fn binary_and_ascii_frames_hold_the_same_numbers() {
         "50 particles: binary {} bytes, ascii {}",
         size(&binary),
         size(&ascii)
+    );
+}
+
+#[test]
+fn read_vtp_gives_back_the_state_and_its_meta_in_either_encoding() {
+    let dir = temp_dir("read");
+    let mut p = shuffled();
+    for (k, phase) in p.phases.iter_mut().enumerate() {
+        *phase = (k % 3) as u8;
+    }
+    let meta = FrameMeta {
+        time: 1.0 / 60.0,
+        tank: Some([Vec3::new(-1.0, 0.0, -0.5), Vec3::new(2.0, 1.5, 0.5)]),
+        spacing: Some(0.02),
+    };
+    let slots = p.slots_by_id();
+    for encoding in VtkEncoding::ALL {
+        let path = dir.join(format!("{}.vtp", encoding.name()));
+        write_vtp(&path, &p, &meta, encoding).unwrap();
+        let (back_meta, back) = read_vtp(&path).unwrap();
+        assert_eq!(back_meta, meta, "{encoding:?}");
+        assert_eq!(back.len(), p.len());
+        for (id, &k) in slots.iter().enumerate() {
+            assert_eq!(back.ids[id], p.ids[k]);
+            assert_eq!(back.positions[id], p.positions[k], "{encoding:?}");
+            assert_eq!(back.velocities[id], p.velocities[k]);
+            assert_eq!(back.densities[id], p.densities[k]);
+            assert_eq!(back.pressures[id], p.pressures[k]);
+            assert_eq!(back.phases[id], p.phases[k]);
+        }
+    }
+    // A frame that says nothing about its tank reads back as such.
+    let path = dir.join("bare.vtp");
+    write_vtp(&path, &p, &FrameMeta::at(2.0), VtkEncoding::Binary).unwrap();
+    assert_eq!(read_vtp(&path).unwrap().0, FrameMeta::at(2.0));
+    // Not a frame: a clear error naming the file.
+    std::fs::write(&path, "<VTKFile type=\"UnstructuredGrid\"/>").unwrap();
+    let err = read_vtp(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("bare.vtp") && err.contains("PolyData"),
+        "{err}"
     );
 }

@@ -73,6 +73,41 @@ pub const MAX_FLUIDS: usize = 256;
 pub const DEFAULT_NEIGHBOUR_SKIN: f32 = 0.1;
 
 impl Setup {
+    /// The box the fluid is held in, `[min, max]`, for a viewer to frame:
+    /// along each axis, the axis-aligned walls facing along it, the
+    /// periodic box along periodic axes, and elsewhere the
+    /// extent of the particles at `start` and the emitters' mouths.
+    /// `None` if nothing bounds an axis (no particles, emitters or walls).
+    pub fn tank_bounds(&self, start: &[Vec3]) -> Option<[Vec3; 2]> {
+        let mut lo = Vec3::INFINITY;
+        let mut hi = Vec3::NEG_INFINITY;
+        for &p in start.iter().filter(|p| p.is_finite()) {
+            (lo, hi) = (lo.min(p), hi.max(p));
+        }
+        for e in &self.emitters {
+            (lo, hi) = (lo.min(e.position - e.radius), hi.max(e.position + e.radius));
+        }
+        let mut walls = [[None, None]; 3];
+        for plane in &self.walls.planes {
+            for (axis, side) in walls.iter_mut().enumerate() {
+                let n = plane.normal[axis];
+                if (n.abs() - 1.0).abs() < 1e-6 {
+                    side[usize::from(n < 0.0)] = Some(plane.point[axis]);
+                }
+            }
+        }
+        for (axis, side) in walls.iter().enumerate() {
+            // A wall facing +axis bounds the low side, one facing −axis
+            // the high side.
+            lo[axis] = side[0].unwrap_or(lo[axis]);
+            hi[axis] = side[1].unwrap_or(hi[axis]);
+            if let Some(b) = self.periodic.as_ref().filter(|b| b.axes()[axis]) {
+                (lo[axis], hi[axis]) = (b.min()[axis], b.max()[axis]);
+            }
+        }
+        (lo.is_finite() && hi.is_finite()).then_some([lo, hi])
+    }
+
     /// Gravity as the energy budget counts it: its components along
     /// periodic axes, where a particle can fall for ever, are a body force
     /// that does work (a driven flow) and carry no potential energy.

@@ -105,3 +105,39 @@ fn a_fixed_step_that_does_not_divide_the_frame_time_is_shortened() {
         "{dts:?}"
     );
 }
+
+#[test]
+fn the_tank_a_viewer_frames_is_the_walls_box_closed_by_the_fluid() {
+    let dx = 0.02;
+    let start = [Vec3::new(0.1, 0.05, 0.2), Vec3::new(0.4, 0.5, 0.25)];
+    let mut setup = Setup::new(FluidParams::water(), dx);
+    assert_eq!(
+        setup.tank_bounds(&start),
+        Some(start),
+        "no walls: the fluid"
+    );
+    assert_eq!(setup.tank_bounds(&[]), None, "nothing to frame");
+    setup.walls = Walls::new(
+        Plane::tank(Vec3::ZERO, Vec3::new(1.6, 0.6, 0.3)),
+        BoundaryModel::WallPressure { restitution: 0.0 },
+    );
+    assert_eq!(
+        setup.tank_bounds(&start),
+        Some([Vec3::ZERO, Vec3::new(1.6, 0.6, 0.3)])
+    );
+    // An open top: the fluid's height closes it.
+    setup.walls.planes.retain(|p| p.normal != -Vec3::Y);
+    assert_eq!(
+        setup.tank_bounds(&start),
+        Some([Vec3::ZERO, Vec3::new(1.6, 0.5, 0.3)])
+    );
+    // Periodic along z: the periodic box there.
+    setup.walls.planes.retain(|p| p.normal.z == 0.0);
+    setup.periodic = Some(
+        eddy_spatial::PeriodicBox::new(Vec3::splat(-1.0), Vec3::splat(1.0), [false, false, true])
+            .unwrap(),
+    );
+    let [lo, hi] = setup.tank_bounds(&start).unwrap();
+    assert_eq!((lo.z, hi.z), (-1.0, 1.0));
+    assert_eq!((lo.x, hi.x), (0.0, 1.6));
+}
