@@ -11,6 +11,8 @@ use eddy_scene::{Format, Scene};
 use eddy_solvers::{Energy, FluidParams, Particles, StepReport};
 use glam::Vec3;
 
+use crate::view::RunRenderer;
+
 /// A frame's file name, without its extension.
 pub fn frame_name(k: u32) -> String {
     format!("frame_{k:04}")
@@ -28,6 +30,8 @@ pub struct FrameWriter<'a> {
     gravity: Vec3,
     /// What every frame says besides its time.
     meta: FrameMeta,
+    /// With `eddy run --render`: draws each frame as a PNG.
+    renderer: Option<RunRenderer>,
 }
 
 impl<'a> FrameWriter<'a> {
@@ -73,7 +77,13 @@ impl<'a> FrameWriter<'a> {
                 tank,
                 spacing: Some(scene.setup.spacing),
             },
+            renderer: None,
         })
+    }
+
+    /// The same writer, drawing each frame with `renderer` too.
+    pub fn rendering(self, renderer: Option<RunRenderer>) -> Self {
+        FrameWriter { renderer, ..self }
     }
 
     /// Writes frame `k`, the `state` at `time` (after `last`, the step
@@ -100,6 +110,9 @@ impl<'a> FrameWriter<'a> {
         }
         if self.formats.contains(&Format::Ply) {
             write_ply(&self.out.join(format!("{name}.ply")), state).map_err(|e| e.to_string())?;
+        }
+        if let Some(renderer) = &self.renderer {
+            renderer.draw(k, state, time)?;
         }
         let (fluids, gravity) = (&self.fluids, self.gravity);
         if self.formats.contains(&Format::Csv) {

@@ -6,6 +6,10 @@
 //! eddy run <built-in name | file.toml> [--backend serial|rayon|wgpu]
 //!          [--neighbours uniform|hashed|buckets|sliced|brute] [--frames N]
 //!          [--out DIR] [--resume] [--adapter NAME]
+//!          [--render [--field speed|density|pressure|fluid] ...]
+//! eddy render <run dir | frame.vtp> [--field F] [--size WxH] [--range lo,hi]
+//!          [--eye x,y,z] [--target x,y,z] [--sheet] [--animate] [--out DIR]
+//! eddy surface <run dir | frame.vtp> [--format ply|obj] [--out DIR]
 //! eddy plot <run dir | stats.csv> [--out FILE.svg]
 //! eddy scenes
 //! eddy check <file.toml>
@@ -19,6 +23,7 @@ mod frames;
 mod lock;
 mod plot;
 mod run;
+mod view;
 
 use std::process::ExitCode;
 
@@ -47,6 +52,13 @@ enum Command {
     /// Plot a run's statistics (energy budget, density error, dt and
     /// what decided it, fastest particle) against time, as an SVG.
     Plot(plot::PlotArgs),
+    /// Render a run's frames (or one frame) to PNG on the CPU: shaded
+    /// particle discs coloured by a field, with the time and a colour bar;
+    /// a contact sheet and an animated PNG on request.
+    Render(view::RenderArgs),
+    /// Reconstruct the fluid's surface in a run's frames (or one frame)
+    /// as triangle meshes (PLY or OBJ) for Blender, MeshLab or ParaView.
+    Surface(view::SurfaceArgs),
     /// List the built-in scenes.
     Scenes,
     /// Validate a scene file and print what it would run.
@@ -189,6 +201,8 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Run(args) => run::run(&args),
         Command::Plot(args) => plot::plot(&args),
+        Command::Render(args) => view::render(&args),
+        Command::Surface(args) => view::surface(&args),
         Command::Scenes => {
             for (name, _) in BUILTINS {
                 match Scene::load(name) {

@@ -15,6 +15,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::frames::FrameWriter;
 use crate::lock::OutputLock;
+use crate::view::RunRenderer;
 use crate::{BAD_INPUT, BackendChoice, StructureParser, load};
 
 /// Exit code when the simulation fails.
@@ -52,6 +53,13 @@ pub struct RunArgs {
     /// `ascii` (text, readable by eye).
     #[arg(long, value_parser = vtk_encoding, default_value = "binary")]
     vtk: VtkEncoding,
+    /// Render each frame to `render/frame_kkkk.png` as it is written
+    /// (CPU point splatting; `eddy render` redraws a finished run).
+    #[arg(long)]
+    render: bool,
+    /// How `--render` draws.
+    #[command(flatten, next_help_heading = "Rendering (with --render)")]
+    look: crate::view::LookArgs,
 }
 
 /// A [`VtkEncoding`] by its name.
@@ -224,6 +232,17 @@ pub fn run(args: &RunArgs) -> ExitCode {
     let first_frame = checkpoint.as_ref().map_or(0, |c| c.frames);
     // The scene's start, resumed or not, frames every picture of the run.
     let tank = scene.setup.tank_bounds(&scene.particles.positions);
+    let renderer = if args.render {
+        match RunRenderer::new(&scene, tank, &args.look, &out) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                eprintln!("error: --render: {e}");
+                return ExitCode::from(BAD_INPUT);
+            }
+        }
+    } else {
+        None
+    };
     let start = match checkpoint {
         Some(c) => Start::Resume(c),
         None => Start::Fresh(std::mem::take(&mut scene.particles)),
@@ -245,7 +264,12 @@ pub fn run(args: &RunArgs) -> ExitCode {
     match simulate(
         &scene,
         &mut sim,
-        (&out, args.vtk, tank),
+        Output {
+            dir: &out,
+            vtk: args.vtk,
+            tank,
+            renderer,
+        },
         first_frame,
         &resume_hint,
     ) {
@@ -284,29 +308,37 @@ fn resumable(
 }
 
 /// Removes what an earlier run left in `out` under the names a run
-/// writes (frames, the series, statistics, checkpoint), so a shorter run
-/// does not leave stale frames beside its own series.
+/// writes (frames, the series, statistics, checkpoint, and the frames'
+/// renders in `render/`), so a shorter run does not leave stale frames
+/// beside its own series.
 fn clear_earlier_run(out: &Path, name: &str) {
-    let Ok(entries) = std::fs::read_dir(out) else {
-        return;
-    };
     let pvd = format!("{name}.pvd");
-    let ours = |file: &str| {
-        let frame = file.strip_prefix("frame_").and_then(|rest| {
-            rest.strip_suffix(".vtp")
-                .or_else(|| rest.strip_suffix(".ply"))
-        });
-        frame.is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+    let frame = |file: &str, extensions: &[&str]| {
+        file.strip_prefix("frame_")
+            .and_then(|rest| extensions.iter().find_map(|e| rest.strip_suffix(e)))
+            .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+    };
+    let run_files = |file: &str| {
+        frame(file, &[".vtp", ".ply"])
             || file == pvd
             || file == "stats.csv"
             || file == "checkpoint.bin"
     };
+    let renders = |file: &str| frame(file, &[".png"]);
     let mut removed = 0;
-    for entry in entries.filter_map(Result::ok) {
-        let file = entry.file_name().to_string_lossy().into_owned();
-        let plain = entry.file_type().is_ok_and(|t| t.is_file());
-        if plain && ours(&file) && std::fs::remove_file(entry.path()).is_ok() {
-            removed += 1;
+    for (dir, ours) in [
+        (out.to_path_buf(), &run_files as &dyn Fn(&str) -> bool),
+        (out.join("render"), &renders),
+    ] {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.filter_map(Result::ok) {
+            let file = entry.file_name().to_string_lossy().into_owned();
+            let plain = entry.file_type().is_ok_and(|t| t.is_file());
+            if plain && ours(&file) && std::fs::remove_file(entry.path()).is_ok() {
+                removed += 1;
+            }
         }
     }
     if removed > 0 {
@@ -317,14 +349,27 @@ fn clear_earlier_run(out: &Path, name: &str) {
     }
 }
 
+/// Where and how a run's frames are written.
+struct Output<'a> {
+    /// The output folder.
+    dir: &'a Path,
+    /// How `.vtp` frames hold their arrays.
+    vtk: VtkEncoding,
+    /// The tank every frame names, for viewers to frame.
+    tank: Option<[glam::Vec3; 2]>,
+    /// With `--render`: what draws each frame.
+    renderer: Option<RunRenderer>,
+}
+
 fn simulate(
     scene: &Scene,
     sim: &mut Box<dyn Backend>,
-    (out, vtk, tank): (&Path, VtkEncoding, Option<[glam::Vec3; 2]>),
+    output: Output<'_>,
     mut written: u32,
     resume_hint: &str,
 ) -> Result<ExitCode, String> {
     let first_frame = written;
+    let out = output.dir;
     let identity = scene.identity();
     let checkpoint = out.join("checkpoint.bin");
     let save = |state: &eddy_solvers::Particles, steps: u64, time: f64, frames: u32| {
@@ -341,7 +386,12 @@ fn simulate(
     let spec = &scene.output;
     let formats = &spec.formats;
     let resumed = written > 0 || sim.steps() > 0;
-    let mut frames = FrameWriter::open(scene, (out, vtk, tank), resumed.then_some(written))?;
+    let mut frames = FrameWriter::open(
+        scene,
+        (out, output.vtk, output.tank),
+        resumed.then_some(written),
+    )?
+    .rendering(output.renderer);
     let mut budget = {
         let masses = sim.particle_masses().to_vec();
         let time = sim.time();

@@ -56,18 +56,20 @@ impl Field {
         }
     }
 
-    /// The range a colour map spans for `values` (finite ones only):
-    /// speed from zero (at rest is dark whatever the fastest), the others
-    /// from their least to their largest; never empty.
+    /// The range a colour map spans for `values` (finite ones only): from
+    /// the 0.5th to the 99.5th percentile, so a few spray particles do not
+    /// wash out the rest of the fluid (speed starts from zero: at rest is
+    /// dark whatever the fastest); never empty.
     pub fn range_of(self, values: &[f32]) -> (f32, f32) {
-        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        for &v in values.iter().filter(|v| v.is_finite()) {
-            lo = lo.min(v);
-            hi = hi.max(v);
+        let mut finite: Vec<f32> = values.iter().copied().filter(|v| v.is_finite()).collect();
+        if finite.is_empty() {
+            return (0.0, 1.0);
         }
-        if lo > hi {
-            (lo, hi) = (0.0, 1.0);
-        }
+        let mut at = |q: f32| {
+            let k = ((finite.len() - 1) as f32 * q).round() as usize;
+            *finite.select_nth_unstable_by(k, f32::total_cmp).1
+        };
+        let (mut lo, mut hi) = (at(0.005), at(0.995));
         if self == Field::Speed {
             lo = 0.0;
         }

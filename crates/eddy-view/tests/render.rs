@@ -302,3 +302,22 @@ fn animations_and_contact_sheets_hold_every_frame() {
     assert!(contact_sheet(&[], 3, 2, BACKGROUND).is_err());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn colour_ranges_ignore_a_few_outliers() {
+    let mut speeds: Vec<f32> = (0..1000).map(|k| k as f32 / 1000.0).collect();
+    speeds.extend([50.0, 80.0, f32::NAN]);
+    let (lo, hi) = Field::Speed.range_of(&speeds);
+    assert_eq!(lo, 0.0);
+    assert!((0.98..1.0).contains(&hi), "{hi}");
+    let densities: Vec<f32> = (0..1000).map(|k| 990.0 + k as f32 / 50.0).collect();
+    let (lo, hi) = Field::Density.range_of(&densities);
+    assert!(
+        (990.0..990.2).contains(&lo) && (1009.8..1010.0).contains(&hi),
+        "{lo} {hi}"
+    );
+    // One value, or none: still a range.
+    let (lo, hi) = Field::Pressure.range_of(&[5.0]);
+    assert!(lo == 5.0 && hi > lo);
+    assert_eq!(Field::Pressure.range_of(&[]), (0.0, 1.0));
+}
