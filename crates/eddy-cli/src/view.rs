@@ -21,10 +21,19 @@ const FAILED: u8 = 1;
 
 /// The frames at `path`: a run's output folder (its `.pvd` series, else
 /// its `frame_*.vtp` in order) or one `.vtp` file; and the run's name
-/// where the series gives one.
+/// where a series beside them gives one.
 fn frames_at(path: &Path) -> Result<(Vec<PathBuf>, Option<String>), String> {
+    let series_name = |dir: &Path| {
+        let entries = std::fs::read_dir(dir).ok()?;
+        let pvd = entries
+            .filter_map(Result::ok)
+            .map(|e| e.path())
+            .find(|p| p.extension().is_some_and(|e| e == "pvd"))?;
+        pvd.file_stem().map(|s| s.to_string_lossy().into_owned())
+    };
     if path.is_file() {
-        return Ok((vec![path.to_path_buf()], None));
+        let name = path.parent().and_then(series_name);
+        return Ok((vec![path.to_path_buf()], name));
     }
     if !path.is_dir() {
         return Err(format!("{} does not exist", path.display()));

@@ -122,7 +122,7 @@ impl Values {
 /// particle (so ParaView draws them), and point data `velocity`,
 /// `density`, `pressure`, `id` and `fluid`, in stable-id order, the
 /// arrays encoded as `encoding` says; `meta` goes in as field data
-/// (ASCII either way). [`read_vtp`] reads it back.
+/// (ASCII either way). [`read_vtp`](crate::read_vtp) reads it back.
 ///
 /// # Errors
 /// If the file cannot be written.
