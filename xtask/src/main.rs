@@ -27,6 +27,7 @@ mod bench;
 mod conformance;
 mod machine;
 mod neighbours;
+mod plot;
 mod stability;
 mod timing;
 mod validate;

@@ -35,9 +35,8 @@ pub enum SpatialError {
     /// The structure's cell array would exceed its memory budget.
     #[error(
         "the {structure} would need {cells} cells ({mib:.1} MiB), over its memory budget of \
-         {budget_mib:.1} MiB: the particles span too large a domain for dense cells. \
-         Use the hashed grid (fixed memory, any domain) or the sliced grid (memory follows the fluid), \
-         or raise the budget"
+         {budget_mib:.1} MiB: {}",
+        grid_advice(*structure)
     )]
     GridTooLarge {
         /// Which structure refused.
@@ -63,4 +62,16 @@ pub enum SpatialError {
         /// What is wrong and what is allowed.
         reason: String,
     },
+}
+
+/// What to do when `structure`'s cells exceed their budget.
+fn grid_advice(structure: StructureKind) -> &'static str {
+    if structure == StructureKind::Sliced {
+        "its slices' boxes span fluid far apart across each slice. Use the hashed grid \
+         (fixed memory, any domain), or raise the budget"
+    } else {
+        "the particles span too large a domain for dense cells. Use the hashed grid \
+         (fixed memory, any domain) or the sliced grid (memory follows the fluid), \
+         or raise the budget"
+    }
 }

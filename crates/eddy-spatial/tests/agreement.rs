@@ -33,9 +33,12 @@ fn check_all(points: &[Vec3], h: f32, refusal_allowed: bool) {
                 check_renumbering(&s, points, h);
             }
             Err(e) => {
-                let dense = matches!(kind, StructureKind::Uniform | StructureKind::Buckets);
+                let dense = matches!(
+                    kind,
+                    StructureKind::Uniform | StructureKind::Buckets | StructureKind::Sliced
+                );
                 assert!(refusal_allowed && dense, "{kind} failed: {e}");
-                assert!(e.contains("hashed") && e.contains("sliced"), "{e}");
+                assert!(e.contains("hashed grid") && e.contains("budget"), "{e}");
             }
         }
     }
@@ -208,4 +211,78 @@ proptest! {
         let truth = naive_sets(&points, 0.5);
         check_structure(&AnyStructure::Buckets(buckets), &points, 0.5, &truth);
     }
+}
+
+/// Every structure agrees with the naive truth on every distribution of
+/// the neighbour study (`samples::Distribution`); the dense ones may
+/// refuse the far-apart drops and the widest spray, saying what to use.
+fn check_distribution(d: samples::Distribution, n: usize) {
+    let dx = 0.02;
+    let points = d.points(n, dx);
+    assert!(
+        points.len() >= n,
+        "{}: {} points for {n}",
+        d.name(),
+        points.len()
+    );
+    let sparse = matches!(
+        d,
+        samples::Distribution::Drops | samples::Distribution::Spray100
+    );
+    check_all(&points, 2.0 * dx, sparse);
+}
+
+#[test]
+fn every_structure_agrees_on_every_study_distribution() {
+    for d in samples::Distribution::ALL {
+        check_distribution(d, 2000);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(6))]
+    #[test]
+    fn every_structure_agrees_on_study_distributions_of_any_size(
+        which in 0..samples::Distribution::ALL.len(),
+        n in 50usize..3000,
+    ) {
+        check_distribution(samples::Distribution::ALL[which], n);
+    }
+}
+
+#[test]
+fn study_distributions_are_what_they_say() {
+    use samples::Distribution as D;
+    let dx = 0.02;
+    let bounds = |p: &[Vec3]| {
+        p.iter()
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let dense = D::Dense.points(16_000, dx);
+    assert_eq!(dense.len(), 16_000);
+    let (lo, hi) = bounds(&D::Spray10.points(16_000, dx));
+    let (dlo, dhi) = bounds(&dense);
+    let ratio = (hi - lo) / (dhi - dlo + dx);
+    assert!(
+        ratio.min_element() > 9.0 && ratio.max_element() < 10.1,
+        "{ratio}"
+    );
+    // The drops: eight balls 10⁴ spacings apart.
+    let (lo, hi) = bounds(&D::Drops.points(8_000, dx));
+    assert!(
+        ((hi - lo).min_element() / dx - 1e4).abs() < 40.0,
+        "{}",
+        hi - lo
+    );
+    // The sheet is one layer thick.
+    let (lo, hi) = bounds(&D::Sheet.points(10_000, dx));
+    assert_eq!(lo.y, hi.y);
+    // The mid-flow dam break tiles its fixture: 3,456 k³ particles.
+    assert_eq!(D::DamBreak.points(3_456, dx).len(), 3_456);
+    assert_eq!(D::DamBreak.points(3_457, dx).len(), 3_456 * 8);
+    // The same points every call.
+    assert_eq!(D::Random.points(1_000, dx), D::Random.points(1_000, dx));
+    assert!("fog".parse::<D>().unwrap_err().contains("dense, dam-break"));
 }
