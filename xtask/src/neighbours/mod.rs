@@ -377,8 +377,24 @@ pub fn run(args: &Args) -> Result<(), String> {
             }
         }
     }
+    let list = |v: &[usize]| v.iter().map(usize::to_string).collect::<Vec<_>>().join(",");
+    let mut command = String::new();
+    if args.quick {
+        command.push_str(" --quick");
+    }
+    if let Some(d) = args.distribution {
+        command.push_str(&format!(" --distribution {}", d.name()));
+    }
+    command.push_str(&format!(
+        " --sizes {} --threads {} --repeats {repeats}",
+        list(&sizes),
+        list(&threads)
+    ));
+    if let Some(dir) = &args.out {
+        command.push_str(&format!(" --out {}", dir.display()));
+    }
     let setting = report::Setting {
-        quick: args.quick,
+        command,
         repeats,
         distributions: &distributions,
     };
