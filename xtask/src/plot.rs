@@ -103,11 +103,13 @@ pub fn log_log(path: &Path, plot: &LogLog<'_>) -> Result<(), String> {
         }
         .map_err(|x| e(&x))?;
         // The legend shows each series' own marker.
-        series.label(name.clone()).legend(move |(x, y)| match k % 3 {
-            0 => Circle::new((x + 8, y), 4, colour.filled()).into_dyn(),
-            1 => TriangleMarker::new((x + 8, y), 5, colour.filled()).into_dyn(),
-            _ => Cross::new((x + 8, y), 4, colour.stroke_width(2)).into_dyn(),
-        });
+        series
+            .label(name.clone())
+            .legend(move |(x, y)| match k % 3 {
+                0 => Circle::new((x + 8, y), 4, colour.filled()).into_dyn(),
+                1 => TriangleMarker::new((x + 8, y), 5, colour.filled()).into_dyn(),
+                _ => Cross::new((x + 8, y), 4, colour.stroke_width(2)).into_dyn(),
+            });
     }
     if let Some((name, front)) = &plot.front {
         let mut front: Vec<(f64, f64)> = front.iter().filter(drawable).copied().collect();

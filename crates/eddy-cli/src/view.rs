@@ -12,6 +12,7 @@ use eddy_view::{
     BACKGROUND, Field, Image, Render, SurfaceParams, contact_sheet, reconstruct, write_apng,
 };
 use glam::Vec3;
+use rayon::prelude::*;
 
 use crate::BAD_INPUT;
 use crate::frames::frame_name;
@@ -278,21 +279,26 @@ fn draw_frames(args: &RenderArgs) -> Result<(), (u8, String)> {
     std::fs::create_dir_all(&out)
         .map_err(|e| failed(format!("cannot create {}: {e}", out.display())))?;
     let keep = args.sheet || args.animate;
+    // Frames are drawn on every core, each read, drawn and written on
+    // its own (the images kept, in order, only for a sheet or animation).
+    let drawn: Vec<Result<Option<Image>, (u8, String)>> = frames
+        .par_iter()
+        .map(|file| {
+            let (meta, particles) = read(file).map_err(failed)?;
+            let image = render.draw(&particles, meta.time);
+            let stem = file
+                .file_stem()
+                .map_or_else(|| "frame".into(), |s| s.to_string_lossy().into_owned());
+            let png = out.join(format!("{stem}.png"));
+            image.write_png(&png).map_err(|e| failed(e.to_string()))?;
+            Ok(keep.then_some(image))
+        })
+        .collect();
     let mut images = Vec::new();
-    let mut written = Vec::new();
-    for file in &frames {
-        let (meta, particles) = read(file).map_err(failed)?;
-        let image = render.draw(&particles, meta.time);
-        let stem = file
-            .file_stem()
-            .map_or_else(|| "frame".into(), |s| s.to_string_lossy().into_owned());
-        let png = out.join(format!("{stem}.png"));
-        image.write_png(&png).map_err(|e| failed(e.to_string()))?;
-        written.push(png);
-        if keep {
-            images.push(image);
-        }
+    for d in drawn {
+        images.extend(d?);
     }
+    let written = frames.len();
     let (lo, hi) = render.range;
     let what = if render.field.is_categorical() {
         "by fluid".to_string()
@@ -304,11 +310,7 @@ fn draw_frames(args: &RenderArgs) -> Result<(), (u8, String)> {
             eddy_view::tick(hi)
         )
     };
-    println!(
-        "rendered {} frames ({what}) into {}",
-        written.len(),
-        out.display()
-    );
+    println!("rendered {written} frames ({what}) into {}", out.display());
     if args.sheet {
         let picked = spread(&images, 12);
         let sheet = contact_sheet(&picked, 4, 2, BACKGROUND).map_err(|e| failed(e.to_string()))?;
