@@ -213,15 +213,30 @@ fn particle_bounds(p: &Particles) -> Option<[Vec3; 2]> {
     Some([lo, hi])
 }
 
-/// Runs `eddy render`.
-pub fn render(args: &RenderArgs) -> ExitCode {
-    match draw_frames(args) {
+/// A command's outcome as its exit code, printing the error.
+fn finish(outcome: Result<(), (u8, String)>) -> ExitCode {
+    match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err((code, message)) => {
             eprintln!("error: {message}");
             ExitCode::from(code)
         }
     }
+}
+
+/// Where a command's files go by default: `sub/` in a run's folder, or
+/// beside a frame file.
+fn default_out(path: &Path, sub: &str) -> PathBuf {
+    if path.is_dir() {
+        path.join(sub)
+    } else {
+        path.parent().unwrap_or(Path::new(".")).to_path_buf()
+    }
+}
+
+/// Runs `eddy render`.
+pub fn render(args: &RenderArgs) -> ExitCode {
+    finish(draw_frames(args))
 }
 
 fn draw_frames(args: &RenderArgs) -> Result<(), (u8, String)> {
@@ -269,13 +284,10 @@ fn draw_frames(args: &RenderArgs) -> Result<(), (u8, String)> {
         .look
         .render(bounds, range.unwrap_or((0.0, 1.0)), radius, name)
         .map_err(bad)?;
-    let out = args.out.clone().unwrap_or_else(|| {
-        if args.path.is_dir() {
-            args.path.join("render")
-        } else {
-            args.path.parent().unwrap_or(Path::new(".")).to_path_buf()
-        }
-    });
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&args.path, "render"));
     std::fs::create_dir_all(&out)
         .map_err(|e| failed(format!("cannot create {}: {e}", out.display())))?;
     let keep = args.sheet || args.animate;
@@ -434,26 +446,17 @@ pub struct SurfaceArgs {
 
 /// Runs `eddy surface`.
 pub fn surface(args: &SurfaceArgs) -> ExitCode {
-    match mesh_frames(args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err((code, message)) => {
-            eprintln!("error: {message}");
-            ExitCode::from(code)
-        }
-    }
+    finish(mesh_frames(args))
 }
 
 fn mesh_frames(args: &SurfaceArgs) -> Result<(), (u8, String)> {
     let bad = |m: String| (BAD_INPUT, m);
     let failed = |m: String| (FAILED, m);
     let (frames, _) = frames_at(&args.path).map_err(bad)?;
-    let out = args.out.clone().unwrap_or_else(|| {
-        if args.path.is_dir() {
-            args.path.join("surface")
-        } else {
-            args.path.parent().unwrap_or(Path::new(".")).to_path_buf()
-        }
-    });
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&args.path, "surface"));
     std::fs::create_dir_all(&out)
         .map_err(|e| failed(format!("cannot create {}: {e}", out.display())))?;
     let start = std::time::Instant::now();

@@ -1,6 +1,6 @@
 //! Error against wall time, log–log, one marker shape and colour per
 //! configuration family (joined across resolution levels), the Pareto
-//! front as a dashed line (the shared [`log_log`](crate::plot::log_log)).
+//! front as a dashed line (the shared [`crate::plot::log_log`]).
 
 use std::path::Path;
 
