@@ -202,8 +202,12 @@ fn scene_rows(
             ms: start.elapsed().as_secs_f64() * 1e3,
         });
 
-        if let Some(gpu) = gpu {
-            gpu_rows(name, (&s, particles), gpu, rows)?;
+        match gpu {
+            Some(gpu) if kind.on_gpu() => gpu_rows(name, (&s, particles), gpu, rows)?,
+            Some(_) => {
+                println!("  {name}: the {kind} has no GPU version; its wgpu rows are not run")
+            }
+            None => {}
         }
 
         // Brute force is the reference for neighbour sets.

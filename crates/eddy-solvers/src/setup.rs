@@ -448,7 +448,7 @@ impl Setup {
             StructureKind::Sliced => {
                 SliceLayout::fit_box(&SlicedGridConfig::default(), &aabb, support)?;
             }
-            StructureKind::BruteForce | StructureKind::Hashed => {}
+            StructureKind::BruteForce | StructureKind::Hashed | StructureKind::Compact => {}
         }
         Ok(())
     }

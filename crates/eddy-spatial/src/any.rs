@@ -1,4 +1,4 @@
-//! One value that is any of the five structures, for code that picks the
+//! One value that is any of the six structures, for code that picks the
 //! structure at run time (a scene file, a command-line flag, a sweep).
 
 use std::borrow::Cow;
@@ -7,8 +7,8 @@ use glam::Vec3;
 
 use crate::Schedule;
 use crate::{
-    BruteForce, Buckets, HashedGrid, Neighbour, NeighbourSearch, QueryStats, SlicedGrid,
-    SpatialError, StructureKind, UniformGrid,
+    BruteForce, Buckets, CompactHashGrid, HashedGrid, Neighbour, NeighbourSearch, QueryStats,
+    SlicedGrid, SpatialError, StructureKind, UniformGrid,
 };
 
 /// Any neighbour structure, chosen at run time. Dispatch is a `match`, so
@@ -41,6 +41,8 @@ pub enum AnyStructure {
     Buckets(Buckets),
     /// [`SlicedGrid`].
     Sliced(SlicedGrid),
+    /// [`CompactHashGrid`].
+    Compact(CompactHashGrid),
 }
 
 impl AnyStructure {
@@ -52,6 +54,7 @@ impl AnyStructure {
             StructureKind::Hashed => AnyStructure::Hashed(HashedGrid::default()),
             StructureKind::Buckets => AnyStructure::Buckets(Buckets::default()),
             StructureKind::Sliced => AnyStructure::Sliced(SlicedGrid::default()),
+            StructureKind::Compact => AnyStructure::Compact(CompactHashGrid::default()),
         }
     }
 }
@@ -64,6 +67,7 @@ macro_rules! dispatch {
             AnyStructure::Hashed($s) => $body,
             AnyStructure::Buckets($s) => $body,
             AnyStructure::Sliced($s) => $body,
+            AnyStructure::Compact($s) => $body,
         }
     };
 }

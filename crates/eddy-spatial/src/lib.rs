@@ -1,5 +1,5 @@
 //! Neighbour search for particle methods: "the particles within `h` of
-//! particle `i`, or of a point", answered by five classic structures behind
+//! particle `i`, or of a point", answered by six structures behind
 //! one trait, [`NeighbourSearch`]. It knows nothing of SPH: positions in,
 //! indices and offsets out.
 //!
@@ -10,6 +10,7 @@
 //! | [`HashedGrid`] | PhysX SPH | fixed (64³ cells) | no | yes, filtered and counted |
 //! | [`Buckets`] | Harada 2007 | grows with the domain's volume | yes: a voxel keeps 4 particles | no |
 //! | [`SlicedGrid`] | Harada 2007b | follows the fluid | no | no |
+//! | [`CompactHashGrid`] | Ihmsen et al. 2011 | follows the particles (occupied cells only, in Z-order) | no | no |
 //!
 //! Every structure builds from a slice of positions and a support radius,
 //! rebuilds in place reusing its allocations, answers queries from many
@@ -66,6 +67,7 @@ mod brute;
 mod buckets;
 mod cell_grid;
 mod closest;
+mod compact;
 mod counting_sort;
 mod error;
 mod geometry;
@@ -83,6 +85,7 @@ pub use brute::BruteForce;
 pub use buckets::{Buckets, BucketsConfig, VoxelSide};
 pub use cell_grid::{CellGrid, CellLayout};
 pub use closest::closest_pair;
+pub use compact::{CompactHashConfig, CompactHashGrid, CompactLayout, morton};
 pub use error::SpatialError;
 pub use geometry::{Aabb, CellGeometry};
 pub use hashed::{HashLayout, HashedGrid, HashedGridConfig};

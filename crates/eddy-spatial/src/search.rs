@@ -81,7 +81,7 @@ impl Schedule {
     }
 }
 
-/// The five neighbour structures, by name.
+/// The six neighbour structures, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum StructureKind {
     /// [`BruteForce`](crate::BruteForce): every pair, the reference.
@@ -94,17 +94,28 @@ pub enum StructureKind {
     Buckets,
     /// [`SlicedGrid`](crate::SlicedGrid): per-slice bounding boxes (Harada 2007b).
     Sliced,
+    /// [`CompactHashGrid`](crate::CompactHashGrid): occupied cells only, in
+    /// Z-order, through a hash table (Ihmsen et al. 2011). CPU only.
+    Compact,
 }
 
 impl StructureKind {
     /// Every structure, reference first.
-    pub const ALL: [StructureKind; 5] = [
+    pub const ALL: [StructureKind; 6] = [
         StructureKind::BruteForce,
         StructureKind::Uniform,
         StructureKind::Hashed,
         StructureKind::Buckets,
         StructureKind::Sliced,
+        StructureKind::Compact,
     ];
+
+    /// Whether the GPU backend has this structure (all but
+    /// [`Compact`](StructureKind::Compact), whose hash-table probing has no
+    /// WGSL version yet).
+    pub const fn on_gpu(self) -> bool {
+        !matches!(self, StructureKind::Compact)
+    }
 
     /// The short name used on command lines and in scene files.
     pub const fn name(self) -> &'static str {
@@ -114,6 +125,7 @@ impl StructureKind {
             StructureKind::Hashed => "hashed",
             StructureKind::Buckets => "buckets",
             StructureKind::Sliced => "sliced",
+            StructureKind::Compact => "compact",
         }
     }
 
@@ -125,6 +137,7 @@ impl StructureKind {
             StructureKind::Hashed => "hashed grid",
             StructureKind::Buckets => "bucket grid",
             StructureKind::Sliced => "sliced grid",
+            StructureKind::Compact => "compact hashed grid",
         }
     }
 }
@@ -138,7 +151,7 @@ impl fmt::Display for StructureKind {
 /// The error for an unknown structure name.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "unknown neighbour structure `{0}`; expected one of: brute, uniform, hashed, buckets, sliced"
+    "unknown neighbour structure `{0}`; expected one of: brute, uniform, hashed, buckets, sliced, compact"
 )]
 pub struct UnknownStructure(pub String);
 

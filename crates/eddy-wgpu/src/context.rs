@@ -99,6 +99,11 @@ pub enum GpuError {
         /// The most the GPU takes.
         max: usize,
     },
+    /// The setup's neighbour structure has no GPU version.
+    #[error(
+        "the {0} has no GPU version yet; on the GPU use neighbours = \"uniform\", \"hashed\", \"sliced\", \"buckets\" or \"brute\", or run it with --backend rayon"
+    )]
+    NotOnGpu(eddy_spatial::StructureKind),
     /// The setup was refused, or the simulation diverged.
     #[error(transparent)]
     Setup(#[from] eddy_solvers::SolverError),

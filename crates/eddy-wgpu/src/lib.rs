@@ -1,7 +1,8 @@
 //! Eddy's GPU backend on wgpu — for any GPU vendor (Vulkan, Metal, DX12,
 //! GL). [`GpuBackend`] implements `eddy_solvers::Backend` with the whole
-//! SPH step in WGSL: the neighbour structure built on the GPU (all five
-//! structures: the particles are sorted and reordered by cell every step),
+//! SPH step in WGSL: the neighbour structure built on the GPU (five of the
+//! six structures, all but the compact hashed grid, which is refused by
+//! name: the particles are sorted and reordered by cell every step),
 //! density, pressure, forces, surface tension, fields, Müller and Harada
 //! walls, mirror walls, the three integrators and the maxima that choose `dt` and catch
 //! divergence. It computes the CPU backends' physics within the

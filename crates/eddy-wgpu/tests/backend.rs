@@ -28,7 +28,7 @@ fn setups() -> Vec<(String, Setup, Particles)> {
     let mut out = Vec::new();
     for (name, _) in BUILTINS {
         let scene = Scene::load(name).unwrap();
-        for kind in StructureKind::ALL {
+        for kind in StructureKind::ALL.into_iter().filter(|k| k.on_gpu()) {
             let mut setup = scene.setup.clone();
             setup.neighbours = kind;
             out.push((
@@ -232,6 +232,23 @@ fn too_many_particles_is_an_error_that_names_the_largest_count() {
     let message = err.to_string();
     assert!(message.contains(&max.to_string()), "{message}");
     assert!(message.contains("--backend rayon"), "{message}");
+}
+
+#[test]
+fn a_structure_with_no_gpu_version_is_refused_by_name() {
+    let Some(gpu) = gpu() else { return };
+    let scene = Scene::load("dam-break").unwrap();
+    let mut setup = scene.setup.clone();
+    setup.neighbours = StructureKind::Compact;
+    let Err(err) = GpuBackend::new(setup, scene.particles.clone(), gpu) else {
+        panic!("the compact hashed grid ran on the GPU");
+    };
+    assert!(matches!(err, GpuError::NotOnGpu(StructureKind::Compact)));
+    let message = err.to_string();
+    assert!(
+        message.contains("compact hashed grid") && message.contains("--backend rayon"),
+        "{message}"
+    );
 }
 
 #[test]

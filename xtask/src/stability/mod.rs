@@ -340,6 +340,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     for case in &all {
         for preset in ModelPreset::ALL {
             for &backend in &backends {
+                // A structure with no GPU version is no GPU case.
+                if backend == BackendKind::Wgpu && !case.setup.neighbours.on_gpu() {
+                    continue;
+                }
                 let mut setup = case.setup.clone();
                 setup.model = preset.model();
                 let max_steps = if backend == BackendKind::Wgpu {

@@ -60,6 +60,7 @@ impl GpuBackend {
         };
         let cells = |d: glam::IVec3| (d.x as usize) * (d.y as usize) * (d.z as usize);
         Ok(match self.kind {
+            StructureKind::Compact => return Err(GpuError::NotOnGpu(self.kind)),
             StructureKind::BruteForce => 1,
             StructureKind::Uniform => {
                 let (g, dims) = DenseLayout::fit_box(&UniformGridConfig::default(), aabb, h)?;

@@ -14,6 +14,9 @@ impl GpuBackend {
         particles: &Particles,
         clock: Clock,
     ) -> Result<Self, GpuError> {
+        if !setup.neighbours.on_gpu() {
+            return Err(GpuError::NotOnGpu(setup.neighbours));
+        }
         let limits = gpu.device().limits();
         let needed = Pipelines::storage_buffers(setup.neighbours.name());
         if limits.max_storage_buffers_per_shader_stage < needed {

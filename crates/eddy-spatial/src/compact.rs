@@ -1,0 +1,232 @@
+//! Compact hashing (Ihmsen, Akinci, Becker & Teschner 2011, the method
+//! behind SPlisHSPlasH's CompactNSearch): only occupied cells are stored,
+//! in the Z-order (Morton order) of their coordinates, and found through a
+//! hash table sized to them.
+
+use glam::{IVec3, Vec3};
+
+use crate::Schedule;
+use crate::cell_grid::{CellGrid, CellLayout};
+use crate::geometry::{Aabb, CellGeometry, check_scale, padded_cell};
+use crate::{SpatialError, StructureKind};
+
+/// Configuration of a [`CompactHashGrid`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompactHashConfig {
+    /// Cell side as a multiple of `h`. Default `1.0`.
+    pub cell_scale: f32,
+}
+
+impl Default for CompactHashConfig {
+    fn default() -> Self {
+        CompactHashConfig { cell_scale: 1.0 }
+    }
+}
+
+/// Bits of a Morton code per axis: cell coordinates below 2²¹.
+const AXIS_BITS: u32 = 21;
+/// A hash-table slot that holds no cell.
+const EMPTY: u32 = u32::MAX;
+
+/// The 21 low bits of `v`, spread to every third bit.
+#[inline(always)]
+fn spread(v: u32) -> u64 {
+    let mut x = u64::from(v) & 0x1f_ffff;
+    x = (x | (x << 32)) & 0x001f_0000_0000_ffff;
+    x = (x | (x << 16)) & 0x001f_0000_ff00_00ff;
+    x = (x | (x << 8)) & 0x100f_00f0_0f00_f00f;
+    x = (x | (x << 4)) & 0x10c3_0c30_c30c_30c3;
+    x = (x | (x << 2)) & 0x1249_2492_4924_9249;
+    x
+}
+
+/// The Morton code of a cell with coordinates in `0..2²¹`: x, y and z
+/// bits interleaved, so cells near in space are near in the order.
+#[inline(always)]
+pub fn morton(c: IVec3) -> u64 {
+    spread(c.x as u32) | (spread(c.y as u32) << 1) | (spread(c.z as u32) << 2)
+}
+
+/// Occupied cells only, numbered in Morton order of their coordinates
+/// (relative to the particles' bounding box), looked up through an
+/// open-addressing hash table of twice their number, by exact key: no
+/// aliasing, and memory that follows the particles, not the domain.
+#[derive(Debug, Clone)]
+pub struct CompactLayout {
+    cell_scale: f32,
+    geometry: CellGeometry,
+    /// The occupied cells' Morton codes, ascending: cell index `k` is
+    /// `keys[k]`.
+    keys: Vec<u64>,
+    /// Slot → cell index, or [`EMPTY`]; a power of two long.
+    table: Vec<u32>,
+}
+
+impl CompactLayout {
+    /// The table slot a key starts probing from (Fibonacci hashing).
+    #[inline(always)]
+    fn slot(&self, key: u64) -> usize {
+        let mask = self.table.len() - 1;
+        ((key.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 29) as usize) & mask
+    }
+
+    /// The index of the occupied cell with Morton code `key`.
+    #[inline(always)]
+    fn find(&self, key: u64) -> Option<u32> {
+        if self.table.is_empty() {
+            return None;
+        }
+        let mask = self.table.len() - 1;
+        let mut s = self.slot(key);
+        loop {
+            let k = self.table[s];
+            if k == EMPTY {
+                return None;
+            }
+            if self.keys[k as usize] == key {
+                return Some(k);
+            }
+            s = (s + 1) & mask;
+        }
+    }
+
+    /// Occupied cells in the last build.
+    pub fn occupied(&self) -> usize {
+        self.keys.len()
+    }
+}
+
+impl CellLayout for CompactLayout {
+    type Config = CompactHashConfig;
+    const KIND: StructureKind = StructureKind::Compact;
+
+    fn check(config: &CompactHashConfig) -> Result<(), SpatialError> {
+        check_scale(Self::KIND, "cell_scale", config.cell_scale)
+    }
+
+    fn unfitted(config: &CompactHashConfig) -> Self {
+        CompactLayout {
+            cell_scale: config.cell_scale,
+            geometry: CellGeometry::default(),
+            keys: Vec::new(),
+            table: Vec::new(),
+        }
+    }
+
+    fn fit(
+        &mut self,
+        positions: &[Vec3],
+        aabb: &Aabb,
+        h: f32,
+        schedule: Schedule,
+    ) -> Result<usize, SpatialError> {
+        self.geometry = CellGeometry::new(aabb.min, padded_cell(h, self.cell_scale, aabb));
+        let span = self.geometry.cells_to_cover(aabb);
+        let limit = f64::from(1u32 << AXIS_BITS);
+        if span.iter().any(|&s| s > limit) {
+            return Err(SpatialError::InvalidConfig {
+                structure: Self::KIND,
+                reason: format!(
+                    "the particles span {span:?} cells, more than the 2^21 a Morton code holds along an axis; use the hashed grid"
+                ),
+            });
+        }
+        let geometry = &self.geometry;
+        let key = |p: &Vec3| morton(geometry.coord(*p));
+        #[cfg(feature = "rayon")]
+        if schedule.is_parallel() {
+            use rayon::prelude::*;
+            self.keys.clear();
+            self.keys.par_extend(positions.par_iter().map(key));
+            self.keys.par_sort_unstable();
+        } else {
+            self.keys.clear();
+            self.keys.extend(positions.iter().map(key));
+            self.keys.sort_unstable();
+        }
+        #[cfg(not(feature = "rayon"))]
+        {
+            let _ = schedule;
+            self.keys.clear();
+            self.keys.extend(positions.iter().map(key));
+            self.keys.sort_unstable();
+        }
+        self.keys.dedup();
+        let size = (2 * self.keys.len()).next_power_of_two().max(2);
+        self.table.clear();
+        self.table.resize(size, EMPTY);
+        let mask = size - 1;
+        for (k, &key) in self.keys.iter().enumerate() {
+            let mut s = self.slot(key);
+            while self.table[s] != EMPTY {
+                s = (s + 1) & mask;
+            }
+            self.table[s] = k as u32;
+        }
+        Ok(self.keys.len())
+    }
+
+    fn geometry(&self) -> &CellGeometry {
+        &self.geometry
+    }
+
+    #[inline(always)]
+    fn index(&self, c: IVec3) -> u32 {
+        // Only asked for cells that hold a particle of the fit.
+        self.find(morton(c)).unwrap_or(EMPTY)
+    }
+
+    #[inline(always)]
+    fn for_each_run(&self, lo: IVec3, hi: IVec3, mut run: impl FnMut(u32, u32)) {
+        let top = IVec3::splat((1 << AXIS_BITS) - 1);
+        let (lo, hi) = (lo.max(IVec3::ZERO), hi.min(top));
+        // Cells next to each other along x are often next to each other in
+        // Morton order too: those are merged into one run.
+        let mut open: Option<(u32, u32)> = None;
+        for z in lo.z..=hi.z {
+            for y in lo.y..=hi.y {
+                for x in lo.x..=hi.x {
+                    let Some(k) = self.find(morton(IVec3::new(x, y, z))) else {
+                        continue;
+                    };
+                    open = match open {
+                        Some((a, b)) if k == b + 1 => Some((a, k)),
+                        Some((a, b)) => {
+                            run(a, b);
+                            Some((k, k))
+                        }
+                        None => Some((k, k)),
+                    };
+                }
+            }
+        }
+        if let Some((a, b)) = open {
+            run(a, b);
+        }
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.keys.capacity() * 8 + self.table.capacity() * 4
+    }
+}
+
+/// Compact hashing (Ihmsen et al. 2011): a counting-sorted grid over the
+/// occupied cells only, numbered in Z-order, so particles sorted by cell
+/// are sorted along a space-filling curve (neighbours near in memory) and
+/// memory follows the particles however large the domain. Cells are
+/// found by their exact Morton code through a hash table: no aliasing.
+///
+/// ```
+/// use eddy_spatial::{CompactHashGrid, NeighbourSearch};
+/// use glam::Vec3;
+///
+/// let mut grid = CompactHashGrid::default();
+/// // Far apart: two occupied cells, however many lie between.
+/// grid.build(&[Vec3::ZERO, Vec3::new(1e4, 0.0, 0.0), Vec3::new(0.3, 0.0, 0.0)], 1.0)?;
+/// let mut found = Vec::new();
+/// grid.for_each_neighbour(0, |n| found.push(n.index));
+/// assert_eq!(found, [2]);
+/// assert_eq!(grid.neighbour_stats(0).aliased, 0);
+/// # Ok::<(), eddy_spatial::SpatialError>(())
+/// ```
+pub type CompactHashGrid = CellGrid<CompactLayout>;
