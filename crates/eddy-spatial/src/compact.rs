@@ -133,21 +133,17 @@ impl CellLayout for CompactLayout {
         }
         let geometry = &self.geometry;
         let key = |p: &Vec3| morton(geometry.coord(*p));
+        self.keys.clear();
         #[cfg(feature = "rayon")]
         if schedule.is_parallel() {
             use rayon::prelude::*;
-            self.keys.clear();
             self.keys.par_extend(positions.par_iter().map(key));
             self.keys.par_sort_unstable();
-        } else {
-            self.keys.clear();
-            self.keys.extend(positions.iter().map(key));
-            self.keys.sort_unstable();
         }
         #[cfg(not(feature = "rayon"))]
-        {
-            let _ = schedule;
-            self.keys.clear();
+        let _ = schedule;
+        // Serially, or without rayon (positions are never empty here).
+        if self.keys.is_empty() {
             self.keys.extend(positions.iter().map(key));
             self.keys.sort_unstable();
         }
