@@ -1,5 +1,5 @@
 // Density by kernel summation (Müller 2003, eq. 3, with the model's
-// density kernel) and pressure from the
+// density kernel), the continuity form's per-particle offset, and pressure from the
 // equation of state: the GPU twin of eddy_solvers::physics::density and
 // FluidParams::pressure.
 
@@ -80,11 +80,24 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgrou
         return;
     }
     let f = fluids[phase[i]];
+    var density = rho[i];
+    if (DENSITY_FORM == DENSITY_CONTINUITY) {
+        // The sum (walls included) plus the particle's offset, anchored at
+        // its first step to read rest density: the twin of
+        // eddy_solvers::physics::continuity_density.
+        var offset = rho_offset[i];
+        if (!is_finite(offset)) {
+            offset = f.rest_density - density;
+            rho_offset[i] = offset;
+        }
+        density = density + offset;
+        rho[i] = density;
+    }
     var p: f32;
     if (f.eos == EOS_LINEAR) {
-        p = f.stiffness * (rho[i] - f.rest_density);
+        p = f.stiffness * (density - f.rest_density);
     } else {
-        p = f.stiffness * (power(rho[i] / f.rest_density, f.gamma) - 1.0);
+        p = f.stiffness * (power(density / f.rest_density, f.gamma) - 1.0);
     }
     if (f.clamp_negative != 0u) {
         p = max(p, 0.0);

@@ -38,6 +38,14 @@ fn gather_phase(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
 }
 
 @compute @workgroup_size(256)
+fn gather_offset(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let k = thread_index(gid, nwg);
+    if (k < params.n) {
+        keys[k] = bitcast<u32>(rho_offset[order[k]]);
+    }
+}
+
+@compute @workgroup_size(256)
 fn gather_ids(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let k = thread_index(gid, nwg);
     if (k < params.n) {

@@ -67,6 +67,8 @@ const PRESSURE_MONAGHAN: u32 = 1u;
 const PRESSURE_RENORMALISED: u32 = 2u;
 const VISCOUS_MULLER: u32 = 0u;
 const VISCOUS_MORRIS: u32 = 1u;
+const DENSITY_SUMMATION: u32 = 0u;
+const DENSITY_CONTINUITY: u32 = 1u;
 // eddy_solvers::ViscousForm::MORRIS_ETA2: Morris's η² / h².
 const MORRIS_ETA2: f32 = 0.0025;
 // eddy_solvers::physics::{SHIFT_TENSILE, SHIFT_MIN_CONCENTRATION}.
@@ -85,6 +87,8 @@ const FIELD_VORTEX: u32 = 1u;
 override PRESSURE_FORM: u32 = PRESSURE_MONAGHAN;
 // The viscous form (eddy_solvers::ViscousForm), overridable the same way.
 override VISCOUS_FORM: u32 = VISCOUS_MORRIS;
+// The density form (eddy_solvers::DensityForm), overridable the same way.
+override DENSITY_FORM: u32 = DENSITY_CONTINUITY;
 
 struct Fluid {
     mass: f32,

@@ -175,7 +175,8 @@ fn check(name: &str) -> ExitCode {
         );
     }
     println!(
-        "  model       density {}, pressure gradient {}, {} pressure force, {} viscosity{}",
+        "  model       {} density by {}, pressure gradient {}, {} pressure force, {} viscosity{}",
+        setup.model.density_form.name(),
         setup.model.density_kernel,
         setup.model.gradient_kernel,
         setup.model.pressure_force.name(),

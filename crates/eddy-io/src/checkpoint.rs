@@ -13,7 +13,8 @@ use crate::{IoError, write_atomic};
 
 const MAGIC: &[u8; 8] = b"EDDYCKPT";
 // 4: a run's frame count starts from its frame at t = 0.
-const VERSION: u32 = 4;
+// 5: each particle's continuity-density offset.
+const VERSION: u32 = 5;
 
 /// FNV-1a, 64 bits: enough to catch a damaged or edited file (it is no
 /// defence against someone who recomputes it).
@@ -54,7 +55,7 @@ pub fn write_checkpoint(
     write_atomic(path, |out| {
         // Into memory first, for the checksum (the state is a few tens of
         // bytes a particle).
-        let mut buffer = Vec::with_capacity(64 + scene.len() + 66 * particles.len());
+        let mut buffer = Vec::with_capacity(64 + scene.len() + 70 * particles.len());
         let w = &mut buffer;
         w.write_all(MAGIC)?;
         w.write_all(&VERSION.to_le_bytes())?;
@@ -74,7 +75,11 @@ pub fn write_checkpoint(
                 w.write_all(&x.to_le_bytes())?;
             }
         }
-        for v in [&particles.densities, &particles.pressures] {
+        for v in [
+            &particles.densities,
+            &particles.pressures,
+            &particles.density_offsets,
+        ] {
             for x in v.iter() {
                 w.write_all(&x.to_le_bytes())?;
             }
@@ -161,7 +166,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, IoError> {
             );
         }
         let mut scalars = Vec::new();
-        for _ in 0..2 {
+        for _ in 0..3 {
             scalars.push(take(4 * n)?.chunks_exact(4).map(f32_of).collect::<Vec<_>>());
         }
         let ids: Vec<u32> = take(4 * n)?.chunks_exact(4).map(u32_of).collect();
@@ -172,7 +177,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, IoError> {
         let (positions, velocities, half_velocities, accelerations) =
             (next_v(), next_v(), next_v(), next_v());
         let mut next_s = || scalars.next().unwrap_or_default();
-        let (densities, pressures) = (next_s(), next_s());
+        let (densities, pressures, density_offsets) = (next_s(), next_s(), next_s());
         Ok(Checkpoint {
             particles: Particles {
                 positions,
@@ -183,6 +188,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, IoError> {
                 accelerations,
                 ids,
                 phases,
+                density_offsets,
             },
             steps,
             time,

@@ -142,6 +142,7 @@ pub struct RawSimulation {
     pub density_kernel: Option<Spanned<String>>,
     pub gradient_kernel: Option<Spanned<String>>,
     pub viscous_form: Option<Spanned<String>>,
+    pub density_form: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -130,12 +130,13 @@ fn tank_scene(simulation: &str, fluid: &str, tank: &str) -> eddy_solvers::Setup 
 #[test]
 fn model_presets_and_kernel_keys() {
     use eddy_solvers::eddy_kernels::KernelKind;
-    use eddy_solvers::{BoundaryModel, ModelPreset, PressureForce, ViscousForm};
+    use eddy_solvers::{BoundaryModel, DensityForm, ModelPreset, PressureForce, ViscousForm};
     // Nothing said: the consistent preset and walls that do no work.
     let s = tank_scene("", "", "");
     assert_eq!(s.model, ModelPreset::Consistent.model());
     assert_eq!(s.model.pressure_force, PressureForce::Monaghan);
     assert_eq!(s.model.viscous_form, ViscousForm::Morris);
+    assert_eq!(s.model.density_form, DensityForm::Continuity);
     assert_eq!(
         s.walls.model,
         BoundaryModel::WallPressure { restitution: 0.0 }
@@ -146,6 +147,7 @@ fn model_presets_and_kernel_keys() {
     assert_eq!(s.model.gradient_kernel, KernelKind::Spiky);
     assert_eq!(s.model.pressure_force, PressureForce::Muller);
     assert_eq!(s.model.viscous_form, ViscousForm::Muller);
+    assert_eq!(s.model.density_form, DensityForm::Summation);
     assert!(matches!(s.walls.model, BoundaryModel::Harada { .. }));
     // Keys override the preset, kernel by kernel and force by force.
     let s = tank_scene(
@@ -176,7 +178,7 @@ fn model_presets_and_kernel_keys() {
 /// parses to its value.
 #[test]
 fn scene_keys_take_the_solvers_own_names() {
-    use eddy_solvers::{BoundaryModel, Integrator, PressureForce, ViscousForm};
+    use eddy_solvers::{BoundaryModel, DensityForm, Integrator, PressureForce, ViscousForm};
     use eddy_spatial::StructureKind;
     for f in PressureForce::ALL {
         let s = tank_scene(&format!("pressure_force = \"{}\"", f.name()), "", "");
@@ -190,6 +192,11 @@ fn scene_keys_take_the_solvers_own_names() {
         let s = tank_scene(&format!("viscous_form = \"{}\"", f.name()), "", "");
         assert_eq!(s.model.viscous_form, f);
         assert_eq!(ViscousForm::from_name(f.name()), Some(f));
+    }
+    for f in DensityForm::ALL {
+        let s = tank_scene(&format!("density_form = \"{}\"", f.name()), "", "");
+        assert_eq!(s.model.density_form, f);
+        assert_eq!(DensityForm::from_name(f.name()), Some(f));
     }
     for i in Integrator::ALL {
         let s = tank_scene(&format!("integrator = \"{}\"", i.name()), "", "");

@@ -75,7 +75,7 @@ pub use exec::{Executor, Serial};
 pub use fields::ForceField;
 pub use integrate::Integrator;
 pub use model::{Model, ModelPreset};
-pub use params::{EquationOfState, FluidParams, PressureForce, ViscousForm};
+pub use params::{DensityForm, EquationOfState, FluidParams, PressureForce, ViscousForm};
 pub use pipeline::Pass;
 pub use setup::{DEFAULT_NEIGHBOUR_SKIN, MAX_FLUIDS, Setup, colliding_blocks, dam_break_benchmark};
 pub use sim::Simulation;

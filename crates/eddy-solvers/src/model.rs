@@ -4,7 +4,7 @@
 
 use eddy_kernels::KernelKind;
 
-use crate::params::{PressureForce, ViscousForm};
+use crate::params::{DensityForm, PressureForce, ViscousForm};
 
 /// The model of one simulation (one neighbour structure, one `h`, so one
 /// choice for every fluid).
@@ -21,6 +21,9 @@ pub struct Model {
     pub pressure_force: PressureForce,
     /// The discrete viscous force (Morris's uses `gradient_kernel`).
     pub viscous_form: ViscousForm,
+    /// The density: the plain sum, or the continuity equation's exact
+    /// integral (the sum plus each particle's offset from its start).
+    pub density_form: DensityForm,
 }
 
 impl Default for Model {
@@ -62,12 +65,15 @@ pub enum ModelPreset {
     /// lattice by the same kernel, its gradient sum is the closest of the
     /// four to exact on `h = 2 dx` (a linear field's gradient 2 % high;
     /// Wendland C2 5 % low, spiky 23 % low, poly6 5 % high, whose gradient
-    /// also vanishes at the centre and lets particles pair up).
+    /// also vanishes at the centre and lets particles pair up). Density is
+    /// the continuity equation's ([`DensityForm::Continuity`]): every
+    /// particle starts at rest density, free surfaces included, so a
+    /// settled tank's top layer carries its own weight.
     #[default]
     Consistent,
     /// Müller, Charypar & Gross 2003 exactly: poly6 density, spiky pressure
     /// gradient, Müller's pressure force `(p_i + p_j)/(2 ρ_j)`, Müller's
-    /// viscosity-kernel Laplacian. Not the
+    /// viscosity-kernel Laplacian, summed density. Not the
     /// gradient of any energy: colliding fluid gains kinetic energy (see
     /// docs/validation.md for what it measures).
     Muller2003,
@@ -98,12 +104,14 @@ impl ModelPreset {
                 gradient_kernel: KernelKind::CubicSpline,
                 pressure_force: PressureForce::Monaghan,
                 viscous_form: ViscousForm::Morris,
+                density_form: DensityForm::Continuity,
             },
             ModelPreset::Muller2003 => Model {
                 density_kernel: KernelKind::Poly6,
                 gradient_kernel: KernelKind::Spiky,
                 pressure_force: PressureForce::Muller,
                 viscous_form: ViscousForm::Muller,
+                density_form: DensityForm::Summation,
             },
         }
     }

@@ -124,6 +124,58 @@ impl PressureForce {
     }
 }
 
+/// How a particle's density follows from the particles around it.
+///
+/// Both are functions of the positions alone, so with one kernel for
+/// density and gradient and Monaghan's force the pressure force is exactly
+/// the gradient of the internal energy either defines and total energy is
+/// conserved (docs/architecture.md, "Models").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DensityForm {
+    /// `ρ_i = Σ_j m_j W(r_ij)` (Müller 2003, eq. 3). A particle at a free
+    /// surface misses the fluid beyond it and reads 15–20 % below rest
+    /// density at rest (its pressure clamped to zero): the top layer then
+    /// carries none of its own weight, and on a lattice the layers below
+    /// settle in equal pairs, each pair's pressure a layer's weight off
+    /// (docs/validation.md).
+    #[default]
+    Summation,
+    /// The continuity equation `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇W(r_ij)`
+    /// (Monaghan 1992, eq. 2.10), integrated exactly: for a kernel of fixed
+    /// support its right side is the time derivative of the sum, so `ρ_i(t)
+    /// = Σ_j m_j W(r_ij(t)) + (ρ0 − Σ_j m_j W(r_ij(t_0)))`, each particle
+    /// starting at its fluid's rest density at its first step `t_0`. The
+    /// bracket is [`Particles::density_offsets`](crate::Particles::density_offsets),
+    /// fixed per particle: a free surface then reads rest density at rest,
+    /// and a settled tank's layers are within 1 % of `ρ0 g (H − y)` at 32
+    /// particles per unit (docs/accuracy.md). No time-integration drift (the
+    /// density is never integrated step by step) and no extra pass: one
+    /// addition per particle. As with any continuity density, a particle
+    /// keeps the offset of where it started: a surface particle carried
+    /// into the bulk reads high and claims more room (up to the 15–20 % it
+    /// lacked at the start), which conserves energy but is not diffused
+    /// away.
+    Continuity,
+}
+
+impl DensityForm {
+    /// Every form.
+    pub const ALL: [DensityForm; 2] = [DensityForm::Summation, DensityForm::Continuity];
+
+    /// The form's name in scene files and reports.
+    pub const fn name(self) -> &'static str {
+        match self {
+            DensityForm::Summation => "summation",
+            DensityForm::Continuity => "continuity",
+        }
+    }
+
+    /// The form named `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+}
+
 /// How viscosity becomes force: which discrete Laplacian of the velocity
 /// the viscous term `(μ/ρ_i) Σ_j V_j L(r_ij) (v_j − v_i)` uses. Both are
 /// pairwise symmetric with `L ≥ 0`, so they conserve momentum and only

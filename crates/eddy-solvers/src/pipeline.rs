@@ -15,7 +15,9 @@ pub enum Pass {
     /// Harada and wall-pressure walls: add `Z_wall(d)` to densities;
     /// mirror walls: add the images' density.
     WallDensity,
-    /// Pressure from the equation of state.
+    /// The continuity density's offsets
+    /// ([`DensityForm::Continuity`](crate::DensityForm::Continuity)), and
+    /// pressure from the equation of state.
     Pressure,
     /// Pressure and viscosity forces, plus gravity.
     Forces,

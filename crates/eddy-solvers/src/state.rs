@@ -24,9 +24,19 @@ pub struct Particles {
     pub ids: Vec<u32>,
     /// Which fluid each particle is (an index into the setup's fluids).
     pub phases: Vec<u8>,
+    /// The continuity density's per-particle offset, kg/m³
+    /// ([`DensityForm::Continuity`](crate::DensityForm::Continuity)): its
+    /// fluid's rest density minus its summed density at its first step,
+    /// added to the sum every step after. [`Particles::UNANCHORED`] until
+    /// that first step, and for good under the summation form.
+    pub density_offsets: Vec<f32>,
 }
 
 impl Particles {
+    /// A [`density_offsets`](Self::density_offsets) entry not yet set: the
+    /// particle has not had a step (any finite offset is a set one).
+    pub const UNANCHORED: f32 = f32::INFINITY;
+
     /// Particles at rest-state-less initial positions and velocities, ids
     /// `0..n` in the given order.
     pub fn new(positions: Vec<Vec3>, velocities: Vec<Vec3>) -> Self {
@@ -40,6 +50,7 @@ impl Particles {
             accelerations: vec![Vec3::ZERO; n],
             ids: (0..n as u32).collect(),
             phases: vec![0; n],
+            density_offsets: vec![Self::UNANCHORED; n],
         }
     }
 
@@ -73,6 +84,7 @@ impl Particles {
         self.densities.push(0.0);
         self.pressures.push(0.0);
         self.accelerations.push(Vec3::ZERO);
+        self.density_offsets.push(Self::UNANCHORED);
     }
 
     /// Checks a saved state before a backend resumes from it: arrays of
@@ -90,6 +102,7 @@ impl Particles {
             self.accelerations.len(),
             self.ids.len(),
             self.phases.len(),
+            self.density_offsets.len(),
         ];
         let mut seen = vec![false; n];
         let ids_ok = self.ids.iter().all(|&id| {
@@ -143,6 +156,7 @@ impl Particles {
         apply(exec, order, &mut self.accelerations);
         apply(exec, order, &mut self.ids);
         apply(exec, order, &mut self.phases);
+        apply(exec, order, &mut self.density_offsets);
     }
 
     /// Slot of each id: `slots[id] = k` (ids are `0..n`).

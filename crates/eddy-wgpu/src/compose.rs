@@ -63,6 +63,9 @@ pub enum Buffer {
     InvKappa,
     /// Particle shifting's terms (`∇C`, `C`) per particle.
     Shift,
+    /// The continuity density's per-particle offsets
+    /// (`eddy_solvers::Particles::density_offsets`).
+    RhoOffset,
 }
 
 impl Buffer {
@@ -96,6 +99,7 @@ impl Buffer {
             Buffer::Stats => "stats",
             Buffer::InvKappa => "inv_kappa",
             Buffer::Shift => "shift",
+            Buffer::RhoOffset => "rho_offset",
         }
     }
 
@@ -106,7 +110,11 @@ impl Buffer {
             Buffer::Pos | Buffer::Vel | Buffer::HalfVel | Buffer::Acc | Buffer::Shift => {
                 "array<vec4<f32>>"
             }
-            Buffer::Rho | Buffer::Prs | Buffer::WallTable | Buffer::InvKappa => "array<f32>",
+            Buffer::Rho
+            | Buffer::Prs
+            | Buffer::WallTable
+            | Buffer::InvKappa
+            | Buffer::RhoOffset => "array<f32>",
             Buffer::Phase
             | Buffer::Ids
             | Buffer::CellStart
@@ -185,14 +193,14 @@ pub const SPH_PASSES: [PassSpec; 8] = [
     PassSpec {
         name: "reorder",
         neighbours: false,
-        reads: &[Pos, Vel, HalfVel, Phase, Ids, Order],
+        reads: &[Pos, Vel, HalfVel, Phase, Ids, Order, RhoOffset],
         writes: &[Acc, Keys],
     },
     PassSpec {
         name: "density",
         neighbours: true,
         reads: &[Pos, Phase, Fluids],
-        writes: &[Rho, Prs, InvKappa],
+        writes: &[Rho, Prs, InvKappa, RhoOffset],
     },
     PassSpec {
         name: "forces",

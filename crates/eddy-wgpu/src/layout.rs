@@ -4,7 +4,7 @@
 //! with naga that sizes and offsets agree.
 
 use bytemuck::{Pod, Zeroable};
-use eddy_solvers::{EquationOfState, Integrator, PressureForce, ViscousForm};
+use eddy_solvers::{DensityForm, EquationOfState, Integrator, PressureForce, ViscousForm};
 
 /// The codes the host writes for the shaders' choices, named as the
 /// constants of `shaders/sph_prelude.wgsl` are (`tests/layout.rs` checks
@@ -22,6 +22,10 @@ pub mod code {
     pub const VISCOUS_MULLER: u32 = 0;
     /// Morris et al.'s Laplacian.
     pub const VISCOUS_MORRIS: u32 = 1;
+    /// The plain density sum.
+    pub const DENSITY_SUMMATION: u32 = 0;
+    /// The continuity equation's exact integral.
+    pub const DENSITY_CONTINUITY: u32 = 1;
     /// Explicit Euler.
     pub const INTEGRATOR_EXPLICIT_EULER: u32 = 0;
     /// Symplectic Euler.
@@ -51,6 +55,14 @@ pub mod code {
         match f {
             ViscousForm::Muller => VISCOUS_MULLER,
             ViscousForm::Morris => VISCOUS_MORRIS,
+        }
+    }
+
+    /// The code of a density form (the `DENSITY_FORM` pipeline constant).
+    pub const fn density_form(f: DensityForm) -> u32 {
+        match f {
+            DensityForm::Summation => DENSITY_SUMMATION,
+            DensityForm::Continuity => DENSITY_CONTINUITY,
         }
     }
 

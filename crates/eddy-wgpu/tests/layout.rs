@@ -121,6 +121,8 @@ fn codes_match_their_wgsl_constants() {
         ("PRESSURE_RENORMALISED", code::PRESSURE_RENORMALISED),
         ("VISCOUS_MULLER", code::VISCOUS_MULLER),
         ("VISCOUS_MORRIS", code::VISCOUS_MORRIS),
+        ("DENSITY_SUMMATION", code::DENSITY_SUMMATION),
+        ("DENSITY_CONTINUITY", code::DENSITY_CONTINUITY),
         ("INTEGRATOR_EXPLICIT_EULER", code::INTEGRATOR_EXPLICIT_EULER),
         (
             "INTEGRATOR_SYMPLECTIC_EULER",
@@ -140,13 +142,19 @@ fn codes_match_their_wgsl_constants() {
     let forms = eddy_solvers::PressureForce::ALL.map(code::pressure_force);
     let schemes = eddy_solvers::Integrator::ALL.map(code::integrator);
     let viscous = eddy_solvers::ViscousForm::ALL.map(code::viscous_form);
-    for codes in [forms.to_vec(), schemes.to_vec(), viscous.to_vec()] {
+    let density = eddy_solvers::DensityForm::ALL.map(code::density_form);
+    for codes in [
+        forms.to_vec(),
+        schemes.to_vec(),
+        viscous.to_vec(),
+        density.to_vec(),
+    ] {
         let mut sorted = codes.to_vec();
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), codes.len());
     }
-    for name in ["PRESSURE_FORM", "VISCOUS_FORM"] {
+    for name in ["PRESSURE_FORM", "VISCOUS_FORM", "DENSITY_FORM"] {
         assert!(
             module
                 .overrides

@@ -5,8 +5,8 @@ use std::path::Path;
 
 use eddy_solvers::eddy_kernels::KernelKind;
 use eddy_solvers::{
-    BoundaryModel, EquationOfState, FluidParams, ForceField, Integrator, Model, ModelPreset,
-    Particles, Plane, PressureForce, Setup, SolverError, TimeStep, ViscousForm, Walls,
+    BoundaryModel, DensityForm, EquationOfState, FluidParams, ForceField, Integrator, Model,
+    ModelPreset, Particles, Plane, PressureForce, Setup, SolverError, TimeStep, ViscousForm, Walls,
 };
 use eddy_spatial::{PeriodicBox, StructureKind};
 use glam::Vec3;

@@ -4,8 +4,9 @@
 use super::*;
 
 /// `[simulation]`'s model keys: the preset, and the kernels, pressure
-/// force and viscous form it sets unless `density_kernel`,
-/// `gradient_kernel`, `pressure_force` or `viscous_form` override them.
+/// force, viscous form and density form it sets unless `density_kernel`,
+/// `gradient_kernel`, `pressure_force`, `viscous_form` or `density_form`
+/// override them.
 pub(super) fn model_of(ctx: &Ctx<'_>, sim: &RawSimulation) -> Result<Model, SceneError> {
     let preset = match &sim.model {
         Some(v) => ctx.choice("model preset", v, &ModelPreset::ALL.map(|p| (p.name(), p)))?,
@@ -37,6 +38,10 @@ pub(super) fn model_of(ctx: &Ctx<'_>, sim: &RawSimulation) -> Result<Model, Scen
         viscous_form: match &sim.viscous_form {
             Some(v) => ctx.choice("viscous form", v, &ViscousForm::ALL.map(|f| (f.name(), f)))?,
             None => preset.model().viscous_form,
+        },
+        density_form: match &sim.density_form {
+            Some(v) => ctx.choice("density form", v, &DensityForm::ALL.map(|f| (f.name(), f)))?,
+            None => preset.model().density_form,
         },
     };
     Ok(model)

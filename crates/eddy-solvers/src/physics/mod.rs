@@ -228,6 +228,19 @@ pub fn muller_terms<R: Real>(kernels: &Kernels, mass: R, density: R, pressure: R
     [a, pressure * a]
 }
 
+/// The continuity density ([`DensityForm::Continuity`](crate::DensityForm::Continuity))
+/// of a particle whose summed density (walls included) is `summed`: `summed
+/// + offset`, the offset first set (where it is not finite: not yet
+/// anchored) to `rest_density − summed`, so a particle's first step reads
+/// its rest density. The GPU's `pressure` entry point does the same.
+#[inline]
+pub fn continuity_density(summed: f32, offset: &mut f32, rest_density: f32) -> f32 {
+    if !offset.is_finite() {
+        *offset = rest_density - summed;
+    }
+    summed + *offset
+}
+
 /// `ρ_i = Σ_j m_j W_poly6(r_ij)`, the particle itself included (Müller
 /// eq. 3; with several fluids each neighbour brings its own mass).
 #[inline]

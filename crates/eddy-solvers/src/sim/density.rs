@@ -29,8 +29,21 @@ impl<E: Executor> Simulation<E> {
         }
     }
 
-    /// [`Pass::Pressure`](crate::Pass::Pressure): pressure from the equation of state, and the per-particle terms the force form needs.
+    /// [`Pass::Pressure`](crate::Pass::Pressure): the continuity density's offsets (where the model has it), pressure from the equation of state, and the per-particle terms the force form needs.
     pub(super) fn pressure(&mut self) {
+        if self.setup.model.density_form == crate::DensityForm::Continuity {
+            // After the walls' density: the offset anchors the whole sum.
+            let p = &mut self.particles;
+            let (rest, of) = (&self.rest_densities, &p.phases);
+            self.exec.for_each2(
+                &mut p.densities,
+                &mut p.density_offsets,
+                |i, rho, offset| {
+                    let rest = rest[usize::from(of[i])];
+                    *rho = physics::continuity_density(*rho, offset, rest);
+                },
+            );
+        }
         let k = &self.kernels;
         let exec = &self.exec;
         let p = &mut self.particles;

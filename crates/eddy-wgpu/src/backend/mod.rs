@@ -235,6 +235,11 @@ impl GpuBackend {
         q.write_buffer(&s.prs, at(4), bytemuck::cast_slice(&p.pressures));
         q.write_buffer(&s.phase, at(4), bytemuck::cast_slice(&phases));
         q.write_buffer(&s.ids, at(4), bytemuck::cast_slice(&p.ids));
+        q.write_buffer(
+            &s.rho_offset,
+            at(4),
+            bytemuck::cast_slice(&p.density_offsets),
+        );
         self.n = n;
         self.params.n = n as u32;
         self.aabb = None;
@@ -298,6 +303,7 @@ impl GpuBackend {
             Buffer::Order => &s.order,
             Buffer::Stats => &self.stats,
             Buffer::InvKappa => &s.inv_kappa,
+            Buffer::RhoOffset => &s.rho_offset,
             Buffer::Shift => &s.shift,
         }
     }
@@ -511,6 +517,7 @@ impl GpuBackend {
                 .into_iter()
                 .map(|f| f as u8)
                 .collect(),
+            density_offsets: floats(&s.rho_offset)?,
         })
     }
 }

@@ -160,6 +160,7 @@ impl GpuBackend {
             (&s.half, 16),
             (&s.phase, 4),
             (&s.ids, 4),
+            (&s.rho_offset, 4),
         ];
         for (kernel, (target, size)) in p.gather.iter().zip(targets) {
             self.dispatch(&mut encoder, kernel, n);

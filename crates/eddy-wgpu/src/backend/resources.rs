@@ -31,7 +31,7 @@ pub(super) struct Pipelines {
     pub(super) slice_bounds: Kernel,
     pub(super) slice_sizes: Kernel,
     pub(super) cell_keys: Kernel,
-    pub(super) gather: [Kernel; 5],
+    pub(super) gather: [Kernel; 6],
     pub(super) fill_slots: Kernel,
     pub(super) density: Kernel,
     pub(super) renormalisation: Kernel,
@@ -68,6 +68,10 @@ impl Pipelines {
             (
                 "VISCOUS_FORM",
                 f64::from(crate::layout::code::viscous_form(model.viscous_form)),
+            ),
+            (
+                "DENSITY_FORM",
+                f64::from(crate::layout::code::density_form(model.density_form)),
             ),
         ];
         let (mut passes, mut modules, mut layouts) = (Vec::new(), Vec::new(), Vec::new());
@@ -127,6 +131,7 @@ impl Pipelines {
                 k("reorder", "gather_half"),
                 k("reorder", "gather_phase"),
                 k("reorder", "gather_ids"),
+                k("reorder", "gather_offset"),
             ],
             fill_slots: k("grid_build", "fill_slots"),
             density: k("density", "density"),
@@ -182,6 +187,8 @@ pub(super) struct State {
     pub(super) order: wgpu::Buffer,
     pub(super) inv_kappa: wgpu::Buffer,
     pub(super) shift: wgpu::Buffer,
+    /// `Particles::density_offsets`.
+    pub(super) rho_offset: wgpu::Buffer,
 }
 
 impl State {
@@ -202,11 +209,12 @@ impl State {
             order: word("order"),
             inv_kappa: word("inverse renormalisation"),
             shift: vec4("shift terms"),
+            rho_offset: word("density offsets"),
         }
     }
 
     /// The buffers that carry state from step to step, with bytes per particle.
-    pub(super) fn persistent(&self) -> [(&wgpu::Buffer, usize); 8] {
+    pub(super) fn persistent(&self) -> [(&wgpu::Buffer, usize); 9] {
         [
             (&self.pos, 16),
             (&self.vel, 16),
@@ -216,6 +224,7 @@ impl State {
             (&self.prs, 4),
             (&self.phase, 4),
             (&self.ids, 4),
+            (&self.rho_offset, 4),
         ]
     }
 }
