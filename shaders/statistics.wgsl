@@ -6,9 +6,16 @@
 
 var<workgroup> best: array<vec3<u32>, 256>;
 
-// (ρ/ρ0, |a|, |v|) of particle i, and whether each is finite.
+// (ρ/ρ0, |a|, |v|) of particle i, and whether each is finite. Before the
+// first integration the continuity form's ρ is rest density by
+// construction: its summed density is measured instead, so a start with
+// particles on top of each other is still caught (as on the CPU).
 fn measures(i: u32) -> vec3<f32> {
-    let ratio = rho[i] / fluids[phase[i]].rest_density;
+    var density = rho[i];
+    if (DENSITY_FORM == DENSITY_CONTINUITY && params.started == 0u) {
+        density = density - rho_offset[i];
+    }
+    let ratio = density / fluids[phase[i]].rest_density;
     return vec3<f32>(ratio, length(acc[i].xyz), length(vel[i].xyz));
 }
 

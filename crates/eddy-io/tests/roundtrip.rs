@@ -29,6 +29,16 @@ fn shuffled() -> Particles {
     let mut p = Particles::new(positions, velocities);
     p.densities = (0..n).map(|i| 1000.0 + i as f32).collect();
     p.pressures = (0..n).map(|i| 3.5 * i as f32).collect();
+    // Some set, some not yet (the last: Particles::UNANCHORED).
+    p.density_offsets = (0..n)
+        .map(|i| {
+            if i < 40 {
+                0.5 * i as f32 - 7.0
+            } else {
+                Particles::UNANCHORED
+            }
+        })
+        .collect();
     let order: Vec<u32> = (0..n as u32).rev().collect();
     p.permute(&order);
     p

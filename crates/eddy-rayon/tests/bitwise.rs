@@ -60,6 +60,11 @@ fn assert_bitwise(a: &Particles, b: &Particles, what: &str) {
         scalar(&b.pressures),
         "{what}: pressures"
     );
+    assert_eq!(
+        scalar(&a.density_offsets),
+        scalar(&b.density_offsets),
+        "{what}: density offsets"
+    );
 }
 
 #[test]
@@ -97,7 +102,7 @@ fn every_structure_is_bitwise_identical_across_backends() {
 }
 
 #[test]
-fn every_kernel_pressure_and_viscous_form_is_bitwise_identical_across_backends() {
+fn every_kernel_pressure_viscous_and_density_form_is_bitwise_identical_across_backends() {
     use eddy_solvers::eddy_kernels::KernelKind;
     use eddy_solvers::{BoundaryModel, Model, PressureForce};
     let forms = [
@@ -116,6 +121,7 @@ fn every_kernel_pressure_and_viscous_form_is_bitwise_identical_across_backends()
         };
         setup.model.pressure_force = forms[k % forms.len()];
         setup.model.viscous_form = eddy_solvers::ViscousForm::ALL[k % 2];
+        setup.model.density_form = eddy_solvers::DensityForm::ALL[(k / 2) % 2];
         if k % 2 == 1 {
             setup.walls.model = BoundaryModel::Harada {
                 push_distance: 0.5 * setup.spacing,

@@ -6,9 +6,10 @@
 //! its lowest acoustic mode). The profile is linear in depth.
 //!
 //! The default model (cubic spline density and gradient, Monaghan's force,
-//! wall-pressure walls): slope 2.7 % steeper than `ρ0 g`, every layer
-//! within 4.2 % of `ρ0 g (H − y)` (the one two spacings off the floor
-//! worst; from four spacings up within 2.2 %).
+//! the continuity density), wall-pressure walls: slope 0.3 % steeper than
+//! `ρ0 g`, every layer from two spacings up within 4.6 % of `ρ0 g (H −
+//! y)`; mirror walls (`tank-at-rest`'s): slope 0.3 % shallower, the floor
+//! layer within 1.3 %, every layer from two spacings up within 3.7 %.
 //!
 //! The paper's kernels (poly6 density, spiky gradient) with Harada's
 //! push-back walls: 12.2 % steeper with plain Monaghan (the spiky gradient
@@ -228,13 +229,14 @@ fn tank_at_rest_settles_towards_hydrostatic_pressure() {
 }
 
 /// The default model (the consistent preset: cubic spline density and
-/// gradient, Monaghan's force) with wall-pressure walls. Measured: slope
-/// 2.7 % steeper than `ρ0 g`, worst layer from two spacings up 4.2 % off
-/// `ρ0 g (H − y)`, mean `|ρ/ρ0 − 1|` 0.0027. The floor layer is the
+/// gradient, Monaghan's force, the continuity density) with wall-pressure
+/// walls. Measured: slope 0.3 % steeper than `ρ0 g` (with the summed
+/// density: 2.7 %), worst layer from two spacings up 4.6 % off `ρ0 g (H −
+/// y)` (4.2 %), mean `|ρ/ρ0 − 1|` 0.0026. The floor layer is the
 /// defect: the wall density stays put while the fluid moves, so its
 /// gradient carries only the particle's own pressure (half what the
-/// missing fluid's would), and the layer sinks to 0.22 spacings off the
-/// floor, where it reads 79 % above `ρ0 g (H − y)` (the layer above it 12
+/// missing fluid's would), and the layer sinks to 0.23 spacings off the
+/// floor, where it reads 74 % above `ρ0 g (H − y)` (the layer above it 12
 /// % below). Mirror walls (below) fix it. Regression bounds, and the
 /// defect recorded.
 #[test]
@@ -264,15 +266,23 @@ fn default_model_settles_towards_hydrostatic_pressure() {
 
 /// The default model with mirror walls (`tank-at-rest`'s): images move
 /// with the fluid and carry its pressures, so the floor layer rests half
-/// a spacing up at hydrostatic pressure. Measured: floor layer 1.2 % off
-/// `ρ0 g (H − y)`, slope 0.8 % shallower than `ρ0 g`, mean `|ρ/ρ0 − 1|`
-/// 0.0027. From the start's perfect lattice (which the mirrors keep) the
-/// layers' pressures alternate by about ±50 Pa about the line, a tiny
-/// density pattern (±0.01 %) that Monaghan's force, which sees the pair's
-/// pressure sum, cannot feel: worst layer 10.8 %, of one of the
-/// shallowest layers' small pressures (from a start jittered by ±0.05
-/// spacings, 4.3 %). So the
-/// goal of 2 % in every layer is met at the floor, not near the surface.
+/// a spacing up at hydrostatic pressure. Measured: floor layer 1.3 % off
+/// `ρ0 g (H − y)`, slope 0.3 % shallower than `ρ0 g`, mean `|ρ/ρ0 − 1|`
+/// 0.0027, worst layer 3.7 %.
+///
+/// With the summed density the worst layer was 10.8 %: the top layer,
+/// 15 % short of rest density, had its pressure clamped to zero and
+/// carried none of its weight, and since a layer's pair forces reach only
+/// the layers next to it (the support is two spacings), the odd and even
+/// layers settled as two chains, each pair's pressure half a layer's
+/// weight off. The continuity density starts the top layer at rest
+/// density, which removes that; what is left is the same two chains
+/// anchored at the floor, where the images mirror the floor layer's own
+/// pressure where hydrostatics would have it a layer's weight higher: the
+/// odd layers from three spacings up read 30–90 Pa (3–4 %) low, the even
+/// ones within 0.6 %. The 2 % goal is met at the floor and, in the RMS over
+/// the layers, from 16 layers deep (`cargo xtask accuracy --problem
+/// hydrostatic`), not in every layer of this 16-layer tank.
 #[test]
 fn mirror_walls_hold_the_floor_layer_at_hydrostatic_pressure() {
     let hydrostatic = -1000.0 * 9.81;
@@ -290,7 +300,7 @@ fn mirror_walls_hold_the_floor_layer_at_hydrostatic_pressure() {
     );
     assert!(s.floor < 0.02, "floor layer {:.1} % off", 100.0 * s.floor);
     assert!(off.abs() < 0.02, "slope {:.1} % off", 100.0 * off);
-    assert!(s.worst_layer < 0.15, "worst layer {}", s.worst_layer);
+    assert!(s.worst_layer < 0.05, "worst layer {}", s.worst_layer);
     assert!(
         s.fluctuation < 0.01,
         "density fluctuation {}",

@@ -186,6 +186,7 @@ fn cluster_lanes_give_each_particle_its_own_bits() {
             gradient_kernel: eddy_kernels::KernelKind::Spiky,
             pressure_force: PressureForce::Monaghan,
             viscous_form: eddy_solvers::ViscousForm::Morris,
+            density_form: eddy_solvers::DensityForm::Summation,
         },
     ];
     let forms = [

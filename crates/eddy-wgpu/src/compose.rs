@@ -229,7 +229,7 @@ pub const SPH_PASSES: [PassSpec; 8] = [
     PassSpec {
         name: "statistics",
         neighbours: false,
-        reads: &[Vel, Acc, Rho, Prs, Phase, Ids, Fluids],
+        reads: &[Vel, Acc, Rho, Prs, Phase, Ids, Fluids, RhoOffset],
         writes: &[Stats],
     },
 ];

@@ -63,10 +63,10 @@ pub fn all() -> Vec<Problem> {
             secondary_is: "drift of the free surface, mm",
             answer: "p = ρ0 g (H − y)",
             levels: [8, 16, 32],
-            // Measured 0.38 at level 0 (the floor layer packs densest).
-            quick_bound: 0.45,
+            // Measured 0.078 at level 0 (mirror walls, continuity density).
+            quick_bound: 0.12,
             goal: 0.02,
-            notes: "Most of the error is the floor layer: the wall-pressure walls' force is the gradient of the wall density's internal energy, half what a mirrored wall pressure would give, so the bottom layer settles about a quarter spacing above the floor instead of half and reads tens of percent high; from four spacings up every layer is within about 2 % (crates/eddy-solvers/tests/hydrostatic.rs). Mirror walls (boundary = \"mirror\", tank-at-rest's) hold the floor layer at half a spacing: measured 11.6 %, 7.5 %, 5.0 % at the three levels (docs/validation.md).",
+            notes: "The tank has mirror walls (boundary = \"mirror\", tank-at-rest's), whose images carry the fluid's pressures and hold the floor layer half a spacing up; with wall-pressure walls the floor layer sinks to a quarter spacing and reads tens of percent high (20.1 % at level 1; crates/eddy-solvers/tests/hydrostatic.rs). The default preset's density is the continuity equation's (density_form = \"continuity\"): every particle starts at rest density, so the top layer carries its own weight. With the summed density it read 15 % short, its pressure clamped to zero, and because a layer's pair forces reach only the layers next to it (support two spacings) the odd and even layers settled as two chains, each pair's pressure half a layer's weight off: 11.6 %, 7.5 %, 5.0 % at the three levels, where the continuity density gives 7.8 %, 2.3 %, 0.6 %. What is left is the same pairing anchored at the floor (the images mirror the floor layer's own pressure), a fixed fraction of one layer's weight, so it shrinks as the layers get thinner. `muller2003` sums its density and has Harada's walls.",
             setup: hydrostatic_setup,
             times: hydrostatic_times,
             measure: hydrostatic_measure,
@@ -337,7 +337,10 @@ fn hydrostatic_setup(n: usize) -> (Setup, Particles) {
     let w = nx as f32 * dx;
     s.walls = Walls::new(
         Plane::tank(Vec3::ZERO, Vec3::new(w, 2.0 * HYDRO_DEPTH, w)),
-        BoundaryModel::WallPressure { restitution: 0.0 },
+        // tank-at-rest's walls: the images carry the fluid's pressures, so
+        // the floor layer rests half a spacing up (wall-pressure walls sink
+        // it to a quarter, and it reads tens of percent high).
+        BoundaryModel::Mirror { restitution: 0.0 },
     );
     s.time_step = TimeStep::Adaptive {
         cfl: TimeStep::DEFAULT_CFL,

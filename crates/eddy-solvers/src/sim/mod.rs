@@ -207,13 +207,26 @@ impl<E: Executor> Simulation<E> {
     fn time_step(&self) -> Result<StepReport, SolverError> {
         let p = &self.particles;
         let n = p.len();
+        // Before the first integration the continuity form's densities
+        // are rest density by construction: the summed ones are measured
+        // instead, so a start with particles on top of each other is
+        // still caught.
+        let summed =
+            !self.clock.started && self.setup.model.density_form == crate::DensityForm::Continuity;
+        let density = |i: usize| {
+            if summed {
+                p.densities[i] - p.density_offsets[i]
+            } else {
+                p.densities[i]
+            }
+        };
         let maxima = (n > 0).then(|| {
             let rest = &self.rest_densities;
             // One pass for the three maxima, a cluster's lanes at once; the
             // roots of the largest squares, once (`sqrt` is monotonic and
             // correctly rounded: the same values as the largest lengths).
             let [(ratio, at), (accel2, ai), (speed2, vi)] = self.exec.max_each_lanes(n, |c| {
-                let rho = physics::cluster_lanes(n, c, |i| p.densities[i]);
+                let rho = physics::cluster_lanes(n, c, density);
                 let rest = match rest.as_slice() {
                     [rest] => Lanes::splat(*rest),
                     _ => physics::cluster_lanes(n, c, |i| rest[usize::from(p.phases[i])]),

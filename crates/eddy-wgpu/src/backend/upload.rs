@@ -87,7 +87,7 @@ impl GpuBackend {
             viscosity_curvature: viscosity.curvature,
             dt: 0.0,
             integrator: layout::code::integrator(setup.integrator),
-            started: 0,
+            started: u32::from(clock.started),
             any_viscosity: u32::from(fluids.iter().any(|f| f.viscosity > 0.0)),
             restitution,
             push_distance,
