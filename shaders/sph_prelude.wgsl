@@ -88,7 +88,7 @@ override PRESSURE_FORM: u32 = PRESSURE_MONAGHAN;
 // The viscous form (eddy_solvers::ViscousForm), overridable the same way.
 override VISCOUS_FORM: u32 = VISCOUS_MORRIS;
 // The density form (eddy_solvers::DensityForm), overridable the same way.
-override DENSITY_FORM: u32 = DENSITY_CONTINUITY;
+override DENSITY_FORM: u32 = DENSITY_SUMMATION;
 
 struct Fluid {
     mass: f32,

@@ -154,7 +154,15 @@ pub enum DensityForm {
     /// keeps the offset of where it started: a surface particle carried
     /// into the bulk reads high and claims more room (up to the 15–20 % it
     /// lacked at the start), which conserves energy but is not diffused
-    /// away.
+    /// away. Worse, two free surfaces that meet (colliding blocks, a stream
+    /// landing in a pool) each bring their deficit as an offset and read up
+    /// to 20 % above rest density on contact: they repel where water would
+    /// merge, and the stiff contact costs the time integration energy
+    /// (measured: colliding blocks +2.2 % total energy where the summed
+    /// form keeps 0.2 %, `pour-into-tank` +7.6 %). So it is not the
+    /// default: it is for fluid that keeps its free surface (`tank-at-rest`
+    /// sets it). δ-SPH's density diffusion (Molteni & Colagrossi 2009)
+    /// would relax the offsets and is not implemented.
     Continuity,
 }
 

@@ -110,7 +110,12 @@ fn the_offset_is_fixed_so_density_changes_as_the_sum_does() {
     // Compressed (before pressure has turned the corners back): denser
     // than at the start, on the whole.
     let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
-    assert!(mean(&later) > rest + 1.0, "{} → {}", mean(&first), mean(&later));
+    assert!(
+        mean(&later) > rest + 1.0,
+        "{} → {}",
+        mean(&first),
+        mean(&later)
+    );
 }
 
 /// Fluid poured on top of fluid is caught at the first step although the
@@ -123,7 +128,7 @@ fn a_start_with_particles_on_top_of_each_other_is_still_refused() {
     let mut x = block.clone();
     x.extend(block);
     let mut setup = Setup::new(FluidParams::water(), dx);
-    assert_eq!(setup.model.density_form, DensityForm::Continuity);
+    setup.model.density_form = DensityForm::Continuity;
     setup.gravity = Vec3::ZERO;
     setup.limits.max_density_ratio = 1.5;
     let mut sim = SerialBackend::new(setup, Particles::at_rest(x), Serial).unwrap();

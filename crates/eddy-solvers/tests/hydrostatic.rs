@@ -5,11 +5,13 @@
 //! layer-mean pressure is averaged over 0.5 s (the column keeps ringing in
 //! its lowest acoustic mode). The profile is linear in depth.
 //!
-//! The default model (cubic spline density and gradient, Monaghan's force,
-//! the continuity density), wall-pressure walls: slope 0.3 % steeper than
-//! `ρ0 g`, every layer from two spacings up within 4.6 % of `ρ0 g (H −
-//! y)`; mirror walls (`tank-at-rest`'s): slope 0.3 % shallower, the floor
-//! layer within 1.3 %, every layer from two spacings up within 3.7 %.
+//! The default model (cubic spline density and gradient, Monaghan's force),
+//! wall-pressure walls: slope 2.5 % steeper than `ρ0 g`, every layer from
+//! two spacings up to four below the surface within 2.0 % of `ρ0 g (H −
+//! y)` (re-measured 2026-12-21; 4.2 % before Morris's viscosity). `tank-at-rest`'s model (the
+//! default with the continuity density and mirror walls): slope 0.3 %
+//! shallower, the floor layer within 1.3 %, every layer from two spacings
+//! up within 3.7 %.
 //!
 //! The paper's kernels (poly6 density, spiky gradient) with Harada's
 //! push-back walls: 12.2 % steeper with plain Monaghan (the spiky gradient
@@ -25,8 +27,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, BoundaryModel, EquationOfState, FluidParams, ModelPreset, Particles, PressureForce,
-    Serial, SerialBackend, Setup, TimeStep, Walls,
+    Backend, BoundaryModel, DensityForm, EquationOfState, FluidParams, ModelPreset, Particles,
+    PressureForce, Serial, SerialBackend, Setup, TimeStep, Walls,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -229,14 +231,14 @@ fn tank_at_rest_settles_towards_hydrostatic_pressure() {
 }
 
 /// The default model (the consistent preset: cubic spline density and
-/// gradient, Monaghan's force, the continuity density) with wall-pressure
-/// walls. Measured: slope 0.3 % steeper than `ρ0 g` (with the summed
-/// density: 2.7 %), worst layer from two spacings up 4.6 % off `ρ0 g (H −
-/// y)` (4.2 %), mean `|ρ/ρ0 − 1|` 0.0026. The floor layer is the
+/// gradient, Monaghan's force) with wall-pressure walls. Measured: slope
+/// 2.5 % steeper than `ρ0 g`, worst layer from two spacings up 2.0 % off
+/// `ρ0 g (H − y)`, mean `|ρ/ρ0 − 1|` 0.0027 (with the continuity density:
+/// 0.3 %, 4.6 %, 0.0026, the floor layer 74 % high). The floor layer is the
 /// defect: the wall density stays put while the fluid moves, so its
 /// gradient carries only the particle's own pressure (half what the
 /// missing fluid's would), and the layer sinks to 0.23 spacings off the
-/// floor, where it reads 74 % above `ρ0 g (H − y)` (the layer above it 12
+/// floor, where it reads 78 % above `ρ0 g (H − y)` (the layer above it 12
 /// % below). Mirror walls (below) fix it. Regression bounds, and the
 /// defect recorded.
 #[test]
@@ -264,13 +266,14 @@ fn default_model_settles_towards_hydrostatic_pressure() {
     assert!(s.floor > 0.3, "floor layer {}", s.floor);
 }
 
-/// The default model with mirror walls (`tank-at-rest`'s): images move
-/// with the fluid and carry its pressures, so the floor layer rests half
-/// a spacing up at hydrostatic pressure. Measured: floor layer 1.3 % off
+/// `tank-at-rest`'s model: the default with mirror walls, whose images
+/// move with the fluid and carry its pressures, so the floor layer rests
+/// half a spacing up at hydrostatic pressure, and the continuity density
+/// ([`DensityForm::Continuity`]). Measured: floor layer 1.3 % off
 /// `ρ0 g (H − y)`, slope 0.3 % shallower than `ρ0 g`, mean `|ρ/ρ0 − 1|`
 /// 0.0027, worst layer 3.7 %.
 ///
-/// With the summed density the worst layer was 10.8 %: the top layer,
+/// With the summed density the worst layer is 10.8 %: the top layer,
 /// 15 % short of rest density, had its pressure clamped to zero and
 /// carried none of its weight, and since a layer's pair forces reach only
 /// the layers next to it (the support is two spacings), the odd and even
@@ -284,10 +287,11 @@ fn default_model_settles_towards_hydrostatic_pressure() {
 /// the layers, from 16 layers deep (`cargo xtask accuracy --problem
 /// hydrostatic`), not in every layer of this 16-layer tank.
 #[test]
-fn mirror_walls_hold_the_floor_layer_at_hydrostatic_pressure() {
+fn tank_at_rest_holds_every_layer_near_hydrostatic_pressure() {
     let hydrostatic = -1000.0 * 9.81;
     let s = settled_pressure_slope(|s| {
         s.walls.model = BoundaryModel::Mirror { restitution: 0.0 };
+        s.model.density_form = DensityForm::Continuity;
     });
     let off = s.slope / hydrostatic - 1.0;
     eprintln!(

@@ -179,7 +179,8 @@ use Buffer::*;
 /// the fields and writes the acceleration (8), and then walks the
 /// structure's arrays (1 more for the grids and buckets, 3 for the sliced
 /// grid); `boundaries`, whose mirror walls walk the structure too, binds
-/// 9 and the structure's. The fluids' parameters are a uniform, outside that count.
+/// 9 and the structure's; `reorder` gathers every particle array (9). The
+/// fluids' parameters are a uniform, outside that count.
 /// Adapters are opened with their own limits (lavapipe and desktop GPUs
 /// allow far more than 8); `GpuBackend` refuses one that allows fewer
 /// than the structure's passes bind.

@@ -192,7 +192,14 @@ fn configs(quick: bool, gpu: bool) -> Vec<Config> {
 /// The problem's setup for a configuration.
 fn setup_of(problem: &Problem, c: &Config) -> (Setup, Particles) {
     let (mut s, particles) = (problem.setup)(problem.levels[c.level]);
+    // The preset's kernels and forces; the consistent rows keep the
+    // problem's density form (the hydrostatic tank's is tank-at-rest's
+    // continuity density), `muller2003` is the paper's (summed).
+    let density_form = s.model.density_form;
     s.model = c.preset.model();
+    if c.preset == ModelPreset::Consistent {
+        s.model.density_form = density_form;
+    }
     if let Some(k) = c.kernel {
         s.model.density_kernel = k;
         s.model.gradient_kernel = k;
