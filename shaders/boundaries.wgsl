@@ -236,7 +236,7 @@ fn mirror_density(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wo
 }
 
 // The images' pressure and viscosity forces, the fluid's pair forces with
-// x_j → g x_j and v_j → g v_j: the GPU twin of the CPU's mirror branch of
+// x_j → g x_j, v_j → g v_j and p_j → p_j + ρ_j g·(g x_j − x_j): the GPU twin of the CPU's mirror branch of
 // the wall-pressure pass.
 @compute @workgroup_size(256)
 fn mirror_forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -276,7 +276,13 @@ fn mirror_forces(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
             if (renormalised) {
                 inv_kappa_j = inv_kappa[j];
             }
-            let coef = pressure_coefficient(rho_i, p_i, own, inv_kappa_i, rho_j, prs[j], inv_kappa_j);
+            // The image's pressure: hydrostatic equilibrium continued past
+            // the walls, p_j + ρ_j g·(g x_j − x_j), by at most p_j either way
+            // (the CPU's Imaged::image_pressure).
+            let x_j = pos[j].xyz;
+            let own_j = max(prs[j], 0.0);
+            let p_j = prs[j] + clamp(rho_j * dot(params.gravity, reflect_point(walls, x_j) - x_j), -own_j, own_j);
+            let coef = pressure_coefficient(rho_i, p_i, own, inv_kappa_i, rho_j, p_j, inv_kappa_j);
             let m_j = fluids[phase[j]].mass;
             if (w.r2 > 0.0) {
                 pressure = pressure - r * (m_j * coef * gradient_factor(w.r2));

@@ -428,6 +428,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         ));
     }
     line("\n## tank-at-rest: settled pressure gradient (interior particles, last tenth of the run)\n".to_owned());
+    line("The scene's own density form (the continuity density) in every row but `muller2003`'s, which sums; each row's walls as named.\n".to_owned());
     line(
         "| model | particles | spacing, m | steps | run time, s | dp/dy, × ρ0 g | error |"
             .to_owned(),

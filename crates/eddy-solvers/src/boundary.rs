@@ -115,11 +115,25 @@ pub enum BoundaryModel {
     /// count its neighbours' mirror images, which move with the fluid and
     /// carry its pressures (reflections in mutually orthogonal walls
     /// compose, so a box's edges and corners see the fluid in every
-    /// quadrant). With a consistent model this is the exact `−∂E/∂x_i`
-    /// of the internal energy of fluid and images, so the walls do no net
-    /// work, as with [`WallPressure`](Self::WallPressure); unlike a wall
-    /// density that stays put, images hold a resting layer half a spacing
-    /// from the wall at hydrostatic pressure (`src/mirror.rs` derives it).
+    /// quadrant). Without gravity and with a consistent model this is the
+    /// exact `−∂E/∂x_i` of the internal energy of fluid and images, so the
+    /// walls do no net work, as with [`WallPressure`](Self::WallPressure);
+    /// unlike a wall density that stays put, images hold a resting layer
+    /// half a spacing from the wall (`src/mirror.rs` derives it). Under
+    /// gravity an image's pressure is its particle's continued by
+    /// hydrostatics past the wall, `p_j + ρ_j g·(g x_j − x_j)` (Adami, Hu &
+    /// Adams 2012's extrapolation of wall pressure, eq. 27, for walls at
+    /// rest): a plain mirror gives the floor layer's image the floor
+    /// layer's own pressure, where hydrostatics has it a layer's weight
+    /// higher, and the pressure's central difference across the floor then
+    /// misses half a layer's weight, which settles the odd and even layers
+    /// above as two chains a few percent apart (the tank's worst layer 3.7
+    /// %; with the hydrostatic image 1.6 %). The term is limited to the
+    /// particle's own pressure either way, so a particle not pressed
+    /// against the wall (`p = 0`: a falling drop) sees a plain mirror. It
+    /// is not the gradient of an energy: a block dropped onto the floor
+    /// gains at most 0.7 % total energy on impact, where the plain mirror
+    /// gained none (tests/tests/energy.rs).
     /// Free slip: an image's tangential velocity is its particle's. A
     /// particle that still crosses a wall is put back as in
     /// [`WallPressure`](Self::WallPressure). The walls are taken as

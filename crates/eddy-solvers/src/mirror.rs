@@ -2,7 +2,10 @@
 //! every wall reflects the fluid, and a particle's density and forces
 //! count its neighbours' mirror images as fluid particles.
 //!
-//! Why it conserves energy exactly: the images are the fluid's own
+//! Why it conserves energy exactly (without gravity; under gravity the
+//! images' pressures carry the hydrostatic term of
+//! [`BoundaryModel::Mirror`](crate::BoundaryModel::Mirror) as well, which
+//! is not an energy's gradient): the images are the fluid's own
 //! particles seen through isometries `g` that are their own inverses
 //! (reflections, and compositions of reflections in mutually orthogonal
 //! walls), the same set `G` for every particle. The internal energy `E =
@@ -246,6 +249,7 @@ impl ImageLists {
             positions,
             h2: self.h2,
             periodic: self.periodic,
+            gravity: Vec3::ZERO,
         })
     }
 }
@@ -262,6 +266,18 @@ pub struct Imaged<'a> {
     positions: &'a [Vec3],
     h2: f32,
     periodic: Option<PeriodicBox>,
+    /// The gravity whose hydrostatic pressure the images carry (zero for
+    /// the density, which no pressure enters).
+    gravity: Vec3,
+}
+
+impl Imaged<'_> {
+    /// The same images, their pressures those of hydrostatic equilibrium
+    /// under `gravity` continued past the walls (see
+    /// [`BoundaryModel::Mirror`](crate::BoundaryModel::Mirror)).
+    pub fn with_gravity(self, gravity: Vec3) -> Self {
+        Imaged { gravity, ..self }
+    }
 }
 
 impl crate::physics::Group for Imaged<'_> {
@@ -294,6 +310,15 @@ impl crate::physics::Group for Imaged<'_> {
     #[inline(always)]
     fn velocity(&self, v: Vec3) -> Vec3 {
         self.image.vector(v)
+    }
+
+    #[inline(always)]
+    fn image_pressure(&self, j: usize, rho: f32, p: f32) -> f32 {
+        let x = self.positions[j];
+        // At most the particle's own pressure either way: a particle not
+        // pressed against the wall (p = 0) sees a plain mirror.
+        let p = p.max(0.0);
+        (rho * self.gravity.dot(self.image.point(x) - x)).clamp(-p, p)
     }
 }
 

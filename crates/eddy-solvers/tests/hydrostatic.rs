@@ -2,16 +2,19 @@
 //!
 //! Measured, not assumed: a 12 × 16 × 12 tank (h = 2 dx, Tait, Harada
 //! walls, μ = 20 Pa·s to damp the sloshing) settles for 2 s, then the
-//! layer-mean pressure is averaged over 0.5 s (the column keeps ringing in
-//! its lowest acoustic mode). The profile is linear in depth.
+//! layer-mean pressure is averaged over 1 s (the particles' pressures keep
+//! ringing by ±30 % from sample to sample at the floor, at velocities of
+//! mm/s: a half-second average moved a layer's mean by a few tenths of a
+//! percent). The profile is linear in depth.
 //!
 //! The default model (cubic spline density and gradient, Monaghan's force),
-//! wall-pressure walls: slope 2.5 % steeper than `ρ0 g`, every layer from
-//! two spacings up to four below the surface within 2.0 % of `ρ0 g (H −
-//! y)` (re-measured 2026-12-21; 4.2 % before Morris's viscosity). `tank-at-rest`'s model (the
-//! default with the continuity density and mirror walls): slope 0.3 %
-//! shallower, the floor layer within 1.3 %, every layer from two spacings
-//! up within 3.7 %.
+//! wall-pressure walls: slope 2.1 % steeper than `ρ0 g`, every layer from
+//! two spacings up to four below the surface within 2.2 % of `ρ0 g (H −
+//! y)`. `tank-at-rest`'s model (the default with the continuity density
+//! and mirror walls whose images carry hydrostatic pressure): slope 1.5 %
+//! shallower (the cubic spline's gradient sum reads a linear field 2 %
+//! steep, so the settled gradient is that much shallower), every layer
+//! below the top one within 1.6 %.
 //!
 //! The paper's kernels (poly6 density, spiky gradient) with Harada's
 //! push-back walls: 12.2 % steeper with plain Monaghan (the spiky gradient
@@ -35,7 +38,7 @@ use glam::Vec3;
 
 /// Seconds to settle, then to average over.
 const SETTLE: f64 = 2.0;
-const AVERAGE: f64 = 0.5;
+const AVERAGE: f64 = 1.0;
 
 /// What a settled tank shows, over the layers away from floor, walls and
 /// surface.
@@ -50,6 +53,9 @@ struct Settled {
     /// The same for the particle layer on the floor (`y < dx`), which
     /// the layers above leave out.
     floor: f64,
+    /// The worst of every layer below the top one, floor and the
+    /// shallowest included.
+    every_layer: f64,
 }
 
 /// Harada's walls as published and `preset`'s kernels with pressure `form`.
@@ -96,8 +102,9 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
     // The column keeps ringing in its lowest acoustic mode (about 20 Hz,
     // a few cm/s), which tilts any one snapshot's pressure profile by
     // ±ρ a; average layer by layer over the last AVERAGE seconds.
+    // Layers from two spacings up to this are fitted; all are measured.
     const LAYERS: usize = 12;
-    let mut sums = [(0.0f64, 0.0f64, 0.0f64, 0usize); LAYERS];
+    let mut sums = vec![(0.0f64, 0.0f64, 0.0f64, 0usize); ny];
     let mut step = 0;
     let (mut top, mut samples) = (0.0f64, 0usize);
     while sim.time() < SETTLE + AVERAGE {
@@ -122,8 +129,7 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
                 continue;
             }
             let layer = (p.y / dx) as usize;
-            if layer == 0 || (2..LAYERS).contains(&layer) {
-                let s = &mut sums[layer];
+            if let Some(s) = sums.get_mut(layer) {
                 s.0 += f64::from(p.y);
                 s.1 += f64::from(state.pressures[k]);
                 s.2 += f64::from(state.densities[k] / 1000.0 - 1.0).abs();
@@ -135,7 +141,7 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
     // layers from two spacings up.
     let (floor_y, floor_p) = (sums[0].0 / sums[0].3 as f64, sums[0].1 / sums[0].3 as f64);
     let (mut ys, mut ps, mut fluctuation) = (Vec::new(), Vec::new(), 0.0);
-    for (y, p, f, n) in sums[2..].iter().filter(|s| s.3 > 0) {
+    for (y, p, f, n) in sums[2..LAYERS].iter().filter(|s| s.3 > 0) {
         let n = *n as f64;
         ys.push(y / n);
         ps.push(p / n);
@@ -157,6 +163,20 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
         })
         .fold(0.0, f64::max);
     let floor = (floor_p - rho_g * (surface - floor_y)).abs() / (rho_g * (surface - floor_y));
+    let every_layer = sums
+        .iter()
+        .filter(|s| s.3 > 0)
+        .map(|s| (s.0 / s.3 as f64, s.1 / s.3 as f64))
+        .filter(|(y, _)| surface - y > f64::from(dx))
+        .map(|(y, p)| {
+            let expected = rho_g * (surface - y);
+            eprintln!(
+                "  layer at {:.2} dx: {p:.0} Pa, ρ0 g (H − y) = {expected:.0} Pa",
+                y / f64::from(dx)
+            );
+            (p - expected).abs() / expected
+        })
+        .fold(0.0, f64::max);
     eprintln!(
         "floor layer at y = {:.2} dx: p = {floor_p:.0} Pa, {:.1} % off ρ0 g (H − y)",
         floor_y / f64::from(dx),
@@ -167,6 +187,7 @@ fn settled_pressure_slope(configure: impl FnOnce(&mut Setup)) -> Settled {
         fluctuation: fluctuation / n,
         worst_layer,
         floor,
+        every_layer,
     }
 }
 
@@ -232,9 +253,8 @@ fn tank_at_rest_settles_towards_hydrostatic_pressure() {
 
 /// The default model (the consistent preset: cubic spline density and
 /// gradient, Monaghan's force) with wall-pressure walls. Measured: slope
-/// 2.5 % steeper than `ρ0 g`, worst layer from two spacings up 2.0 % off
-/// `ρ0 g (H − y)`, mean `|ρ/ρ0 − 1|` 0.0027 (with the continuity density:
-/// 0.3 %, 4.6 %, 0.0026, the floor layer 74 % high). The floor layer is the
+/// 2.1 % steeper than `ρ0 g`, worst layer from two spacings up 2.2 % off
+/// `ρ0 g (H − y)`, mean `|ρ/ρ0 − 1|` 0.0027. The floor layer is the
 /// defect: the wall density stays put while the fluid moves, so its
 /// gradient carries only the particle's own pressure (half what the
 /// missing fluid's would), and the layer sinks to 0.23 spacings off the
@@ -266,26 +286,26 @@ fn default_model_settles_towards_hydrostatic_pressure() {
     assert!(s.floor > 0.3, "floor layer {}", s.floor);
 }
 
-/// `tank-at-rest`'s model: the default with mirror walls, whose images
-/// move with the fluid and carry its pressures, so the floor layer rests
-/// half a spacing up at hydrostatic pressure, and the continuity density
-/// ([`DensityForm::Continuity`]). Measured: floor layer 1.3 % off
-/// `ρ0 g (H − y)`, slope 0.3 % shallower than `ρ0 g`, mean `|ρ/ρ0 − 1|`
-/// 0.0027, worst layer 3.7 %.
+/// `tank-at-rest`'s model, and the goal: every layer below the
+/// top one within 2 % of `ρ0 g (H − y)`. The default with mirror walls,
+/// whose images move with the fluid, so the floor layer rests half a
+/// spacing up, and carry its pressure continued by hydrostatics past the
+/// wall (Adami et al. 2012), and the continuity density
+/// ([`DensityForm::Continuity`]), which starts the top layer at rest
+/// density. Measured: every layer below the top within 1.6 % (floor 1.5
+/// %), slope 1.5 % shallower than `ρ0 g`, mean `|ρ/ρ0 − 1|` 0.0027.
 ///
-/// With the summed density the worst layer is 10.8 %: the top layer,
-/// 15 % short of rest density, had its pressure clamped to zero and
-/// carried none of its weight, and since a layer's pair forces reach only
-/// the layers next to it (the support is two spacings), the odd and even
-/// layers settled as two chains, each pair's pressure half a layer's
-/// weight off. The continuity density starts the top layer at rest
-/// density, which removes that; what is left is the same two chains
-/// anchored at the floor, where the images mirror the floor layer's own
-/// pressure where hydrostatics would have it a layer's weight higher: the
-/// odd layers from three spacings up read 30–90 Pa (3–4 %) low, the even
-/// ones within 0.6 %. The 2 % goal is met at the floor and, in the RMS over
-/// the layers, from 16 layers deep (`cargo xtask accuracy --problem
-/// hydrostatic`), not in every layer of this 16-layer tank.
+/// Each of the two is needed. A layer's pair forces reach only the layers
+/// next to it (the support is two spacings), so a layer's balance fixes
+/// the difference of the pressures above and below it, and the odd and
+/// even layers form two chains, each anchored at the surface and at the
+/// floor. With the summed density the top layer reads 15 % short, its
+/// pressure clamped to zero, so it carries none of its weight: the two
+/// chains settle half a layer's weight apart, worst layer 10.8 %. With the
+/// continuity density but plain mirror images (the floor layer's image at
+/// the floor layer's own pressure, where hydrostatics has it a layer's
+/// weight higher) the floor anchors them apart instead: worst layer 3.7 %,
+/// the odd layers low.
 #[test]
 fn tank_at_rest_holds_every_layer_near_hydrostatic_pressure() {
     let hydrostatic = -1000.0 * 9.81;
@@ -295,16 +315,21 @@ fn tank_at_rest_holds_every_layer_near_hydrostatic_pressure() {
     });
     let off = s.slope / hydrostatic - 1.0;
     eprintln!(
-        "mirror: dp/dy = {:.0} Pa/m ({:.1} % off ρ0 g), mean |ρ/ρ0 − 1| = {:.4}, worst layer {:.1} %, floor {:.1} %",
+        "mirror: dp/dy = {:.0} Pa/m ({:.1} % off ρ0 g), mean |ρ/ρ0 − 1| = {:.4}, worst layer {:.1} %, floor {:.1} %, every layer below the top within {:.1} %",
         s.slope,
         100.0 * off,
         s.fluctuation,
         100.0 * s.worst_layer,
-        100.0 * s.floor
+        100.0 * s.floor,
+        100.0 * s.every_layer
     );
     assert!(s.floor < 0.02, "floor layer {:.1} % off", 100.0 * s.floor);
     assert!(off.abs() < 0.02, "slope {:.1} % off", 100.0 * off);
-    assert!(s.worst_layer < 0.05, "worst layer {}", s.worst_layer);
+    assert!(
+        s.every_layer < 0.02,
+        "a layer below the top {:.1} % off",
+        100.0 * s.every_layer
+    );
     assert!(
         s.fluctuation < 0.01,
         "density fluctuation {}",

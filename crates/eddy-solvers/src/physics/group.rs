@@ -35,6 +35,16 @@ pub trait Group {
     fn velocity(&self, v: Vec3) -> Vec3 {
         v
     }
+
+    /// What neighbour `j`'s pressure `p` (at density `rho`) gains as the
+    /// group sees it: zero for fluid particles; a mirror image's carries
+    /// the hydrostatic pressure of its depth beyond the wall (see
+    /// [`BoundaryModel::Mirror`](crate::BoundaryModel::Mirror)). Only read
+    /// where [`FLUID`](Self::FLUID) is false.
+    #[inline(always)]
+    fn image_pressure(&self, _j: usize, _rho: f32, _p: f32) -> f32 {
+        0.0
+    }
 }
 
 /// The comparison result of a [`Real`].

@@ -415,7 +415,11 @@ fn forces_with<G: Group, P: Profile, const FORM: u8, const VISCOUS: u8, const SI
             // multiply-add, and the sum below fused too.
             0 => {
                 let (shape, q) = w.gradient_shape_fraction_inside(r2);
-                let [a_j, b_j] = f.muller_terms[j];
+                let [a_j, mut b_j] = f.muller_terms[j];
+                if !G::FLUID {
+                    // `b_j = p_j a_j`, the image's pressure in place of p_j.
+                    b_j += a_j * g.image_pressure(j, f.densities[j], f.pressures[j]);
+                }
                 keep(
                     inside & r2.gt(zero),
                     p_i.fused_mul_add(splat(a_j), splat(b_j)) * shape / q,
@@ -423,7 +427,14 @@ fn forces_with<G: Group, P: Profile, const FORM: u8, const VISCOUS: u8, const SI
             }
             _ => {
                 // `p_j / ρ_j²` from the pressure pass: no division per pair.
-                let p_j = splat(f.pressure_terms[j]);
+                let p_j = if G::FLUID {
+                    splat(f.pressure_terms[j])
+                } else {
+                    // The image's pressure over its density squared.
+                    let rho_j = f.densities[j];
+                    let extra = g.image_pressure(j, rho_j, f.pressures[j]);
+                    splat(f.pressure_terms[j] + extra / (rho_j * rho_j))
+                };
                 let shared = if FORM == 2 {
                     (own + p_j) * (splat(0.5) * (inv_kappa_i + splat(f.inverse_kappa[j])))
                 } else {

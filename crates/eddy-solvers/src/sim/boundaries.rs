@@ -47,6 +47,7 @@ impl<E: Executor> Simulation<E> {
 
     /// [`Pass::WallPressure`](crate::Pass::WallPressure): the force the walls' density implies.
     pub(super) fn wall_pressure(&mut self) {
+        let gravity = self.setup.gravity;
         if let PairForces {
             kernels: k,
             exec,
@@ -60,6 +61,7 @@ impl<E: Executor> Simulation<E> {
         {
             exec.for_each(accelerations, |i, a| {
                 for image in m.lists.of(i, &m.images, x) {
+                    let image = image.with_gravity(gravity);
                     *a += Vec3::from_array(physics::forces_of(&image, k, phases, Vec3::ZERO, f));
                 }
             });
