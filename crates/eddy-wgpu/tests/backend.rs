@@ -330,3 +330,67 @@ fn brute_force_past_lavapipes_loop_limit_is_refused_there() {
         assert!(result.is_ok(), "a hardware GPU runs it");
     }
 }
+
+/// The continuity density on the GPU: a block moving rigidly through
+/// several reorders keeps every particle at rest density (the offsets are
+/// gathered with their particles), its offsets as the CPU sets them; and a
+/// start with particles on top of each other is refused at step 1 on both
+/// backends, the summed density being measured then.
+#[test]
+fn the_continuity_density_travels_with_its_particles_and_guards_the_start() {
+    let Some(gpu) = gpu() else { return };
+    let dx = 0.02;
+    let x = eddy_spatial::samples::lattice_block([6, 6, 6], dx, glam::Vec3::ZERO);
+    let v = vec![glam::Vec3::new(1.0, -0.5, 0.25); x.len()];
+    let mut setup = Setup::new(eddy_solvers::FluidParams::water(), dx);
+    setup.gravity = glam::Vec3::ZERO;
+    setup.model.density_form = eddy_solvers::DensityForm::Continuity;
+    setup.sort_every = 3;
+    setup.time_step = TimeStep::Fixed(2e-4);
+    let particles = Particles::new(x.clone(), v);
+    let mut cpu = SerialBackend::new(setup.clone(), particles.clone(), Serial).unwrap();
+    let mut wgpu = GpuBackend::new(setup.clone(), particles, gpu).unwrap();
+    for _ in 0..20 {
+        cpu.step().unwrap();
+        wgpu.step().unwrap();
+    }
+    let by_id = |p: &Particles| {
+        let mut out = vec![(0.0f32, 0.0f32); p.len()];
+        for (k, &id) in p.ids.iter().enumerate() {
+            out[id as usize] = (p.densities[k], p.density_offsets[k]);
+        }
+        out
+    };
+    let (c, g) = (
+        by_id(cpu.read_state().unwrap()),
+        by_id(wgpu.read_state().unwrap()),
+    );
+    for (id, ((rho_c, off_c), (rho_g, off_g))) in c.iter().zip(&g).enumerate() {
+        assert!((rho_g - 1000.0).abs() < 0.1, "particle {id}: {rho_g} kg/m³");
+        assert!(
+            (rho_g - rho_c).abs() < 0.05,
+            "particle {id}: {rho_g} vs {rho_c}"
+        );
+        assert!(
+            (off_g - off_c).abs() < 0.05,
+            "particle {id}: offset {off_g} vs {off_c}"
+        );
+    }
+    // Two blocks filled on top of each other.
+    let mut doubled = x.clone();
+    doubled.extend(x);
+    setup.limits.max_density_ratio = 1.5;
+    setup.fluid.viscosity = 0.0;
+    let start = Particles::at_rest(doubled);
+    let mut cpu = SerialBackend::new(setup.clone(), start.clone(), Serial).unwrap();
+    let mut wgpu = GpuBackend::new(setup, start, GpuContext::new().unwrap()).unwrap();
+    let (a, b) = (cpu.step().unwrap_err(), wgpu.step().unwrap_err());
+    let (a, b) = (a.divergence().unwrap(), b.divergence().unwrap());
+    // (The ratio itself may differ in its last bit.)
+    assert_eq!((a.step, a.particle), (b.step, b.particle), "{a} / {b}");
+    assert!(
+        matches!(b.reason, DivergenceReason::DensityRatio { ratio, .. } if ratio > 1.9),
+        "{b}"
+    );
+    assert!(b.to_string().contains("check the initial positions"), "{b}");
+}

@@ -64,8 +64,9 @@ pub fn all() -> Vec<Problem> {
             secondary_is: "drift of the free surface, mm",
             answer: "p = ρ0 g (H − y)",
             levels: [8, 16, 32],
-            // Measured 0.078 at level 0 (mirror walls, continuity density).
-            quick_bound: 0.12,
+            // Measured 0.027 at level 0 (mirror walls with hydrostatic
+            // images, continuity density).
+            quick_bound: 0.06,
             goal: 0.02,
             notes: "The tank has mirror walls (boundary = \"mirror\", tank-at-rest's), whose images carry the fluid's pressures and hold the floor layer half a spacing up; with wall-pressure walls the floor layer sinks to a quarter spacing and reads tens of percent high (20.1 % at level 1; crates/eddy-solvers/tests/hydrostatic.rs). Like tank-at-rest, the consistent rows use the continuity density (density_form = \"continuity\"): every particle starts at rest density, so the top layer carries its own weight. With the summed density it read 15 % short, its pressure clamped to zero, and because a layer's pair forces reach only the layers next to it (support two spacings) the odd and even layers settled as two chains, each pair's pressure half a layer's weight off: 11.6 %, 7.5 %, 5.0 % at the three levels, where the continuity density gives 7.8 %, 2.3 %, 0.6 %. What is left is the same pairing anchored at the floor (the images mirror the floor layer's own pressure), a fixed fraction of one layer's weight, so it shrinks as the layers get thinner. `muller2003` sums its density and has Harada's walls.",
             setup: hydrostatic_setup,
