@@ -117,20 +117,3 @@ fn the_offset_is_fixed_so_density_changes_as_the_sum_does() {
         mean(&later)
     );
 }
-
-/// Fluid poured on top of fluid is caught at the first step although the
-/// continuity density would read rest density there (guards.rs has the
-/// message): the offsets must not hide a bad start.
-#[test]
-fn a_start_with_particles_on_top_of_each_other_is_still_refused() {
-    let dx = 0.02;
-    let block = samples::lattice_block([5, 5, 5], dx, Vec3::ZERO);
-    let mut x = block.clone();
-    x.extend(block);
-    let mut setup = Setup::new(FluidParams::water(), dx);
-    setup.model.density_form = DensityForm::Continuity;
-    setup.gravity = Vec3::ZERO;
-    setup.limits.max_density_ratio = 1.5;
-    let mut sim = SerialBackend::new(setup, Particles::at_rest(x), Serial).unwrap();
-    assert!(sim.step().is_err());
-}

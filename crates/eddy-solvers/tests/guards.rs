@@ -151,22 +151,30 @@ fn positions_f32_cannot_resolve_are_refused() {
 
 /// Two blocks filled on top of each other are too dense at the first
 /// step, and the advice says to check the initial positions (not to raise
-/// the stiffness).
+/// the stiffness). Under either density form: the continuity density
+/// reads rest density at the first step by construction, so the guard
+/// measures the summed density then.
 #[test]
 fn a_start_too_dense_says_to_check_the_positions() {
     let dx = 0.02;
     let block = samples::lattice_block([5, 5, 5], dx, Vec3::ZERO);
     let mut x = block.clone();
     x.extend(block);
-    let mut setup = Setup::new(FluidParams::water(), dx);
-    let particles = Particles::at_rest(x);
-    setup.gravity = Vec3::ZERO;
-    setup.limits.max_density_ratio = 1.5;
-    let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
-    let err = sim.step().expect_err("twice the density");
-    let message = err.to_string();
-    assert!(message.contains("at the start"), "{message}");
-    assert!(message.contains("check the initial positions"), "{message}");
+    for form in eddy_solvers::DensityForm::ALL {
+        let mut setup = Setup::new(FluidParams::water(), dx);
+        let particles = Particles::at_rest(x.clone());
+        setup.gravity = Vec3::ZERO;
+        setup.limits.max_density_ratio = 1.5;
+        setup.model.density_form = form;
+        let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
+        let err = sim.step().expect_err("twice the density");
+        let message = err.to_string();
+        assert!(message.contains("at the start"), "{form:?}: {message}");
+        assert!(
+            message.contains("check the initial positions"),
+            "{form:?}: {message}"
+        );
+    }
 }
 
 /// A saved state at a negative or non-finite time is not resumed.
