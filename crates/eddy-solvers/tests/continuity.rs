@@ -104,8 +104,8 @@ fn the_offset_is_fixed_so_density_changes_as_the_sum_does() {
     let (later, again) = densities_by_id(&mut sim, 3);
     assert_eq!(offsets, again, "offsets are set once");
     let rest = 1000.0;
-    for id in 0..first.len() {
-        assert!((first[id] - rest).abs() < 1e-3, "{id}: {}", first[id]);
+    for (id, rho) in first.iter().enumerate() {
+        assert!((rho - rest).abs() < 1e-3, "{id}: {rho}");
     }
     // Compressed (before pressure has turned the corners back): denser
     // than at the start, on the whole.
