@@ -136,8 +136,8 @@ pub enum DensityForm {
     /// surface misses the fluid beyond it and reads 15–20 % below rest
     /// density at rest (its pressure clamped to zero): the top layer then
     /// carries none of its own weight, and on a lattice the layers below
-    /// settle in equal pairs, each pair's pressure a layer's weight off
-    /// (docs/validation.md).
+    /// settle in equal pairs, the odd and even layers half a layer's weight
+    /// apart (docs/validation.md).
     #[default]
     Summation,
     /// The continuity equation `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇W(r_ij)`
@@ -147,8 +147,9 @@ pub enum DensityForm {
     /// starting at its fluid's rest density at its first step `t_0`. The
     /// bracket is [`Particles::density_offsets`](crate::Particles::density_offsets),
     /// fixed per particle: a free surface then reads rest density at rest,
-    /// and a settled tank's layers are within 1 % of `ρ0 g (H − y)` at 32
-    /// particles per unit (docs/accuracy.md). No time-integration drift (the
+    /// and a settled tank's RMS pressure error over its layers falls from
+    /// 5.0 % to 0.6 % at 32 particles per unit (0.35 % with mirror walls'
+    /// hydrostatic images; docs/accuracy.md). No time-integration drift (the
     /// density is never integrated step by step) and no extra pass: one
     /// addition per particle. As with any continuity density, a particle
     /// keeps the offset of where it started: a surface particle carried

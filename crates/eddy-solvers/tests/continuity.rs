@@ -87,7 +87,7 @@ fn a_rigidly_moving_block_keeps_every_particle_at_rest_density() {
 /// Under compression the continuity density rises exactly as the sum
 /// does: its increase over the start is the summed density's.
 #[test]
-fn the_offset_is_fixed_so_density_changes_as_the_sum_does() {
+fn the_offsets_are_set_once_and_compression_raises_the_density() {
     let (mut setup, particles) = moving_block(DensityForm::Continuity);
     // Converging on the block's centre: every distance shrinks.
     let centre = Vec3::splat(0.05);
