@@ -14,7 +14,8 @@ use eddy_spatial::samples;
 use glam::Vec3;
 
 /// Runs `setup` from `particles` to `until` seconds, returning the total
-/// energy after every `every` seconds (the first at t = 0).
+/// energy after every `every` seconds (the first at t = 0; `every = 0`:
+/// after every step).
 fn totals((setup, particles): (Setup, Particles), until: f64, every: f64) -> Vec<f64> {
     let (fluids, gravity) = (setup.fluids(), setup.gravity);
     let mut sim = RayonBackend::new(setup, particles, Rayon::global()).unwrap();
@@ -23,7 +24,8 @@ fn totals((setup, particles): (Setup, Particles), until: f64, every: f64) -> Vec
     let mut next = 0.0;
     loop {
         if sim.time() >= next {
-            let e = Energy::of(sim.read_state().unwrap(), &masses, &fluids, gravity);
+            let last = sim.last_step();
+            let e = Energy::of(sim.read_state().unwrap(), &masses, &fluids, gravity, last);
             out.push(e.total());
             next += every;
         }
@@ -57,13 +59,17 @@ fn rise(totals: &[f64]) -> f64 {
     (max - totals[0]) / totals[0].abs()
 }
 
+/// Read at every step, not only at frames (a frame can miss the contact,
+/// which lasts a few ms).
 #[test]
 fn colliding_blocks_conserve_energy_with_the_default_model() {
-    let e = totals(collision(0.0), 0.3, 0.01);
+    let e = totals(collision(0.0), 0.3, 0.0);
     let drift: Vec<f64> = e.iter().map(|t| (t - e[0]) / e[0]).collect();
     let worst = drift.iter().copied().map(f64::abs).fold(0.0, f64::max);
     eprintln!("default, μ = 0: largest |ΔE|/E = {worst:.4}");
-    // Measured: +0.17 % at most.
+    // Measured: 0.74 % at the contact, read at each step's start (3.5 %
+    // read with symplectic Euler's staggered velocity, which the frames
+    // every 10 ms missed).
     assert!(worst < 0.01, "total energy drifts {worst}");
 }
 
@@ -116,14 +122,14 @@ fn settle(model: BoundaryModel) -> (Vec<f64>, bool) {
     let masses = sim.particle_masses().to_vec();
     let (mut out, mut behind, mut next) = (Vec::new(), false, 0.0);
     while sim.time() < 0.6 {
-        let time = sim.time();
+        let (time, last) = (sim.time(), sim.last_step());
         let state = sim.read_state().unwrap();
         behind |= state
             .positions
             .iter()
             .any(|&x| planes.iter().any(|p| p.distance(x) < 0.0));
         if time >= next {
-            out.push(Energy::of(state, &masses, &fluids, gravity).total());
+            out.push(Energy::of(state, &masses, &fluids, gravity, last).total());
             next += 0.01;
         }
         sim.step().unwrap();
@@ -192,7 +198,8 @@ fn keeps_its_energy(name: &str, scene: &Scene) -> Result<(), String> {
     let mut sim = RayonBackend::new(setup, scene.particles.clone(), Rayon::global()).unwrap();
     let masses = sim.particle_masses().to_vec();
     let energy = |sim: &mut RayonBackend| {
-        Energy::of(sim.read_state().unwrap(), &masses, &fluids, gravity).total()
+        let last = sim.last_step();
+        Energy::of(sim.read_state().unwrap(), &masses, &fluids, gravity, last).total()
     };
     let start = energy(&mut sim);
     // What force fields (swirl's vortex) put in, counted like what

@@ -143,7 +143,12 @@ fn gpu_rows(
         (cpu.dropped(), wgpu.dropped()),
     )
     .to_vec();
-    checks.push(conformance::energy(setup, &masses, &reference, &state));
+    checks.push(conformance::energy(
+        setup,
+        &masses,
+        (&reference, cpu.last_step()),
+        (&state, wgpu.last_step()),
+    ));
     let ms = start.elapsed().as_secs_f64() * 1e3;
     for c in checks {
         rows.push(Row {

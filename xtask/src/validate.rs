@@ -199,10 +199,10 @@ fn dam_break(a: f32, dx: f32, variant: &Variant, sound: f32) -> Result<Front, St
     let mut next = 0.0;
     while sim.time() * scale <= T_MAX + 1e-9 {
         if sim.time() * scale >= next {
-            let (time, started) = (sim.time(), sim.steps() > 0);
+            let (time, started, last) = (sim.time(), sim.steps() > 0, sim.last_step());
             let state = sim.read_state().map_err(|e| e.to_string())?;
             samples.push((time * scale, front(state, dx, started) / f64::from(a)));
-            let e = Energy::of(state, &masses, &fluids, gravity).total();
+            let e = Energy::of(state, &masses, &fluids, gravity, last).total();
             e0.get_or_insert(e);
             e_max = e_max.max(e);
             next += 0.05;
@@ -331,9 +331,9 @@ fn collision(variant: &Variant, quick: bool) -> Result<((f64, f64, f64), Cost), 
     let (mut framed_max, mut next) = (f64::MIN, 0.0);
     let start = Instant::now();
     while sim.time() < 0.3 {
-        let time = sim.time();
+        let (time, last) = (sim.time(), sim.last_step());
         let state = sim.read_state().map_err(|e| e.to_string())?;
-        let e = Energy::of(state, &masses, &fluids, Vec3::ZERO);
+        let e = Energy::of(state, &masses, &fluids, Vec3::ZERO, last);
         e0.get_or_insert(e.total());
         kinetic0.get_or_insert(e.kinetic);
         max = max.max(e.total());

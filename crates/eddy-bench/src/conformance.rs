@@ -22,7 +22,7 @@
 //!
 //! The tolerances below leave a margin of 3–40× over those measurements.
 
-use eddy_solvers::{Aggregates, Particles, Setup};
+use eddy_solvers::{Aggregates, LastStep, Particles, Setup};
 
 /// One comparison: what, how far apart, and how far is allowed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,11 +89,18 @@ pub fn one_step(setup: &Setup, reference: &Particles, gpu: &Particles) -> [Check
 
 /// The energy budget after [`AGGREGATE_STEPS`] steps: the GPU state's
 /// total energy (computed as every backend's is, by
-/// [`Energy::of`](eddy_solvers::Energy::of) on its state) against the CPU's.
-pub fn energy(setup: &Setup, masses: &[f32], reference: &Particles, gpu: &Particles) -> Check {
+/// [`Energy::of`](eddy_solvers::Energy::of) on its state, with the step
+/// that left it) against the CPU's.
+pub fn energy(
+    setup: &Setup,
+    masses: &[f32],
+    reference: (&Particles, LastStep),
+    gpu: (&Particles, LastStep),
+) -> Check {
     let fluids = setup.fluids();
-    let of =
-        |p: &Particles| eddy_solvers::Energy::of(p, masses, &fluids, setup.potential_gravity());
+    let of = |(p, last): (&Particles, LastStep)| {
+        eddy_solvers::Energy::of(p, masses, &fluids, setup.potential_gravity(), last)
+    };
     let (a, b) = (of(reference), of(gpu));
     let scale = (a.kinetic + a.potential.abs() + a.internal).max(1e-30);
     Check {

@@ -8,7 +8,7 @@ use eddy_io::{
     FrameMeta, FrameStats, StatsCsv, VtkEncoding, read_pvd, write_ply, write_pvd, write_vtp,
 };
 use eddy_scene::{Format, Scene};
-use eddy_solvers::{Energy, FluidParams, Particles, StepReport};
+use eddy_solvers::{Energy, FluidParams, LastStep, Particles, StepReport};
 use glam::Vec3;
 
 use crate::view::RunRenderer;
@@ -121,7 +121,8 @@ impl<'a> FrameWriter<'a> {
             self.csv.push(stats).map_err(|e| e.to_string())?;
             Ok(energy)
         } else {
-            Ok(Energy::of(state, masses, fluids, gravity))
+            let last = last.map_or(LastStep::NONE, LastStep::from);
+            Ok(Energy::of(state, masses, fluids, gravity, last))
         }
     }
 

@@ -9,7 +9,9 @@ use std::time::Instant;
 use eddy_io::{VtkEncoding, read_checkpoint, write_checkpoint};
 use eddy_rayon::Rayon;
 use eddy_scene::{Format, Scene};
-use eddy_solvers::{Backend, BoundaryModel, DtLimit, Energy, Serial, Simulation, StepReport};
+use eddy_solvers::{
+    Backend, BoundaryModel, DtLimit, Energy, LastStep, Serial, Simulation, StepReport,
+};
 use eddy_wgpu::{GpuBackend, GpuContext};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -399,11 +401,14 @@ fn simulate(
         EnergyBudget::start(
             scene,
             &masses,
+            // At the start, or resumed (a checkpoint does not keep its
+            // last step): the state as it stands.
             Energy::of(
                 state,
                 &masses,
                 &scene.setup.fluids(),
                 scene.setup.potential_gravity(),
+                LastStep::NONE,
             ),
             time,
         )

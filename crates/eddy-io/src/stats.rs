@@ -1,4 +1,4 @@
-use eddy_solvers::{DtLimit, Energy, FluidParams, Particles, StepReport};
+use eddy_solvers::{DtLimit, Energy, FluidParams, LastStep, Particles, StepReport};
 use glam::Vec3;
 
 /// The statistics of one frame (a row of the CSV).
@@ -30,7 +30,9 @@ pub struct FrameStats {
 impl FrameStats {
     /// Statistics of `particles` (particle mass and parameters of each
     /// fluid in `masses` and `fluids`, fluid 0 first) under `gravity` at
-    /// `time`, after the step `last` (`None` before the first).
+    /// `time`, after the step `last` (`None` before the first, and on a
+    /// resumed run's first frame), the energy read at that step's start
+    /// ([`Energy::of`]).
     pub fn of(
         particles: &Particles,
         masses: &[f32],
@@ -51,7 +53,13 @@ impl FrameStats {
             dt: last.map_or(0.0, |r| r.dt),
             cfl: last.map_or(0.0, |r| r.cfl),
             dt_limit: last.map(|r| r.limit),
-            energy: Energy::of(particles, masses, fluids, gravity),
+            energy: Energy::of(
+                particles,
+                masses,
+                fluids,
+                gravity,
+                last.map_or(LastStep::NONE, LastStep::from),
+            ),
             mean_density_error: if n > 0 { sum / n as f64 } else { 0.0 },
             max_density_error: max,
             max_speed: particles

@@ -132,6 +132,7 @@ fn ply_and_csv() {
             max_acceleration: 0.0,
             max_density_ratio: 1.0,
             limit: eddy_solvers::DtLimit::Cfl,
+            integrator: eddy_solvers::Integrator::SymplecticEuler,
         };
         let water = eddy_solvers::FluidParams::water();
         csv.push(FrameStats::of(

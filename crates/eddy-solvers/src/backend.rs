@@ -26,6 +26,8 @@ pub struct StepReport {
     pub max_density_ratio: f32,
     /// Which bound decided `dt`.
     pub limit: crate::timestep::DtLimit,
+    /// The scheme that takes it.
+    pub integrator: crate::Integrator,
 }
 
 /// Time spent per pass, summed over steps.
@@ -113,7 +115,9 @@ pub trait Backend {
     ///
     /// # Errors
     /// [`SolverError::Diverged`] when a check fails; the state is then that
-    /// of the step's start (for NaN in the new positions, of its end).
+    /// of the step's start (for NaN in the new positions, and for a gain
+    /// of energy past [`Limits::max_energy_gain`](crate::Limits), of its
+    /// end).
     fn step(&mut self) -> Result<StepReport, SolverError> {
         crate::clock::step(self)
     }
@@ -163,6 +167,13 @@ pub trait Backend {
     /// Steps taken.
     fn steps(&self) -> u64 {
         self.clock().step
+    }
+
+    /// The step that left the current state ([`LastStep::NONE`](crate::LastStep::NONE)
+    /// before the first, and after a resume): what
+    /// [`Energy::of`](crate::Energy::of) needs.
+    fn last_step(&self) -> crate::LastStep {
+        self.clock().last_step
     }
 
     /// Particles the neighbour structure dropped in the last step (only

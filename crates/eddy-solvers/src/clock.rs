@@ -10,7 +10,7 @@ use glam::Vec3;
 
 use crate::backend::{Backend, PassTimings, StepReport};
 use crate::emitter::Emitter;
-use crate::energy::Energy;
+use crate::energy::{Energy, LastStep};
 use crate::error::{Divergence, DivergenceReason, SolverError};
 use crate::params::FluidParams;
 use crate::pipeline::Pass;
@@ -39,6 +39,9 @@ pub struct Clock {
     /// [`Backend::step_until`](crate::Backend::step_until) for its one
     /// step): the time-step pass shortens `dt` to land on it.
     pub landing: Option<f64>,
+    /// The step that left the state ([`LastStep::NONE`] before the
+    /// first step of this run or of its resumption).
+    pub last_step: LastStep,
 }
 
 /// Steps between two checks of an [`EnergyGuard`] (each reads the state
@@ -52,7 +55,6 @@ pub const ENERGY_CHECK_EVERY: u64 = 10;
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnergyGuard {
     bound: f32,
-    integrator: crate::Integrator,
     masses: Vec<f32>,
     fluids: Vec<FluidParams>,
     gravity: Vec3,
@@ -67,7 +69,6 @@ impl EnergyGuard {
         let bound = setup.limits.max_energy_gain?;
         Some(EnergyGuard {
             bound,
-            integrator: setup.integrator,
             masses: setup.particle_masses(),
             fluids: setup.fluids(),
             gravity: setup.potential_gravity(),
@@ -77,37 +78,26 @@ impl EnergyGuard {
         })
     }
 
-    fn energy(&self, p: &Particles) -> Energy {
-        Energy::of(p, &self.masses, &self.fluids, self.gravity)
+    fn energy(&self, p: &Particles, last: LastStep) -> Energy {
+        Energy::of(p, &self.masses, &self.fluids, self.gravity, last)
     }
 
-    /// Takes `p` at `time` as the start.
-    fn begin(&mut self, p: &Particles, time: f64) {
-        self.start = Some((self.energy(p), time));
+    /// Takes `p` at `time`, left by `last`, as the start.
+    fn begin(&mut self, p: &Particles, time: f64, last: LastStep) {
+        self.start = Some((self.energy(p, last), time));
     }
 
-    /// The reason to stop at `p`, `time` (before a step of `dt`), if its
-    /// energy is past the bound.
-    ///
-    /// Symplectic Euler (kick, then drift) conserves not `E` but `E + (dt/2)
-    /// Σ m v·a` to second order: `E` itself oscillates about it by `O(ω
-    /// dt)` of the energy in the fastest motion, percents at a violent
-    /// rebound, without drifting. The watch measures that conserved
-    /// quantity, so it stops energy being created, not the oscillation.
-    fn check(&self, p: &Particles, time: f64, dt: f32) -> Option<(u32, DivergenceReason)> {
+    /// The reason to stop at `p`, which the step `last` left at `time`, if
+    /// its energy is past the bound. Read at the step's start
+    /// ([`Energy::of`]): read with symplectic Euler's staggered velocity,
+    /// `E` oscillates by `O(dt)` of the energy in the fastest motion,
+    /// percents at a violent rebound, without drifting, and the watch is
+    /// there to stop energy being created, not that.
+    fn check(&self, p: &Particles, time: f64, last: LastStep) -> Option<(u32, DivergenceReason)> {
         let (start, t0) = self.start?;
         let emitted =
             |t| Energy::emitted(&self.emitters, self.spacing, &self.masses, self.gravity, t);
-        let mut now = self.energy(p);
-        if self.integrator == crate::Integrator::SymplecticEuler {
-            let power: f64 = (0..p.len())
-                .map(|k| {
-                    let m = f64::from(self.masses[usize::from(p.phases[k])]);
-                    m * f64::from(p.velocities[k].dot(p.accelerations[k]))
-                })
-                .sum();
-            now.kinetic += 0.5 * f64::from(dt) * power;
-        }
+        let now = self.energy(p, last);
         let gain = now.relative_change(&start, emitted(time) - emitted(t0));
         if gain <= f64::from(self.bound) {
             return None;
@@ -153,6 +143,7 @@ impl Clock {
             timings: PassTimings::default(),
             energy_guard: EnergyGuard::new(setup),
             landing: None,
+            last_step: LastStep::NONE,
         }
     }
 
@@ -173,7 +164,7 @@ impl Clock {
         setup.validate(particles)?;
         let mut clock = Clock::resumed(setup, steps, time);
         if let Some(guard) = &mut clock.energy_guard {
-            guard.begin(particles, time);
+            guard.begin(particles, time, LastStep::NONE);
         }
         Ok(clock)
     }
@@ -243,24 +234,26 @@ pub fn prime<B: Backend + ?Sized>(backend: &mut B) -> Result<(), SolverError> {
     // Out of the clock for the read-back (which needs the backend).
     if let Some(mut guard) = backend.clock_mut().energy_guard.take() {
         let time = backend.time();
-        let read = backend.read_state().map(|state| guard.begin(state, time));
+        let last = backend.last_step();
+        let read = backend
+            .read_state()
+            .map(|state| guard.begin(state, time, last));
         backend.clock_mut().energy_guard = Some(guard);
         read?;
     }
     Ok(())
 }
 
-/// The energy watch: right after the time-step pass, where positions,
-/// velocities, the densities and the accelerations just computed from
-/// those positions all belong to the step's start (after the step the
-/// densities would lag a step behind, and a violent flow's total would
-/// wobble by percents); `dt` is the step about to be taken.
-fn watch_energy<B: Backend + ?Sized>(backend: &mut B, dt: f32) -> Result<(), SolverError> {
-    let time = backend.time();
+/// The energy watch, at the end of a step: the state read at the step's
+/// start ([`Energy::of`] with the step just taken), where positions,
+/// velocities, densities and accelerations all agree. (The step count has
+/// not advanced yet, so a stop names the step under way.)
+fn watch_energy<B: Backend + ?Sized>(backend: &mut B, time: f64) -> Result<(), SolverError> {
+    let last = backend.last_step();
     // Out of the clock for the read-back (which needs the backend).
     let guard = backend.clock_mut().energy_guard.take();
     let found = match &guard {
-        Some(g) => backend.read_state().map(|state| g.check(state, time, dt)),
+        Some(g) => backend.read_state().map(|state| g.check(state, time, last)),
         None => Ok(None),
     };
     backend.clock_mut().energy_guard = guard;
@@ -286,12 +279,12 @@ pub(crate) fn step<B: Backend + ?Sized>(backend: &mut B) -> Result<StepReport, S
             backend.run_pass(pass, &mut report)?;
         }
         backend.clock_mut().timings.record(pass, start.elapsed());
-        if watch && pass == Pass::TimeStep {
-            let dt = report.as_ref().map_or(0.0, |r| r.dt);
-            watch_energy(backend, dt)?;
-        }
     }
     let report = report.ok_or(SolverError::NoParticles)?;
+    backend.clock_mut().last_step = LastStep::from(&report);
+    if watch {
+        watch_energy(backend, report.time)?;
+    }
     let clock = backend.clock_mut();
     clock.step += 1;
     clock.time = report.time;

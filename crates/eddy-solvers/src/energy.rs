@@ -5,8 +5,40 @@
 
 use glam::Vec3;
 
+use crate::integrate::Integrator;
 use crate::params::{EquationOfState, FluidParams};
 use crate::state::Particles;
+
+/// The step that left a state, which [`Energy::of`] needs to read the
+/// state's energy at that step's start
+/// ([`Integrator::at_step_start`]); [`Backend::last_step`](crate::Backend::last_step)
+/// gives it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LastStep {
+    /// The scheme that took it.
+    pub integrator: Integrator,
+    /// Its `dt`, s: 0 where there was none (a run's start, or a state
+    /// resumed from a checkpoint, whose step is not saved), and the state
+    /// is read as it stands.
+    pub dt: f32,
+}
+
+impl LastStep {
+    /// No step: the state is read as it stands.
+    pub const NONE: LastStep = LastStep {
+        integrator: Integrator::SymplecticEuler,
+        dt: 0.0,
+    };
+}
+
+impl From<&crate::StepReport> for LastStep {
+    fn from(r: &crate::StepReport) -> Self {
+        LastStep {
+            integrator: r.integrator,
+            dt: r.dt,
+        }
+    }
+}
 
 /// The energy of a state, J, summed in f64.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -53,24 +85,38 @@ impl Energy {
             .sum()
     }
 
-    /// The energy of `particles`: each fluid's particle mass in `masses`
-    /// and parameters in `fluids` (fluid 0 first), under `gravity`. The
-    /// densities are those of the state's last step (what its pressures
-    /// were computed from).
+    /// The energy of `particles` at the start of the step `last` that
+    /// left them: each fluid's particle mass in `masses` and parameters in
+    /// `fluids` (fluid 0 first), under `gravity`. The densities a state
+    /// holds are those of its last step's start positions (what its
+    /// pressures and accelerations were computed from), so the positions
+    /// and velocities are taken back to that time too
+    /// ([`Integrator::at_step_start`]): read otherwise, the total wobbles
+    /// in proportion to `dt` wherever energy changes form quickly. (Müller
+    /// walls' reflection and particle shifting move a particle after its
+    /// step, which that rewinding does not undo: an error of their
+    /// displacement's potential energy.)
     pub fn of(
         particles: &Particles,
         masses: &[f32],
         fluids: &[FluidParams],
         gravity: Vec3,
+        last: LastStep,
     ) -> Self {
         let g = gravity.as_dvec3();
         let mut e = Energy::default();
         for k in 0..particles.len() {
             let phase = usize::from(particles.phases[k]);
             let m = f64::from(masses[phase]);
-            let x = particles.positions[k].as_dvec3();
-            e.kinetic += 0.5 * m * particles.velocities[k].as_dvec3().length_squared();
-            e.potential -= m * g.dot(x);
+            let (x, v) = last.integrator.at_step_start(
+                last.dt,
+                particles.accelerations[k],
+                particles.positions[k],
+                particles.velocities[k],
+                particles.half_velocities[k],
+            );
+            e.kinetic += 0.5 * m * v.as_dvec3().length_squared();
+            e.potential -= m * g.dot(x.as_dvec3());
             e.internal += m * fluids[phase].internal_energy(particles.densities[k]);
         }
         e

@@ -69,7 +69,7 @@ pub use backend::{Backend, PassTimings, StepReport};
 pub use boundary::{BoundaryModel, Plane, WallWeightTable, Walls};
 pub use clock::{Clock, ENERGY_CHECK_EVERY, EnergyGuard};
 pub use emitter::Emitter;
-pub use energy::Energy;
+pub use energy::{Energy, LastStep};
 pub use error::{Divergence, DivergenceReason, SolverError};
 pub use exec::{Executor, Serial};
 pub use fields::ForceField;

@@ -234,6 +234,7 @@ pub fn assess(
         let (dt, limit, end) = land(time, dt, limit, clock.landing);
         return Ok(crate::StepReport {
             limit,
+            integrator: setup.integrator,
             step: step + 1,
             time: end,
             dt,
@@ -274,6 +275,7 @@ pub fn assess(
     }
     Ok(crate::StepReport {
         limit,
+        integrator: setup.integrator,
         step: step + 1,
         time: end,
         dt,

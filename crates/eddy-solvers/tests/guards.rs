@@ -41,7 +41,14 @@ fn the_energy_watch_stops_a_run_that_creates_energy() {
     // The stopped run leaves its state readable, with the energy it holds.
     let state = sim.read_state().unwrap().clone();
     let masses = sim.particle_masses().to_vec();
-    assert!(Energy::of(&state, &masses, &[FluidParams::water()], Vec3::ZERO).total() > 0.0);
+    let e = Energy::of(
+        &state,
+        &masses,
+        &[FluidParams::water()],
+        Vec3::ZERO,
+        sim.last_step(),
+    );
+    assert!(e.total() > 0.0);
 
     let (mut consistent, consistent_particles) = colliding_blocks(6);
     consistent.limits.max_energy_gain = Some(0.01);

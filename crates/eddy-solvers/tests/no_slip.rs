@@ -151,7 +151,14 @@ fn slide((setup, particles): (Setup, Particles), end: f64) -> Vec<(f64, f64, f64
         if sim.time() >= next - 1e-9 {
             let p = sim.particles();
             let momentum: f64 = p.velocities.iter().map(|v| f64::from(v.x)).sum::<f64>() * mass;
-            let e = Energy::of(p, sim.particle_masses(), &fluids, Vec3::ZERO).total();
+            let e = Energy::of(
+                p,
+                sim.particle_masses(),
+                &fluids,
+                Vec3::ZERO,
+                sim.last_step(),
+            );
+            let e = e.total();
             out.push((sim.time(), momentum / area, e));
             next += 0.01;
         }

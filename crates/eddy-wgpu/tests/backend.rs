@@ -104,8 +104,10 @@ fn aggregates_after_100_steps_match_the_serial_backend() {
         let b = wgpu.read_state().unwrap().aggregates(&masses);
         let drops = (cpu.dropped(), wgpu.dropped());
         assert_checks(&what, &conformance::aggregates(&a, &b, drops));
+        let steps = (cpu.last_step(), wgpu.last_step());
         let (c, g) = (cpu.read_state().unwrap(), wgpu.read_state().unwrap());
-        assert_checks(&what, &[conformance::energy(&setup, &masses, c, g)]);
+        let energy = conformance::energy(&setup, &masses, (c, steps.0), (g, steps.1));
+        assert_checks(&what, &[energy]);
         // Adaptive dt follows the (slightly different) maxima.
         let drift = (cpu.time() - wgpu.time()).abs() / cpu.time();
         assert!(
@@ -303,8 +305,10 @@ fn every_integrator_equation_of_state_and_fluid_mix_matches_the_cpu() {
             let b = wgpu.read_state().unwrap().aggregates(&masses);
             let drops = (cpu.dropped(), wgpu.dropped());
             assert_checks(&what, &conformance::aggregates(&a, &b, drops));
+            let steps = (cpu.last_step(), wgpu.last_step());
             let (c, g) = (cpu.read_state().unwrap(), wgpu.read_state().unwrap());
-            assert_checks(&what, &[conformance::energy(&setup, &masses, c, g)]);
+            let energy = conformance::energy(&setup, &masses, (c, steps.0), (g, steps.1));
+            assert_checks(&what, &[energy]);
         }
     }
 }

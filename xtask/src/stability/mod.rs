@@ -21,7 +21,7 @@ mod report;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use eddy_solvers::{Energy, ModelPreset, Particles, Setup, SolverError};
+use eddy_solvers::{Energy, LastStep, ModelPreset, Particles, Setup, SolverError};
 use eddy_wgpu::GpuContext;
 
 use crate::backends::BackendKind;
@@ -223,7 +223,7 @@ fn simulate(
     let gravity = setup.potential_gravity();
     let masses = sim.particle_masses().to_vec();
     let t0 = sim.time();
-    let e0 = Energy::of(sim.read_state()?, &masses, &fluids, gravity);
+    let e0 = Energy::of(sim.read_state()?, &masses, &fluids, gravity, LastStep::NONE);
     let c = f64::from(setup.max_speed_of_sound());
     while sim.time() < duration && row.steps < max_steps {
         let report = match sim.step() {
@@ -253,8 +253,9 @@ fn simulate(
     row.time = sim.time();
     let income = Energy::emitted(&setup.emitters, setup.spacing, &masses, gravity, row.time)
         - Energy::emitted(&setup.emitters, setup.spacing, &masses, gravity, t0);
+    let last = sim.last_step();
     let state = sim.read_state()?;
-    let e1 = Energy::of(state, &masses, &fluids, gravity);
+    let e1 = Energy::of(state, &masses, &fluids, gravity, last);
     row.energy_change = e1.relative_change(&e0, income);
     let finite = state.positions.iter().all(|p| p.is_finite())
         && state.velocities.iter().all(|v| v.is_finite())
