@@ -8,15 +8,15 @@ use eddy_rayon::{Rayon, RayonBackend};
 use eddy_scene::{BUILTINS, Scene};
 use eddy_solvers::{
     Backend, BoundaryModel, Energy, EquationOfState, FluidParams, ModelPreset, Particles, Setup,
-    Walls, colliding_blocks,
+    TimeStep, Walls, colliding_blocks,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
 
-/// Runs `setup` from `particles` to `until` seconds, returning the total
-/// energy after every `every` seconds (the first at t = 0; `every = 0`:
-/// after every step).
-fn totals((setup, particles): (Setup, Particles), until: f64, every: f64) -> Vec<f64> {
+/// Runs `setup` from `particles` to `until` seconds, returning the time and
+/// total energy after every `every` seconds (the first at t = 0; `every =
+/// 0`: after every step).
+fn history((setup, particles): (Setup, Particles), until: f64, every: f64) -> Vec<(f64, f64)> {
     let (fluids, gravity) = (setup.fluids(), setup.gravity);
     let mut sim = RayonBackend::new(setup, particles, Rayon::global()).unwrap();
     let masses = sim.particle_masses().to_vec();
@@ -25,8 +25,9 @@ fn totals((setup, particles): (Setup, Particles), until: f64, every: f64) -> Vec
     loop {
         if sim.time() >= next {
             let last = sim.last_step();
+            let time = sim.time();
             let e = Energy::of(sim.read_state().unwrap(), &masses, &fluids, gravity, last);
-            out.push(e.total());
+            out.push((time, e.total()));
             next += every;
         }
         if sim.time() >= until {
@@ -34,6 +35,31 @@ fn totals((setup, particles): (Setup, Particles), until: f64, every: f64) -> Vec
         }
         sim.step().unwrap();
     }
+}
+
+/// [`history`]'s totals alone.
+fn totals(run: (Setup, Particles), until: f64, every: f64) -> Vec<f64> {
+    history(run, until, every)
+        .into_iter()
+        .map(|(_, e)| e)
+        .collect()
+}
+
+/// The largest relative rise of total energy over any `window` seconds of
+/// `history`: from every sample to each later one at least `window` after
+/// it, so that no choice of frame times can miss a rise.
+fn largest_rise_over(history: &[(f64, f64)], window: f64) -> f64 {
+    let mut worst = f64::MIN;
+    for (j, &(t, e)) in history.iter().enumerate() {
+        for &(_, e0) in history[..j]
+            .iter()
+            .rev()
+            .skip_while(|(t0, _)| t - t0 < window)
+        {
+            worst = worst.max((e - e0) / e0.abs());
+        }
+    }
+    worst
 }
 
 /// Water at spacing 0.02 m with Tait c = 25 m/s and viscosity `mu`.
@@ -73,18 +99,33 @@ fn colliding_blocks_conserve_energy_with_the_default_model() {
     assert!(worst < 0.01, "total energy drifts {worst}");
 }
 
+/// With viscosity, total energy never rises from one frame to the next,
+/// frames 10 ms apart at any phase (every step against every step at
+/// least 10 ms before it), within the time integration's error over the
+/// stiff contact, which falls as `dt²`. Measured with frames read at each
+/// step's start (rise over 10 ms at CFL 0.4 / 0.3 / 0.25 / 0.2): 0.16 /
+/// 0.11 / 0.07 / 0.05 %; with the summed density 0.73 / 0.34 / 0.38 /
+/// 0.08 % (frames at 10, 20, … ms missed it: 0.07 %). So at the default
+/// CFL a 0.2 % bound, and at CFL 0.25 the round-off bound of 0.1 %: what is
+/// left is the integrator's, and it goes with `dt`.
 #[test]
 fn viscosity_only_removes_energy() {
-    let e = totals(collision(0.05), 0.3, 0.01);
-    for (k, w) in e.windows(2).enumerate() {
+    for (cfl, bound) in [(TimeStep::DEFAULT_CFL, 2e-3), (0.25, 1e-3)] {
+        let (mut setup, particles) = collision(0.05);
+        setup.time_step = TimeStep::Adaptive {
+            cfl,
+            max_dt: TimeStep::DEFAULT_MAX_DT,
+        };
+        let h = history((setup, particles), 0.3, 0.0);
+        let rise = largest_rise_over(&h, 0.01);
+        eprintln!("CFL {cfl}: largest rise over 10 ms {:.3} %", 100.0 * rise);
         assert!(
-            w[1] <= w[0] * (1.0 + 1e-3),
-            "frame {k}: total energy rose from {} to {}",
-            w[0],
-            w[1]
+            rise <= bound,
+            "CFL {cfl}: total energy rose {rise} over 10 ms"
         );
+        let (first, last) = (h[0].1, h[h.len() - 1].1);
+        assert!(last < first, "viscosity removed nothing");
     }
-    assert!(e[e.len() - 1] < e[0], "viscosity removed nothing");
 }
 
 #[test]
@@ -158,9 +199,10 @@ fn walls_that_do_no_work_take_a_dropped_block_without_gaining_energy() {
     }
     // Harada's push-back as published, recorded rather than excused: it
     // leaves each particle it pushes with the velocity it gave it. Measured
-    // with this (consistent, viscous) fluid: +0.9 %, where the walls above
-    // never let the total rise at all; with the paper's fluid model the
-    // issue that started this measured +26 %.
+    // with this (consistent, viscous) fluid: +11.4 % (+1.4 % with the
+    // summed density), where the walls above never let the total rise at
+    // all; with the paper's fluid model the issue that started this
+    // measured +26 %.
     let (e, _) = settle(BoundaryModel::Harada {
         push_distance: 0.01,
     });

@@ -474,7 +474,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         "\n## Two blocks colliding in free space (±2 m/s, Tait c = 25 m/s, μ = 0, 0.3 s)\n"
             .to_owned(),
     );
-    line("Total energy is measured with each step's densities, one step behind its velocities: sampled every step it wobbles most where the fluid rebounds; sampled every 10 ms (as frames are) far less.\n".to_owned());
+    line("Total energy is read at each step's start (`Energy::of` with the step that left the state: positions, densities and the synchronised velocity of one instant), sampled every step and every 10 ms (as frames are). What it still wobbles at the rebound is the time integration's error, which falls as dt²; read with symplectic Euler's staggered velocity it was first order and several times larger (3.5 % every step with the summed density).\n".to_owned());
     line("| model | particles | spacing, m | steps | run time, s | largest rise of total energy, every step | every 10 ms | largest rise of kinetic energy |".to_owned());
     line("|---|---|---|---|---|---|---|---|".to_owned());
     for v in &VARIANTS {

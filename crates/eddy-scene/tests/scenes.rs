@@ -136,14 +136,14 @@ fn model_presets_and_kernel_keys() {
     assert_eq!(s.model, ModelPreset::Consistent.model());
     assert_eq!(s.model.pressure_force, PressureForce::Monaghan);
     assert_eq!(s.model.viscous_form, ViscousForm::Morris);
-    assert_eq!(s.model.density_form, DensityForm::Summation);
+    assert_eq!(s.model.density_form, DensityForm::Continuity);
     assert_eq!(
         s.walls.model,
         BoundaryModel::WallPressure { restitution: 0.0 }
     );
-    // The resting tank keeps its free surface: the continuity density.
+    // The resting tank: the default preset, with mirror walls.
     let tank = Scene::load("tank-at-rest").unwrap().setup;
-    assert_eq!(tank.model.density_form, DensityForm::Continuity);
+    assert_eq!(tank.model, ModelPreset::Consistent.model());
     assert_eq!(tank.walls.model, BoundaryModel::Mirror { restitution: 0.0 });
     // The paper, exactly.
     let s = tank_scene("model = \"muller2003\"", "", "boundary = \"harada\"");

@@ -131,9 +131,9 @@ pub enum BoundaryModel {
     /// %; with the hydrostatic image 1.6 %). The term is limited to the
     /// particle's own pressure either way, so a particle not pressed
     /// against the wall (`p = 0`: a falling drop) sees a plain mirror. It
-    /// is not the gradient of an energy: a block dropped onto the floor
-    /// gains at most 0.7 % total energy on impact, where the plain mirror
-    /// gained none (tests/tests/energy.rs).
+    /// is not the gradient of an energy, yet a block dropped onto the floor
+    /// gains no total energy on impact, read at each step's start (0.7 %
+    /// read with the staggered velocity; tests/tests/energy.rs).
     /// Free slip: an image's tangential velocity is its particle's. A
     /// particle that still crosses a wall is put back as in
     /// [`WallPressure`](Self::WallPressure). The walls are taken as

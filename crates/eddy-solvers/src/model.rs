@@ -65,10 +65,11 @@ pub enum ModelPreset {
     /// lattice by the same kernel, its gradient sum is the closest of the
     /// four to exact on `h = 2 dx` (a linear field's gradient 2 % high;
     /// Wendland C2 5 % low, spiky 23 % low, poly6 5 % high, whose gradient
-    /// also vanishes at the centre and lets particles pair up). Density is
-    /// summed ([`DensityForm::Summation`]); a resting tank is better served
-    /// by [`DensityForm::Continuity`], which `tank-at-rest` sets, but free
-    /// surfaces that meet repel under it (see there).
+    /// also vanishes at the centre and lets particles pair up). The density
+    /// is the continuity equation's ([`DensityForm::Continuity`]): every
+    /// particle starts at rest density, free surfaces included, so a
+    /// resting tank's top layer carries its own weight (free surfaces that
+    /// meet repel a little under it: see there).
     #[default]
     Consistent,
     /// Müller, Charypar & Gross 2003 exactly: poly6 density, spiky pressure
@@ -104,7 +105,7 @@ impl ModelPreset {
                 gradient_kernel: KernelKind::CubicSpline,
                 pressure_force: PressureForce::Monaghan,
                 viscous_form: ViscousForm::Morris,
-                density_form: DensityForm::Summation,
+                density_form: DensityForm::Continuity,
             },
             ModelPreset::Muller2003 => Model {
                 density_kernel: KernelKind::Poly6,

@@ -132,13 +132,12 @@ impl PressureForce {
 /// conserved (docs/architecture.md, "Models").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DensityForm {
-    /// `ρ_i = Σ_j m_j W(r_ij)` (Müller 2003, eq. 3). A particle at a free
-    /// surface misses the fluid beyond it and reads 15–20 % below rest
-    /// density at rest (its pressure clamped to zero): the top layer then
-    /// carries none of its own weight, and on a lattice the layers below
-    /// settle in equal pairs, the odd and even layers half a layer's weight
-    /// apart (docs/validation.md).
-    #[default]
+    /// `ρ_i = Σ_j m_j W(r_ij)` (Müller 2003, eq. 3), `muller2003`'s. A
+    /// particle at a free surface misses the fluid beyond it and reads
+    /// 15–20 % below rest density at rest (its pressure clamped to zero):
+    /// the top layer then carries none of its own weight, and on a lattice
+    /// the layers below settle in equal pairs, the odd and even layers half
+    /// a layer's weight apart (docs/validation.md).
     Summation,
     /// The continuity equation `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇W(r_ij)`
     /// (Monaghan 1992, eq. 2.10), integrated exactly: for a kernel of fixed
@@ -151,24 +150,25 @@ pub enum DensityForm {
     /// 5.0 % to 0.6 % at 32 particles per unit (0.35 % with mirror walls'
     /// hydrostatic images; docs/accuracy.md). No time-integration drift (the
     /// density is never integrated step by step) and no extra pass: one
-    /// addition per particle. As with any continuity density, a particle
-    /// keeps the offset of where it started: a surface particle carried
-    /// into the bulk reads high and claims more room (up to the 15–20 % it
-    /// lacked at the start), which conserves energy but is not diffused
-    /// away. Two free surfaces that meet (colliding blocks, a stream
-    /// landing in a pool) each bring their deficit as an offset and read up
-    /// to 20 % above rest density on contact: they repel where water would
-    /// merge. Measured with it as the default: over the one frame of the
-    /// colliding blocks' stiff contact their total energy is off by 2.2 %
-    /// (+2.5 % with the densities of the sampled positions: the time
-    /// step does not resolve the contact) and within +0.12 % of its start
-    /// after; every built-in scene keeps its energy (an emitter's new
-    /// layer does not raise its neighbours' densities:
-    /// [`physics::keep_continuity_on_insertion`](crate::physics::keep_continuity_on_insertion)).
-    /// So it is not the default: it is for fluid that keeps its free
-    /// surface (`tank-at-rest` sets it); docs/validation.md says what
-    /// would make it one. δ-SPH's density diffusion (Molteni & Colagrossi 2009)
-    /// would relax the offsets and is not implemented.
+    /// addition per particle. The default (the `consistent` preset's).
+    ///
+    /// As with any continuity density, a particle keeps the offset of
+    /// where it started: a surface particle carried into the bulk reads
+    /// high and claims more room (up to the 15–20 % it lacked at the
+    /// start), which conserves energy but is not diffused away. Two free
+    /// surfaces that meet (colliding blocks, a stream landing in a pool)
+    /// each bring their deficit as an offset and read up to 20 % above rest
+    /// density on contact: they repel a little where water would merge.
+    /// Measured: the colliding blocks' total energy, read at each step's
+    /// start, stays within 0.24 % of its start at every step (0.74 % with
+    /// the summed density: its contact is the more violent one), and the
+    /// dam break's front no longer depends on the speed of sound
+    /// (docs/validation.md). An emitter's new layer does not raise its
+    /// neighbours' densities
+    /// ([`physics::keep_continuity_on_insertion`](crate::physics::keep_continuity_on_insertion)).
+    /// δ-SPH's density diffusion (Molteni & Colagrossi 2009) would relax
+    /// the offsets and is not implemented.
+    #[default]
     Continuity,
 }
 

@@ -7,14 +7,14 @@
 //! mm/s: a half-second average moved a layer's mean by a few tenths of a
 //! percent). The profile is linear in depth.
 //!
-//! The default model (cubic spline density and gradient, Monaghan's force),
-//! wall-pressure walls: slope 2.1 % steeper than `ρ0 g`, every layer from
-//! two spacings up to four below the surface within 2.2 % of `ρ0 g (H −
-//! y)`. `tank-at-rest`'s model (the default with the continuity density
-//! and mirror walls whose images carry hydrostatic pressure): slope 1.5 %
-//! shallower (the cubic spline's gradient sum reads a linear field 2 %
-//! steep, so the settled gradient is that much shallower), every layer
-//! below the top one within 1.6 %.
+//! The default model (cubic spline density and gradient, Monaghan's force,
+//! the continuity density), wall-pressure walls: slope 0.7 % steeper than
+//! `ρ0 g`, every layer from two spacings up to four below the surface
+//! within 4.3 % of `ρ0 g (H − y)` (with the summed density: 2.1 %, 2.2
+//! %). `tank-at-rest`'s (the default model with mirror walls whose images
+//! carry hydrostatic pressure): slope 1.5 % shallower (the cubic spline's
+//! gradient sum reads a linear field 2 % steep, so the settled gradient is
+//! that much shallower), every layer below the top one within 1.6 %.
 //!
 //! The paper's kernels (poly6 density, spiky gradient) with Harada's
 //! push-back walls: 12.2 % steeper with plain Monaghan (the spiky gradient
@@ -252,15 +252,15 @@ fn tank_at_rest_settles_towards_hydrostatic_pressure() {
 }
 
 /// The default model (the consistent preset: cubic spline density and
-/// gradient, Monaghan's force) with wall-pressure walls. Measured: slope
-/// 2.1 % steeper than `ρ0 g`, worst layer from two spacings up 2.2 % off
-/// `ρ0 g (H − y)`, mean `|ρ/ρ0 − 1|` 0.0027. The floor layer is the
+/// gradient, Monaghan's force, the continuity density) with wall-pressure
+/// walls. Measured: slope 0.7 % steeper than `ρ0 g`, worst layer from two
+/// spacings up 4.3 % off `ρ0 g (H − y)`, mean `|ρ/ρ0 − 1|` 0.0026 (with
+/// the summed density: 2.1 %, 2.2 %, 0.0027). The floor layer is the
 /// defect: the wall density stays put while the fluid moves, so its
 /// gradient carries only the particle's own pressure (half what the
 /// missing fluid's would), and the layer sinks to 0.23 spacings off the
-/// floor, where it reads 78 % above `ρ0 g (H − y)` (the layer above it 12
-/// % below). Mirror walls (below) fix it. Regression bounds, and the
-/// defect recorded.
+/// floor, where it reads 74 % above `ρ0 g (H − y)` (78 % summed). Mirror
+/// walls (below) fix it. Regression bounds, and the defect recorded.
 #[test]
 fn default_model_settles_towards_hydrostatic_pressure() {
     let hydrostatic = -1000.0 * 9.81;
@@ -286,14 +286,14 @@ fn default_model_settles_towards_hydrostatic_pressure() {
     assert!(s.floor > 0.3, "floor layer {}", s.floor);
 }
 
-/// `tank-at-rest`'s model, and the goal: every layer below the
-/// top one within 2 % of `ρ0 g (H − y)`. The default with mirror walls,
-/// whose images move with the fluid, so the floor layer rests half a
-/// spacing up, and carry its pressure continued by hydrostatics past the
-/// wall (Adami et al. 2012), and the continuity density
-/// ([`DensityForm::Continuity`]), which starts the top layer at rest
-/// density. Measured: every layer below the top within 1.6 % (floor 1.5
-/// %), slope 1.5 % shallower than `ρ0 g`, mean `|ρ/ρ0 − 1|` 0.0027.
+/// `tank-at-rest`, and the goal: every layer below the top one
+/// within 2 % of `ρ0 g (H − y)`, with the default preset. Its continuity
+/// density ([`DensityForm::Continuity`]) starts the top layer at rest
+/// density; the walls are mirror walls, whose images move with the fluid,
+/// so the floor layer rests half a spacing up, and carry its pressure
+/// continued by hydrostatics past the wall (Adami et al. 2012). Measured:
+/// every layer below the top within 1.6 % (floor 1.5 %), slope 1.5 %
+/// shallower than `ρ0 g`, mean `|ρ/ρ0 − 1|` 0.0027.
 ///
 /// Each of the two is needed. A layer's pair forces reach only the layers
 /// next to it (the support is two spacings), so a layer's balance fixes
@@ -311,7 +311,7 @@ fn tank_at_rest_holds_every_layer_near_hydrostatic_pressure() {
     let hydrostatic = -1000.0 * 9.81;
     let s = settled_pressure_slope(|s| {
         s.walls.model = BoundaryModel::Mirror { restitution: 0.0 };
-        s.model.density_form = DensityForm::Continuity;
+        assert_eq!(s.model.density_form, DensityForm::Continuity);
     });
     let off = s.slope / hydrostatic - 1.0;
     eprintln!(

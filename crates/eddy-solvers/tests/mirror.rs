@@ -6,8 +6,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use eddy_solvers::{
-    Backend, BoundaryModel, EquationOfState, FluidParams, Particles, Plane, Serial, SerialBackend,
-    Setup, TimeStep, Walls,
+    Backend, BoundaryModel, DensityForm, EquationOfState, FluidParams, Particles, Plane, Serial,
+    SerialBackend, Setup, TimeStep, Walls,
 };
 use eddy_spatial::samples;
 use glam::Vec3;
@@ -105,6 +105,10 @@ fn the_mirror_force_is_the_gradient_of_the_internal_energy() {
     setup.gravity = Vec3::ZERO;
     setup.time_step = TimeStep::Fixed(1e-9);
     setup.sort_every = 0;
+    // Summed: each moved state below is a new run, which the continuity
+    // density would start at rest density. Its density is the sum plus a
+    // constant per particle, so the gradient checked is the same.
+    setup.model.density_form = DensityForm::Summation;
     let sim_of =
         |x: Vec<Vec3>| SerialBackend::new(setup.clone(), Particles::at_rest(x), Serial).unwrap();
     let mut sim = sim_of(positions(None));

@@ -377,6 +377,9 @@ fn the_step_reports_the_states_maxima() {
     particles.velocities.truncate(125);
     particles.phases.truncate(125);
     particles.phases[..60].fill(1);
+    // Summed: under the continuity density the first step's guard reads
+    // the summed density on purpose (tests/guards.rs), not the state's.
+    setup.model.density_form = eddy_solvers::DensityForm::Summation;
     let mut sim = SerialBackend::new(setup, particles, Serial).unwrap();
     let rest = [1000.0f32, 500.0];
     for _ in 0..20 {
