@@ -93,9 +93,9 @@ fn colliding_blocks_conserve_energy_with_the_default_model() {
     let drift: Vec<f64> = e.iter().map(|t| (t - e[0]) / e[0]).collect();
     let worst = drift.iter().copied().map(f64::abs).fold(0.0, f64::max);
     eprintln!("default, μ = 0: largest |ΔE|/E = {worst:.4}");
-    // Measured: 0.74 % at the contact, read at each step's start (3.5 %
-    // read with symplectic Euler's staggered velocity, which the frames
-    // every 10 ms missed).
+    // Measured: 0.24 % at the contact, read at each step's start (2.2 %
+    // read with symplectic Euler's staggered velocity; with the summed
+    // density 0.74 % and 3.5 %, which the frames every 10 ms had missed).
     assert!(worst < 0.01, "total energy drifts {worst}");
 }
 
